@@ -1,0 +1,1 @@
+namespace crownprep::app { int case_placeholder() { return 0; } }

@@ -1,0 +1,28 @@
+#pragma once
+// The CLI subcommands. Each takes its arguments (after the subcommand name) and returns the exit
+// code: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure. None opens a window.
+
+#include <string>
+#include <vector>
+
+namespace crownprep::cli {
+
+using Args = std::vector<std::string>;
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitUsage = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitFailure = 3;
+
+int info_command(const Args& args);    ///< crownprep info FILE|DIR
+int sample_command(const Args& args);  ///< crownprep sample --out DIR [--seed N]
+int case_command(const Args& args);    ///< crownprep case check CASE.json
+
+/// Folder where the built-in sample case lives (generated on first use): $XDG_CACHE_HOME or
+/// ~/.cache, then crownprep/sample-seed-1.
+std::string default_sample_dir();
+/// Generates the built-in sample case into default_sample_dir() unless it is already there;
+/// returns the case.json path, or an empty string with a message on stderr.
+std::string ensure_default_sample();
+
+}  // namespace crownprep::cli

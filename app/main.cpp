@@ -1,0 +1,79 @@
+// crownprep: the one user-facing executable. No subcommand (or `gui`) opens the window; the other
+// subcommands are headless. Exceptions stop here: one stderr line and an exit code.
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "app/cli/commands.h"
+#ifdef CROWNPREP_HAVE_GUI
+#include "app/gui/gui_commands.h"
+#endif
+
+namespace {
+
+void print_usage() {
+    std::puts(
+        "crownprep - viewer-planner for full-crown tooth preparation\n"
+        "\n"
+        "usage: crownprep [SUBCOMMAND] [ARGS]\n"
+        "\n"
+        "  (none)                       open the window on the built-in sample case\n"
+        "  gui [CASE.json|MESH...]      open the window on a case or on meshes\n"
+        "  render CASE.json|MESH --out PNG [--size WxH] [--view iso|occlusal|buccal|lingual|mesial|distal]\n"
+        "                               draw the scene offscreen to a PNG\n"
+        "  info FILE                    JSON summary of a mesh\n"
+        "  sample --out DIR [--seed N]  generate a sample lower-first-molar case with ground truth\n"
+        "  case check CASE.json         validate a case file\n"
+        "\n"
+        "Run 'crownprep SUBCOMMAND --help' for the options of one subcommand.\n"
+        "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure.");
+}
+
+int dispatch(const std::string& command, const crownprep::cli::Args& args) {
+    using namespace crownprep::cli;
+    if (command == "info") return info_command(args);
+    if (command == "sample") return sample_command(args);
+    if (command == "case") return case_command(args);
+#ifdef CROWNPREP_HAVE_GUI
+    if (command == "gui") return crownprep::gui::gui_command(args);
+    if (command == "render") return crownprep::gui::render_command(args);
+#else
+    if (command == "gui" || command == "render") {
+        std::fprintf(stderr, "crownprep: this build has no GUI (CROWNPREP_BUILD_GUI=OFF)\n");
+        return kExitUsage;
+    }
+#endif
+    if (command == "--help" || command == "-h" || command == "help") {
+        print_usage();
+        return kExitOk;
+    }
+    if (command == "--version") {
+        std::puts("crownprep 0.1.0");
+        return kExitOk;
+    }
+    std::fprintf(stderr, "crownprep: unknown subcommand '%s' (try 'crownprep --help')\n",
+                 command.c_str());
+    return kExitUsage;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        if (argc < 2) {
+#ifdef CROWNPREP_HAVE_GUI
+            return crownprep::gui::gui_command({});
+#else
+            print_usage();
+            return crownprep::cli::kExitUsage;
+#endif
+        }
+        crownprep::cli::Args args(argv + 2, argv + argc);
+        return dispatch(argv[1], args);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "crownprep: internal error: %s\n", e.what());
+        return crownprep::cli::kExitFailure;
+    }
+}

@@ -1,0 +1,57 @@
+include(GoogleTest)
+set(CROWNPREP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+get_filename_component(CROWNPREP_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+
+function(crownprep_add_test_exe name label)
+    add_executable(${name} ${ARGN})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${name} PRIVATE
+        CROWNPREP_TEST_DATA_DIR="${CROWNPREP_TEST_DATA_DIR}"
+        CROWNPREP_SHARED_DATA_DIR="${CROWNPREP_SHARED_DATA_DIR}"
+        CROWNPREP_BINARY="$<TARGET_FILE:crownprep>")
+    crownprep_set_warnings(${name})
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# Geometry: every *_test.cpp under tests/geometry in one executable.
+file(GLOB_RECURSE GEOMETRY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*_test.cpp)
+crownprep_add_test_exe(crownprep_geometry_tests geometry ${GEOMETRY_TESTS} fixtures/fixtures.cpp)
+target_link_libraries(crownprep_geometry_tests PRIVATE crownprep_geometry GTest::gtest_main)
+
+# App (case file, CLI): headless.
+file(GLOB_RECURSE APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_test.cpp)
+list(FILTER APP_TESTS EXCLUDE REGEX "_gl_test\\.cpp$")
+crownprep_add_test_exe(crownprep_app_tests app ${APP_TESTS} fixtures/fixtures.cpp)
+target_link_libraries(crownprep_app_tests PRIVATE crownprep_cli GTest::gtest_main nlohmann_json::nlohmann_json)
+add_dependencies(crownprep_app_tests crownprep)
+
+if(CROWNPREP_BUILD_GUI)
+    file(GLOB_RECURSE GL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*_test.cpp
+        ${CMAKE_CURRENT_SOURCE_DIR}/app/*_gl_test.cpp)
+    if(GL_TESTS)
+        crownprep_add_test_exe(crownprep_gl_tests gl ${GL_TESTS} fixtures/fixtures.cpp)
+        target_link_libraries(crownprep_gl_tests PRIVATE crownprep_gui GTest::gtest_main)
+        add_dependencies(crownprep_gl_tests crownprep)
+    endif()
+endif()
+
+# Layering: geometry/ never includes GL, GLFW, ImGui, glm, render/ or app/; render/ no GLFW or ImGui.
+add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS geometry)
+
+if(CROWNPREP_BUILD_BENCHMARKS)
+    find_package(benchmark REQUIRED)
+    file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
+    foreach(src ${BENCH_SOURCES})
+        get_filename_component(bench_name ${src} NAME_WE)
+        add_executable(${bench_name} ${src} fixtures/fixtures.cpp)
+        target_include_directories(${bench_name} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+        target_link_libraries(${bench_name} PRIVATE crownprep_geometry benchmark::benchmark)
+        if(bench_name MATCHES "^gl_" AND CROWNPREP_BUILD_GUI)
+            target_link_libraries(${bench_name} PRIVATE crownprep_gui)
+        elseif(bench_name MATCHES "^gl_")
+            set_target_properties(${bench_name} PROPERTIES EXCLUDE_FROM_ALL ON)
+        endif()
+        crownprep_set_warnings(${bench_name})
+    endforeach()
+endif()
