@@ -1,1 +1,0 @@
-namespace crownprep::app { int case_placeholder() { return 0; } }

@@ -1,0 +1,40 @@
+#pragma once
+// A small, strict argument parser for the subcommands: `--key value`, `--flag`, positionals.
+// Unknown options are usage errors that name the option.
+
+#include <array>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "app/cli/commands.h"
+#include "geometry/core/result.h"
+
+namespace crownprep::cli {
+
+struct ParsedArgs {
+    std::map<std::string, std::string> options;  ///< "--out" -> "DIR"
+    std::set<std::string> flags;                 ///< "--force"
+    std::vector<std::string> positional;
+
+    bool has(const std::string& name) const { return options.count(name) || flags.count(name); }
+    std::optional<std::string> get(const std::string& name) const;
+};
+
+/// Parses `args`; `with_value` lists options that take a value, `flags` those that do not.
+/// Errors: InvalidInput naming the unknown option or the option missing its value.
+[[nodiscard]] geo::Result<ParsedArgs> parse_args(const Args& args, const std::set<std::string>& with_value,
+                                                 const std::set<std::string>& flags);
+
+/// Parses "x,y,z" (mm). Errors: InvalidInput naming `what`.
+[[nodiscard]] geo::Result<std::array<double, 3>> parse_xyz(const std::string& text, const std::string& what);
+
+/// Parses a non-negative integer. Errors: InvalidInput naming `what`.
+[[nodiscard]] geo::Result<unsigned long long> parse_count(const std::string& text, const std::string& what);
+
+/// Prints "crownprep CMD: message" on stderr and returns `code`.
+int fail(const std::string& command, const std::string& message, int code);
+
+}  // namespace crownprep::cli
