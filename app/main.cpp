@@ -26,6 +26,8 @@ void print_usage() {
         "  info FILE                    JSON summary of a mesh\n"
         "  sample --out DIR [--seed N]  generate a sample lower-first-molar case with ground truth\n"
         "  case check CASE.json         validate a case file\n"
+        "  reconstruct --dicom DIR --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth N]\n"
+        "                               iso-surface + segmentation of the tooth from a CBCT series\n"
         "\n"
         "Run 'crownprep SUBCOMMAND --help' for the options of one subcommand.\n"
         "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure.");
@@ -36,6 +38,7 @@ int dispatch(const std::string& command, const crownprep::cli::Args& args) {
     if (command == "info") return info_command(args);
     if (command == "sample") return sample_command(args);
     if (command == "case") return case_command(args);
+    if (command == "reconstruct") return reconstruct_command(args);
 #ifdef CROWNPREP_HAVE_GUI
     if (command == "gui") return crownprep::gui::gui_command(args);
     if (command == "render") return crownprep::gui::render_command(args);

@@ -17,6 +17,7 @@ inline constexpr int kExitFailure = 3;
 int info_command(const Args& args);    ///< crownprep info FILE|DIR
 int sample_command(const Args& args);  ///< crownprep sample --out DIR [--seed N]
 int case_command(const Args& args);    ///< crownprep case check CASE.json
+int reconstruct_command(const Args& args);  ///< crownprep reconstruct --dicom DIR --out TOOTH.stl ...
 
 /// Folder where the built-in sample case lives (generated on first use): $XDG_CACHE_HOME or
 /// ~/.cache, then crownprep/sample-seed-1.
