@@ -28,6 +28,14 @@ void print_usage() {
         "  case check CASE.json         validate a case file\n"
         "  reconstruct --dicom DIR --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth N]\n"
         "                               iso-surface + segmentation of the tooth from a CBCT series\n"
+        "  register --moving CT.stl --fixed SCANCROWN.stl --moving-points \"x,y,z;...\" --fixed-points \"...\" --out T.json\n"
+        "                               landmark alignment + ICP (CT tooth onto scan crown)\n"
+        "  fuse --ct CT.stl --scan SCANCROWN.stl --transform T.json --out FUSED.stl\n"
+        "                               Laplacian fusion: scan-accurate crown on CT roots\n"
+        "  margin --mesh MESH --points \"x,y,z;...\" --out MARGIN.json [--crown OUT.stl] [--rest OUT.stl]\n"
+        "                               gingival margin by heuristic search, and the cut along it\n"
+        "  axis --mesh MESH --origin x,y,z --out AXIS.json [--layers N]\n"
+        "                               long axis from geodesic layers\n"
         "\n"
         "Run 'crownprep SUBCOMMAND --help' for the options of one subcommand.\n"
         "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure.");
@@ -39,6 +47,10 @@ int dispatch(const std::string& command, const crownprep::cli::Args& args) {
     if (command == "sample") return sample_command(args);
     if (command == "case") return case_command(args);
     if (command == "reconstruct") return reconstruct_command(args);
+    if (command == "register") return register_command(args);
+    if (command == "fuse") return fuse_command(args);
+    if (command == "margin") return margin_command(args);
+    if (command == "axis") return axis_command(args);
 #ifdef CROWNPREP_HAVE_GUI
     if (command == "gui") return crownprep::gui::gui_command(args);
     if (command == "render") return crownprep::gui::render_command(args);

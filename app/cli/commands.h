@@ -18,6 +18,10 @@ int info_command(const Args& args);    ///< crownprep info FILE|DIR
 int sample_command(const Args& args);  ///< crownprep sample --out DIR [--seed N]
 int case_command(const Args& args);    ///< crownprep case check CASE.json
 int reconstruct_command(const Args& args);  ///< crownprep reconstruct --dicom DIR --out TOOTH.stl ...
+int register_command(const Args& args);  ///< crownprep register --moving CT.stl --fixed SCAN.stl ...
+int fuse_command(const Args& args);      ///< crownprep fuse --ct CT.stl --scan SCAN.stl --transform T.json ...
+int margin_command(const Args& args);    ///< crownprep margin --mesh MESH --points ... --out MARGIN.json
+int axis_command(const Args& args);      ///< crownprep axis --mesh MESH --origin x,y,z --out AXIS.json
 
 /// Folder where the built-in sample case lives (generated on first use): $XDG_CACHE_HOME or
 /// ~/.cache, then crownprep/sample-seed-1.
