@@ -1,0 +1,108 @@
+// `crownprep info FILE|DIR`: a JSON summary on stdout. A mesh file gives MeshInfo plus the
+// file, format and import warnings; a folder will give a DICOM series summary (not yet).
+// Adding a kind of input = one more branch in info_command() and one summarise_* function.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <OpenMesh/Core/System/omstream.hh>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "geometry/core/mesh_info.h"
+#include "geometry/io/mesh_io.h"
+
+namespace crownprep::cli {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+constexpr const char* kUsage =
+    "usage: crownprep info FILE|DIR\n"
+    "\n"
+    "Prints a JSON summary on stdout.\n"
+    "  FILE  a mesh (.stl .ply .obj .off .gltf .glb; no extension: the format is sniffed):\n"
+    "        counts, bounding box (mm), closedness, boundary loops, components, non-manifold\n"
+    "        and degenerate counts, Euler characteristic, area (mm^2), volume (mm^3, when\n"
+    "        closed), mean edge length (mm), and the repairs made while reading (warnings).\n"
+    "  DIR   a DICOM series folder (not available yet).\n"
+    "\n"
+    "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 failure.";
+
+ordered_json xyz(const Eigen::Vector3d& v) {
+    return ordered_json::array({v.x(), v.y(), v.z()});
+}
+
+/// "FILE: reason" unless the reason already starts with the file name.
+std::string with_file(const std::string& file, const std::string& reason) {
+    return reason.rfind(file + ":", 0) == 0 ? reason : file + ": " + reason;
+}
+
+ordered_json mesh_json(const std::string& file, geo::MeshFormat format, const geo::MeshInfo& info,
+                       const geo::Report& report) {
+    ordered_json j;
+    j["file"] = file;
+    j["format"] = geo::to_string(format);
+    j["vertices"] = info.vertices;
+    j["faces"] = info.faces;
+    j["edges"] = info.edges;
+    j["bounding_box_mm"] = {
+        {"min", xyz(info.box.min)}, {"max", xyz(info.box.max)}, {"size", xyz(info.box.size())}};
+    j["closed"] = info.closed;
+    j["boundary_edges"] = info.boundary_edges;
+    j["boundary_loops"] = info.boundary_loops;
+    j["components"] = info.components;
+    j["nonmanifold_edges"] = info.nonmanifold_edges;
+    j["nonmanifold_vertices"] = info.nonmanifold_vertices;
+    j["degenerate_faces"] = info.degenerate_faces;
+    j["euler_characteristic"] = info.euler_characteristic;
+    j["area_mm2"] = info.area_mm2;
+    j["volume_mm3"] = info.volume_mm3 ? ordered_json(*info.volume_mm3) : ordered_json(nullptr);
+    j["mean_edge_mm"] = info.mean_edge_mm;
+    j["warnings"] = report.warnings;
+    return j;
+}
+
+int summarise_mesh(const std::string& file) {
+    auto format = geo::mesh_format_for(file);
+    if (!format) return fail("info", with_file(file, format.error().message), kExitBadInput);
+    geo::Report report;
+    // OpenMesh prints "complex edge" per refused face; the counts are in the report already,
+    // and stderr must stay one line on failure.
+    omerr().disable();
+    auto mesh = geo::read_mesh(file, &report);
+    omerr().enable();
+    if (!mesh) return fail("info", with_file(file, mesh.error().message), kExitBadInput);
+    const geo::MeshInfo info = geo::analyze_mesh(*mesh);
+    std::puts(mesh_json(file, *format, info, report).dump(2).c_str());
+    return kExitOk;
+}
+
+int summarise_folder(const std::string& dir) {
+    return fail("info", dir + " is a folder; DICOM series summaries are not available yet",
+                kExitBadInput);
+}
+
+}  // namespace
+
+int info_command(const Args& args) {
+    auto parsed = parse_args(args, {}, {"--help"});
+    if (!parsed)
+        return fail("info", parsed.error().message + " (try 'crownprep info --help')", kExitUsage);
+    if (parsed->has("--help")) {
+        std::puts(kUsage);
+        return kExitOk;
+    }
+    if (parsed->positional.size() != 1)
+        return fail("info", "expected exactly one FILE or DIR (try 'crownprep info --help')",
+                    kExitUsage);
+    const std::string& target = parsed->positional[0];
+    std::error_code ec;
+    if (fs::is_directory(target, ec)) return summarise_folder(target);
+    if (!fs::exists(target, ec)) return fail("info", target + ": no such file", kExitBadInput);
+    return summarise_mesh(target);
+}
+
+}  // namespace crownprep::cli

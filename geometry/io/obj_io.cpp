@@ -1,0 +1,93 @@
+// Wavefront OBJ: vertices ("v x y z [w | r g b]") and faces ("f a b c ...", with a/t/n, a//n and
+// negative relative indices), fan-triangulated. Everything else (vt, vn, g, o, usemtl, s, l, p)
+// is skipped. Plus a writer.
+
+#include <cmath>
+#include <string>
+
+#include "geometry/io/mesh_io_detail.h"
+
+namespace crownprep::geo::io_detail {
+
+Result<MeshArrays> parse_obj(std::string_view bytes, Report& report) {
+    MeshArrays soup;
+    std::size_t pos = 0, line_no = 0, polygons = 0, short_faces = 0;
+    std::vector<std::uint32_t> poly;
+    while (pos < bytes.size()) {
+        std::size_t eol = bytes.find('\n', pos);
+        if (eol == std::string_view::npos) eol = bytes.size();
+        const std::string_view line = bytes.substr(pos, eol - pos);
+        pos = eol + 1;
+        ++line_no;
+        TokenScanner words(line);
+        const std::string_view w = words.next();
+        auto where = [&]() { return "line " + std::to_string(line_no) + ": "; };
+        if (w == "v") {
+            Eigen::Vector3d p;
+            for (int k = 0; k < 3; ++k) {
+                const std::string_view t = words.next();
+                if (!parse_double(t, p[k]))
+                    return make_error(ErrorCode::InvalidInput,
+                                      where() + "vertex " + std::to_string(soup.positions.size()) +
+                                          ": '" + std::string(t.substr(0, 32)) +
+                                          "' is not a number");
+            }
+            if (!p.allFinite())
+                return make_error(ErrorCode::InvalidInput,
+                                  where() + "vertex " + std::to_string(soup.positions.size()) +
+                                      " has a non-finite coordinate (NaN or Inf)");
+            soup.positions.push_back(p);
+        } else if (w == "f") {
+            poly.clear();
+            for (std::string_view t = words.next(); !t.empty(); t = words.next()) {
+                const std::string_view first = t.substr(0, t.find('/'));
+                long long idx = 0;
+                if (!parse_int(first, idx) || idx == 0)
+                    return make_error(
+                        ErrorCode::InvalidInput,
+                        where() + "bad face index '" + std::string(t.substr(0, 32)) + "'");
+                // 1-based; negative counts back from the last vertex read so far.
+                const long long n = static_cast<long long>(soup.positions.size());
+                const long long zero_based = idx > 0 ? idx - 1 : n + idx;
+                if (zero_based < 0 || zero_based >= n)
+                    return make_error(ErrorCode::InvalidInput,
+                                      where() + "face " + std::to_string(soup.triangles.size()) +
+                                          " refers to vertex " + std::to_string(idx) +
+                                          " but only " + std::to_string(n) +
+                                          " vertices precede it");
+                poly.push_back(static_cast<std::uint32_t>(zero_based));
+            }
+            if (poly.size() < 3) {
+                ++short_faces;
+                continue;
+            }
+            if (poly.size() > 3) ++polygons;
+            for (std::size_t j = 1; j + 1 < poly.size(); ++j)
+                soup.triangles.push_back({poly[0], poly[j], poly[j + 1]});
+        }
+    }
+    if (polygons) report.warn(std::to_string(polygons) + " polygons fan-triangulated");
+    if (short_faces)
+        report.warn(std::to_string(short_faces) + " faces with fewer than 3 vertices skipped");
+    return soup;
+}
+
+std::string obj_bytes(const MeshArrays& soup) {
+    std::string out = "# written by crownprep, units mm\n";
+    out.reserve(out.size() + 40 * soup.positions.size() + 24 * soup.triangles.size());
+    for (const auto& p : soup.positions) {
+        out += "v ";
+        append_number(out, p.x());
+        out += ' ';
+        append_number(out, p.y());
+        out += ' ';
+        append_number(out, p.z());
+        out += '\n';
+    }
+    for (const auto& t : soup.triangles)
+        out += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " +
+               std::to_string(t[2] + 1) + "\n";
+    return out;
+}
+
+}  // namespace crownprep::geo::io_detail
