@@ -47,6 +47,9 @@ if(CROWNPREP_BUILD_BENCHMARKS)
         add_executable(${bench_name} ${src} fixtures/fixtures.cpp)
         target_include_directories(${bench_name} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
         target_link_libraries(${bench_name} PRIVATE crownprep_geometry benchmark::benchmark)
+        target_compile_definitions(${bench_name} PRIVATE
+            CROWNPREP_TEST_DATA_DIR="${CROWNPREP_TEST_DATA_DIR}"
+            CROWNPREP_SHARED_DATA_DIR="${CROWNPREP_SHARED_DATA_DIR}")
         if(bench_name MATCHES "^gl_" AND CROWNPREP_BUILD_GUI)
             target_link_libraries(${bench_name} PRIVATE crownprep_gui)
         elseif(bench_name MATCHES "^gl_")

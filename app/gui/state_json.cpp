@@ -1,0 +1,56 @@
+#include "app/gui/state_json.h"
+
+#include <nlohmann/json.hpp>
+
+namespace crownprep::gui {
+
+namespace {
+nlohmann::json vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json pick_json(const Pick& p) {
+    return {{"point_mm", vec(p.point)}, {"object", p.object}, {"triangle", p.triangle},
+            {"pixel", {p.pixel.x, p.pixel.y}}, {"distance_mm", p.distance_mm}};
+}
+}  // namespace
+
+std::string state_to_json(const AppState& state, const glm::ivec2& window_size,
+                          const glm::ivec2& framebuffer_size) {
+    nlohmann::json j;
+    j["loaded"] = state.loaded_label;
+    j["case"] = state.case_file.string();
+    j["objects"] = nlohmann::json::array();
+    for (const auto& o : state.objects) {
+        j["objects"].push_back({{"name", o.name},
+                                {"source", o.source.string()},
+                                {"triangles", o.num_triangles},
+                                {"vertices", o.num_vertices},
+                                {"visible", o.visible},
+                                {"opacity", o.material.opacity},
+                                {"color", {o.material.color.r, o.material.color.g, o.material.color.b}},
+                                {"bounds_min_mm", vec(o.bounds.min)},
+                                {"bounds_max_mm", vec(o.bounds.max)}});
+    }
+    j["pick"] = state.last_pick ? pick_json(*state.last_pick) : nlohmann::json(nullptr);
+    j["picks"] = nlohmann::json::array();
+    for (const auto& p : state.picks) j["picks"].push_back(pick_json(p));
+    const auto& c = state.camera;
+    j["camera"] = {{"eye_mm", vec(glm::dvec3(c.eye()))},
+                   {"target_mm", vec(glm::dvec3(c.target()))},
+                   {"up", vec(glm::dvec3(c.up()))},
+                   {"fov_y_deg", glm::degrees(c.fov_y())},
+                   {"distance_mm", c.distance()}};
+    j["window"] = {{"width", window_size.x}, {"height", window_size.y},
+                   {"framebuffer_width", framebuffer_size.x}, {"framebuffer_height", framebuffer_size.y}};
+    j["clip"] = {{"enabled", state.clip.enabled}, {"axis", state.clip.axis},
+                 {"position", state.clip.position}, {"flip", state.clip.flip}};
+    j["errors"] = nlohmann::json::array();
+    j["warnings"] = nlohmann::json::array();
+    for (const auto& e : state.log.entries()) {
+        if (e.level == LogLevel::Error) j["errors"].push_back(e.text);
+        if (e.level == LogLevel::Warning) j["warnings"].push_back(e.text);
+    }
+    j["loading"] = state.job.running();
+    return j.dump(2) + "\n";
+}
+
+}  // namespace crownprep::gui

@@ -1,0 +1,660 @@
+// The interactive window.
+//
+// [SECTION] Scene snapshot and screenshots
+// [SECTION] Loading (worker thread) and adopting results
+// [SECTION] Commands (from panels, keys, drops and scripts)
+// [SECTION] Mouse and keyboard
+// [SECTION] The frame loop
+
+#include "app/gui/viewer.h"
+
+#include <epoxy/gl.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+
+#include "app/cli/commands.h"
+#include "app/gui/app_state.h"
+#include "app/gui/image_file.h"
+#include "app/gui/panels/panels.h"
+#include "app/gui/picking.h"
+#include "app/gui/state_json.h"
+#include "geometry/io/atomic_file.h"
+#include "render/gl/framebuffer.h"
+#include "render/gl/gl_check.h"
+#include "render/renderer.h"
+
+namespace crownprep::gui {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kFontPaths[] = {
+    CROWNPREP_ASSET_DIR "/fonts/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+};
+
+std::string g_glfw_error;
+void on_glfw_error(int code, const char* text) {
+    g_glfw_error = "GLFW error " + std::to_string(code) + ": " + (text ? text : "");
+}
+
+std::vector<fs::path> split_paths(const std::string& joined) {
+    std::vector<fs::path> out;
+    std::istringstream in(joined);
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty()) out.emplace_back(line);
+    return out;
+}
+
+std::string format_mm(const glm::dvec3& p) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "(%.4f, %.4f, %.4f) mm", p.x, p.y, p.z);
+    return buf;
+}
+
+class Viewer {
+public:
+    explicit Viewer(const ViewerOptions& options) : options_(options), script_(options.script) {}
+    ~Viewer();
+    int run();
+
+    void on_drop(int count, const char** paths) {
+        std::string joined;
+        for (int i = 0; i < count; ++i) joined += std::string(paths[i]) + "\n";
+        state_.queue(CommandKind::Open, joined);
+    }
+
+private:
+    bool init_window();
+    void init_imgui();
+    void frame();
+
+    render::RenderScene snapshot() const;
+    geo::Result<void> screenshot_view(const fs::path& path);
+    geo::Result<void> screenshot_window(const fs::path& path);
+
+    void start_load(const std::vector<fs::path>& paths);
+    void start_sample();
+    void adopt_load_result();
+    void fit(const std::string& object_name = {});
+
+    void run_commands();
+    bool run_script_step();
+    geo::Result<void> execute(const ScriptCommand& cmd);
+    void record_pick(const glm::dvec2& window_px, bool focus);
+
+    void handle_input();
+    glm::ivec2 framebuffer_size() const;
+    glm::ivec2 window_size() const;
+    glm::dvec2 window_to_framebuffer(const glm::dvec2& p) const;
+
+    ViewerOptions options_;
+    std::vector<ScriptCommand> script_;
+    std::size_t script_pos_ = 0;
+    int wait_frames_ = 0;
+    bool script_failed_ = false;
+    bool quit_ = false;
+    bool fit_after_load_ = true;
+
+    GLFWwindow* window_ = nullptr;
+    bool imgui_ready_ = false;
+    AppState state_;
+    PanelLayout layout_;
+    std::unique_ptr<render::Renderer> renderer_;
+    std::optional<render::gl::Framebuffer> view_fb_;
+    bool drag_in_view_ = false;
+    int drag_button_ = -1;
+    std::chrono::steady_clock::time_point last_frame_ = std::chrono::steady_clock::now();
+};
+
+Viewer::~Viewer() {
+    state_.job.cancel_and_join();
+    // GL objects die while the context is still current.
+    state_.objects.clear();
+    view_fb_.reset();
+    renderer_.reset();
+    if (imgui_ready_) {
+        ImGui_ImplOpenGL3_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+    }
+    if (window_) glfwDestroyWindow(window_);
+    glfwTerminate();
+}
+
+bool Viewer::init_window() {
+    glfwSetErrorCallback(on_glfw_error);
+    if (!glfwInit()) {
+        std::fprintf(stderr, "crownprep gui: cannot open a window (%s). Is there a display? Try xvfb-run, "
+                             "or 'crownprep render' for offscreen images.\n", g_glfw_error.c_str());
+        return false;
+    }
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_SAMPLES, 0);  // the 3D view has its own MSAA target
+    window_ = glfwCreateWindow(options_.width, options_.height, "crownprep", nullptr, nullptr);
+    if (!window_) {
+        std::fprintf(stderr, "crownprep gui: no OpenGL 3.3 core window (%s)\n", g_glfw_error.c_str());
+        return false;
+    }
+    glfwMakeContextCurrent(window_);
+    glfwSwapInterval(script_.empty() ? 1 : 0);
+    glfwSetWindowUserPointer(window_, this);
+    glfwSetDropCallback(window_, [](GLFWwindow* w, int count, const char** paths) {
+        static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_drop(count, paths);
+    });
+    return true;
+}
+
+void Viewer::init_imgui() {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;  // no imgui.ini in the user's folder
+    float xscale = 1.0f, yscale = 1.0f;
+    glfwGetWindowContentScale(window_, &xscale, &yscale);
+    layout_.scale = std::max(1.0f, xscale);
+    layout_.sidebar_width = 372.0f * layout_.scale;
+    layout_.status_height = 34.0f * layout_.scale;
+    bool font = false;
+    for (const char* path : kFontPaths) {
+        std::error_code ec;
+        if (!fs::exists(path, ec)) continue;
+        ImFontConfig cfg;
+        cfg.OversampleH = 3;
+        cfg.OversampleV = 2;
+        if (io.Fonts->AddFontFromFileTTF(path, 17.0f * layout_.scale, &cfg)) {
+            font = true;
+            state_.log.info(std::string("font: ") + path);
+            break;
+        }
+    }
+    if (!font) {
+        ImFontConfig cfg;
+        cfg.SizePixels = 13.0f * layout_.scale;
+        io.Fonts->AddFontDefault(&cfg);
+        state_.log.info("font: ImGui default (install fonts-dejavu-core for a nicer one)");
+    }
+    apply_theme(layout_.scale);
+    ImGui_ImplGlfw_InitForOpenGL(window_, true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+    imgui_ready_ = true;
+}
+
+// [SECTION] Scene snapshot and screenshots
+
+render::RenderScene Viewer::snapshot() const {
+    render::RenderScene scene;
+    scene.camera = state_.camera;
+    scene.background = state_.background;
+    scene.clip = state_.clip_plane();
+    for (const auto& o : state_.objects) scene.objects.push_back({o.gpu.get(), o.material, o.visible});
+    const float r = std::max(0.012f * state_.camera.scene_radius(), 0.03f);
+    for (std::size_t i = 0; i < state_.picks.size(); ++i) {
+        const bool last = i + 1 == state_.picks.size();
+        render::Marker m;
+        m.position = glm::vec3(state_.picks[i].point);
+        m.radius = last ? r : 0.75f * r;
+        m.color = last ? render::kMarkerBlue : glm::vec3(0.45f, 0.62f, 0.80f);
+        scene.markers.push_back(m);
+    }
+    return scene;
+}
+
+geo::Result<void> Viewer::screenshot_view(const fs::path& path) {
+    const glm::ivec2 size = framebuffer_size();
+    auto pixels = renderer_->render_rgba(snapshot(), size, 8);
+    if (!pixels) return pixels.error();
+    return write_png(path, *pixels, size.x, size.y);
+}
+
+geo::Result<void> Viewer::screenshot_window(const fs::path& path) {
+    // Called after the UI is drawn and before the swap: the back buffer holds the whole window.
+    const glm::ivec2 size = framebuffer_size();
+    std::vector<std::uint8_t> pixels(static_cast<std::size_t>(size.x) * size.y * 4);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, size.x, size.y, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+    const std::size_t row = static_cast<std::size_t>(size.x) * 4;
+    std::vector<std::uint8_t> flipped(pixels.size());
+    for (int y = 0; y < size.y; ++y)
+        std::memcpy(flipped.data() + static_cast<std::size_t>(y) * row,
+                    pixels.data() + static_cast<std::size_t>(size.y - 1 - y) * row, row);
+    for (std::size_t i = 3; i < flipped.size(); i += 4) flipped[i] = 255;
+    return write_png(path, flipped, size.x, size.y);
+}
+
+// [SECTION] Loading (worker thread) and adopting results
+
+void Viewer::start_load(const std::vector<fs::path>& paths) {
+    if (paths.empty()) return;
+    if (state_.job.running()) {
+        state_.log.warn("still loading: wait for it or cancel it, then open again");
+        return;
+    }
+    std::string title = "Opening " + (paths.size() == 1 ? paths[0].filename().string()
+                                                         : std::to_string(paths.size()) + " files");
+    state_.log.info(title);
+    state_.job.start(title, [paths](const geo::Progress& p) { return load_paths(paths, p); });
+}
+
+void Viewer::start_sample() {
+    if (state_.job.running()) {
+        state_.log.warn("still loading: wait for it or cancel it, then open again");
+        return;
+    }
+    state_.log.info("Opening the built-in sample case");
+    state_.job.start("Preparing the sample case", [](const geo::Progress& p) -> geo::Result<LoadOutcome> {
+        p.report(0.02, "generating the sample (first run only)");
+        std::string file = cli::ensure_default_sample();
+        if (file.empty())
+            return geo::make_error(geo::ErrorCode::NotFound,
+                                   "the built-in sample case could not be prepared (see the terminal); "
+                                   "open a case or mesh instead");
+        if (p.cancelled()) return geo::make_error(geo::ErrorCode::Cancelled, "loading cancelled");
+        return load_paths({fs::path(file)}, p);
+    });
+}
+
+void Viewer::adopt_load_result() {
+    if (state_.job.running() || !state_.job.has_result()) return;
+    auto result = state_.job.take_result();
+    if (!result) return;
+    if (!*result) {
+        const auto& e = result->error();
+        if (e.code == geo::ErrorCode::Cancelled) state_.log.info("loading cancelled; the scene is unchanged");
+        else state_.log.error(e.message);
+        if (e.code != geo::ErrorCode::Cancelled && script_pos_ > 0) script_failed_ = true;
+        return;
+    }
+    LoadOutcome& out = **result;
+    for (const auto& w : out.report.warnings) state_.log.warn(w);
+    if (out.replace_scene) {
+        state_.objects.clear();
+        state_.picks.clear();
+        state_.last_pick.reset();
+        state_.loaded_label = out.label;
+        state_.case_file = out.case_file;
+    } else {
+        state_.loaded_label = state_.objects.empty() ? out.label : state_.loaded_label + " + " + out.label;
+    }
+    const bool is_case = !out.case_file.empty();
+    for (auto& lo : out.objects) {
+        ViewObject o;
+        o.name = lo.name;
+        o.source = lo.source;
+        o.num_vertices = lo.gpu.num_vertices();
+        o.num_triangles = lo.gpu.num_triangles();
+        o.bounds = geo::bounding_box(*lo.mesh);
+        o.mesh = lo.mesh;
+        o.bvh = lo.bvh;
+        o.material.color = lo.color;
+        o.material.gloss = lo.is_soft_tissue ? 0.35f : 0.62f;
+        o.material.specular = lo.is_soft_tissue ? 0.22f : 0.50f;
+        // A case opens on the scan; the other meshes are listed, one click away.
+        o.visible = !is_case || lo.is_soft_tissue;
+        o.gpu = std::make_unique<render::MeshRenderable>(std::move(lo.gpu));
+        state_.log.info("loaded " + o.name + ": " + std::to_string(o.num_triangles) + " triangles");
+        state_.objects.push_back(std::move(o));
+    }
+    if (fit_after_load_ || out.replace_scene) fit();
+}
+
+void Viewer::fit(const std::string& object_name) {
+    geo::BoundingBox b;
+    if (!object_name.empty()) {
+        for (const auto& o : state_.objects)
+            if (o.name == object_name) b.extend(o.bounds);
+    } else {
+        b = state_.scene_bounds();
+    }
+    if (b.empty()) return;
+    const Eigen::Vector3d c = b.center();
+    state_.camera.fit(glm::vec3(c.x(), c.y(), c.z()), static_cast<float>(0.5 * b.size().norm()));
+    // Keep near/far planes for the whole scene even when framing one object.
+    geo::BoundingBox all = state_.scene_bounds();
+    state_.camera.set_scene_radius(std::max(state_.camera.scene_radius(),
+                                            static_cast<float>(0.5 * all.size().norm())));
+}
+
+// [SECTION] Commands (from panels, keys, drops and scripts)
+
+void Viewer::run_commands() {
+    auto pending = std::move(state_.pending);
+    state_.pending.clear();
+    for (const auto& cmd : pending) {
+        try {
+            switch (cmd.kind) {
+                case CommandKind::Open: start_load(split_paths(cmd.arg)); break;
+                case CommandKind::OpenSample: start_sample(); break;
+                case CommandKind::Fit: fit(cmd.arg); break;
+                case CommandKind::SetView:
+                    if (auto v = render::parse_named_view(cmd.arg)) state_.camera.set_view(*v);
+                    break;
+                case CommandKind::ClearPicks:
+                    state_.picks.clear();
+                    state_.last_pick.reset();
+                    break;
+                case CommandKind::Screenshot:
+                case CommandKind::ScreenshotWindow: {
+                    auto r = cmd.kind == CommandKind::Screenshot ? screenshot_view(cmd.arg) : screenshot_window(cmd.arg);
+                    if (r) state_.log.info("screenshot saved: " + cmd.arg);
+                    else state_.log.error(r.error().message);
+                    break;
+                }
+            }
+        } catch (const std::exception& e) {  // one command fails, the app keeps running
+            state_.log.error(std::string("command failed: ") + e.what());
+        }
+    }
+}
+
+void Viewer::record_pick(const glm::dvec2& window_px, bool focus) {
+    const glm::dvec2 px = window_to_framebuffer(window_px);
+    auto pick = pick_surface(state_, px, framebuffer_size());
+    if (!pick) {
+        if (focus) state_.log.info("double-click on a surface to centre the view there");
+        return;
+    }
+    pick->pixel = window_px;
+    state_.last_pick = *pick;
+    state_.picks.push_back(*pick);
+    if (state_.picks.size() > 64) state_.picks.erase(state_.picks.begin());
+    if (focus) state_.camera.focus(glm::vec3(pick->point));
+    state_.log.info("pick " + format_mm(pick->point) + " on " + pick->object);
+}
+
+geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
+    const auto& a = cmd.args;
+    auto num = [&](std::size_t i) -> double {
+        try {
+            return std::stod(a.at(i));
+        } catch (...) {
+            return std::nan("");
+        }
+    };
+    auto bad = [&](const std::string& why) {
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               "script line " + std::to_string(cmd.line) + ": " + cmd.verb + ": " + why);
+    };
+    auto find = [&](const std::string& name) -> ViewObject* {
+        for (auto& o : state_.objects)
+            if (o.name == name) return &o;
+        return nullptr;
+    };
+    if (cmd.verb == "size") {
+        const double w = num(0), h = num(1);
+        if (!(w >= 64 && h >= 64 && w <= 8192 && h <= 8192)) return bad("size must be 64..8192");
+        glfwSetWindowSize(window_, static_cast<int>(w), static_cast<int>(h));
+        wait_frames_ = 3;
+    } else if (cmd.verb == "open") {
+        std::vector<fs::path> paths(a.begin(), a.end());
+        start_load(paths);
+    } else if (cmd.verb == "sample") {
+        start_sample();
+    } else if (cmd.verb == "view") {
+        auto v = render::parse_named_view(a[0]);
+        if (!v) return bad("unknown view '" + a[0] + "' (iso, occlusal, buccal, lingual, mesial, distal)");
+        state_.camera.set_view(*v);
+    } else if (cmd.verb == "fit") {
+        fit();
+    } else if (cmd.verb == "orbit") {
+        const double y = num(0), p = num(1);
+        if (!std::isfinite(y) || !std::isfinite(p)) return bad("expects two angles in degrees");
+        state_.camera.orbit(glm::radians(static_cast<float>(y)), glm::radians(static_cast<float>(p)));
+    } else if (cmd.verb == "zoom") {
+        const double f = num(0);
+        if (!(f > 0.01 && f < 100)) return bad("factor must be in (0.01, 100)");
+        state_.camera.zoom(static_cast<float>(f));
+    } else if (cmd.verb == "pick" || cmd.verb == "focus") {
+        const double x = num(0), y = num(1);
+        if (!std::isfinite(x) || !std::isfinite(y)) return bad("expects pixel coordinates X Y");
+        record_pick({x, y}, cmd.verb == "focus");
+    } else if (cmd.verb == "clip") {
+        if (a[0] == "off") {
+            state_.clip.enabled = false;
+            return {};
+        }
+        const int axis = a[0] == "x" ? 0 : a[0] == "y" ? 1 : a[0] == "z" ? 2 : -1;
+        if (axis < 0) return bad("expects off, x, y or z");
+        state_.clip.enabled = true;
+        state_.clip.axis = axis;
+        if (a.size() > 1) {
+            const double pos = num(1);
+            if (!(pos >= 0 && pos <= 1)) return bad("position must be in [0, 1]");
+            state_.clip.position = static_cast<float>(pos);
+        }
+        state_.clip.flip = a.size() > 2 && a[2] == "flip";
+    } else if (cmd.verb == "visible" || cmd.verb == "opacity" || cmd.verb == "color") {
+        ViewObject* o = find(a[0]);
+        if (!o) return bad("no object named '" + a[0] + "'");
+        if (cmd.verb == "visible") o->visible = a[1] != "0" && a[1] != "off" && a[1] != "false";
+        if (cmd.verb == "opacity") {
+            const double v = num(1);
+            if (!(v >= 0 && v <= 1)) return bad("opacity must be in [0, 1]");
+            o->material.opacity = static_cast<float>(v);
+        }
+        if (cmd.verb == "color") {
+            glm::vec3 c(num(1), num(2), num(3));
+            if (!(c.r >= 0 && c.r <= 1 && c.g >= 0 && c.g <= 1 && c.b >= 0 && c.b <= 1))
+                return bad("colour components must be in [0, 1]");
+            o->material.color = c;
+        }
+    } else if (cmd.verb == "screenshot") {
+        auto r = screenshot_view(a[0]);
+        if (!r) return r;
+        state_.log.info("screenshot saved: " + a[0]);
+    } else if (cmd.verb == "screenshot-window") {
+        state_.queue(CommandKind::ScreenshotWindow, a[0]);  // taken after the UI is drawn
+    } else if (cmd.verb == "state") {
+        auto r = geo::write_text_atomically(a[0], state_to_json(state_, window_size(), framebuffer_size()));
+        if (!r) return r;
+    } else if (cmd.verb == "wait") {
+        const double n = num(0);
+        if (!(n >= 0 && n <= 100000)) return bad("frame count must be 0..100000");
+        wait_frames_ = static_cast<int>(n);
+    } else if (cmd.verb == "quit") {
+        quit_ = true;
+    }
+    return {};
+}
+
+bool Viewer::run_script_step() {
+    if (script_pos_ >= script_.size()) return false;
+    if (state_.job.running() || state_.job.has_result()) return true;  // wait for loads
+    if (wait_frames_ > 0) {
+        --wait_frames_;
+        return true;
+    }
+    const ScriptCommand& cmd = script_[script_pos_++];
+    try {
+        auto r = execute(cmd);
+        if (!r) {
+            state_.log.error(r.error().message);
+            std::fprintf(stderr, "crownprep gui: %s\n", r.error().message.c_str());
+            script_failed_ = true;
+        }
+    } catch (const std::exception& e) {
+        state_.log.error(std::string("script command failed: ") + e.what());
+        script_failed_ = true;
+    }
+    return true;
+}
+
+// [SECTION] Mouse and keyboard
+
+glm::ivec2 Viewer::framebuffer_size() const {
+    int w = 1, h = 1;
+    glfwGetFramebufferSize(window_, &w, &h);
+    return {std::max(w, 1), std::max(h, 1)};
+}
+
+glm::ivec2 Viewer::window_size() const {
+    int w = 1, h = 1;
+    glfwGetWindowSize(window_, &w, &h);
+    return {std::max(w, 1), std::max(h, 1)};
+}
+
+glm::dvec2 Viewer::window_to_framebuffer(const glm::dvec2& p) const {
+    const glm::dvec2 ratio = glm::dvec2(framebuffer_size()) / glm::dvec2(window_size());
+    return p * ratio;
+}
+
+void Viewer::handle_input() {
+    ImGuiIO& io = ImGui::GetIO();
+    const glm::ivec2 fb = framebuffer_size();
+    for (int b = 0; b < 3; ++b)
+        if (ImGui::IsMouseClicked(b) && !io.WantCaptureMouse) {
+            drag_in_view_ = true;
+            drag_button_ = b;
+        }
+    if (drag_in_view_ && drag_button_ >= 0) {
+        const ImVec2 d = io.MouseDelta;
+        const bool dragging = io.MouseDragMaxDistanceSqr[drag_button_] > 9.0f;
+        if (dragging && (d.x != 0.0f || d.y != 0.0f)) {
+            if (drag_button_ == 0 && !io.KeyShift) state_.camera.orbit(-0.008f * d.x, -0.008f * d.y);
+            else state_.camera.pan(d.x, d.y, static_cast<float>(window_size().y));
+        }
+        if (ImGui::IsMouseReleased(drag_button_)) {
+            if (drag_button_ == 0 && !dragging) record_pick({io.MousePos.x, io.MousePos.y}, false);
+            drag_in_view_ = false;
+            drag_button_ = -1;
+        }
+    }
+    if (!io.WantCaptureMouse) {
+        if (ImGui::IsMouseDoubleClicked(0)) record_pick({io.MousePos.x, io.MousePos.y}, true);
+        if (io.MouseWheel != 0.0f) state_.camera.zoom(std::pow(0.87f, io.MouseWheel));
+    }
+    (void)fb;
+    if (!io.WantCaptureKeyboard) {
+#if IMGUI_VERSION_NUM >= 18700
+        const bool key_f = ImGui::IsKeyPressed(ImGuiKey_F, false);
+        const bool key_f12 = ImGui::IsKeyPressed(ImGuiKey_F12, false);
+#else
+        const bool key_f = ImGui::IsKeyPressed(GLFW_KEY_F, false);
+        const bool key_f12 = ImGui::IsKeyPressed(GLFW_KEY_F12, false);
+#endif
+        if (key_f) state_.queue(CommandKind::Fit);
+        if (key_f12) {
+            char name[64];
+            std::time_t now = std::time(nullptr);
+            std::strftime(name, sizeof name, "crownprep-%Y%m%d-%H%M%S.png", std::localtime(&now));
+            state_.queue(CommandKind::Screenshot, name);
+        }
+    }
+}
+
+// [SECTION] The frame loop
+
+void Viewer::frame() {
+    const bool scripted = script_pos_ < script_.size();
+    const bool busy = scripted || state_.job.running() || drag_in_view_ || state_.job.has_result();
+    if (busy) glfwPollEvents();
+    else glfwWaitEventsTimeout(0.25);  // idle: no busy loop, still wakes for input at once
+
+    adopt_load_result();
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    handle_input();
+    sidebar_panel(state_, layout_);
+    status_bar(state_, layout_);
+    log_panel(state_, layout_);
+    progress_overlay(state_, layout_);
+    ImGui::Render();
+
+    // Window screenshots must see this frame's UI: run them after drawing.
+    std::vector<UiCommand> after_draw;
+    for (auto it = state_.pending.begin(); it != state_.pending.end();) {
+        if (it->kind == CommandKind::ScreenshotWindow) {
+            after_draw.push_back(*it);
+            it = state_.pending.erase(it);
+        } else {
+            ++it;
+        }
+    }
+    run_commands();
+    run_script_step();
+    for (auto it = state_.pending.begin(); it != state_.pending.end();) {
+        if (it->kind == CommandKind::ScreenshotWindow) {
+            after_draw.push_back(*it);
+            it = state_.pending.erase(it);
+        } else {
+            ++it;
+        }
+    }
+
+    const glm::ivec2 fb = framebuffer_size();
+    if (!view_fb_) {
+        auto f = render::gl::Framebuffer::create(fb.x, fb.y, 4);
+        if (f) view_fb_ = std::move(*f);
+        else state_.log.error(f.error().message);
+    } else if (auto r = view_fb_->resize(fb.x, fb.y); !r) {
+        state_.log.error(r.error().message);
+    }
+    if (view_fb_) {
+        view_fb_->bind_for_drawing();
+        renderer_->draw(snapshot(), fb);
+        view_fb_->blit_to(0, fb.x, fb.y);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, fb.x, fb.y);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    for (const auto& cmd : after_draw) {
+        auto r = screenshot_window(cmd.arg);
+        if (r) state_.log.info("window screenshot saved: " + cmd.arg);
+        else {
+            state_.log.error(r.error().message);
+            script_failed_ = true;
+        }
+    }
+    glfwSwapBuffers(window_);
+
+    const auto now = std::chrono::steady_clock::now();
+    const float dt = std::chrono::duration<float>(now - last_frame_).count();
+    last_frame_ = now;
+    state_.frame_ms = 1000.0f * dt;
+    if (dt > 0) state_.fps = state_.fps == 0.0f ? 1.0f / dt : 0.9f * state_.fps + 0.1f / dt;
+}
+
+int Viewer::run() {
+    if (!init_window()) return cli::kExitFailure;
+    init_imgui();
+    auto renderer = render::Renderer::create();
+    if (!renderer) {
+        std::fprintf(stderr, "crownprep gui: %s\n", renderer.error().message.c_str());
+        return cli::kExitFailure;
+    }
+    renderer_ = std::move(*renderer);
+    state_.log.info("OpenGL: " + render::gl::context_description());
+    state_.camera.set_view(render::NamedView::Iso);
+    if (!options_.open.empty()) start_load(options_.open);
+    else if (options_.open_sample) start_sample();
+
+    while (!quit_ && !glfwWindowShouldClose(window_)) frame();
+    state_.job.cancel_and_join();
+    return script_failed_ ? cli::kExitFailure : cli::kExitOk;
+}
+
+}  // namespace
+
+int run_viewer(const ViewerOptions& options) {
+    Viewer viewer(options);
+    return viewer.run();
+}
+
+}  // namespace crownprep::gui

@@ -1,0 +1,4 @@
+#version 330 core
+uniform vec4 u_color;  // sRGB + alpha
+out vec4 frag_color;
+void main() { frag_color = u_color; }
