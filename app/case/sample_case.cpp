@@ -118,7 +118,7 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
     if (auto r = geo::write_mesh(tmp / "tooth_truth.stl", anatomy->tooth); !r) return cleanup_on_error(r.error());
     if (auto r = geo::write_mesh(tmp / "scan.stl", *scan); !r) return cleanup_on_error(r.error());
     geo::DicomWriteOptions dicom_options;
-    dicom_options.seed = seed;
+    dicom_options.uid_seed = seed + 1;  // deterministic UIDs: same seed, same files
     if (auto r = geo::write_dicom_series(tmp / "cbct", *volume, dicom_options); !r)
         return cleanup_on_error(r.error());
 
