@@ -6,6 +6,6 @@ target_include_directories(crownprep_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(crownprep_geometry PUBLIC cxx_std_20)
 target_compile_definitions(crownprep_geometry PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(crownprep_geometry
-    PUBLIC Eigen3::Eigen OpenMeshCore Threads::Threads
+    PUBLIC Eigen3::Eigen OpenMeshCore OpenMeshTools Threads::Threads
     PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB nlohmann_json::nlohmann_json gdcmMSFF gdcmDSED gdcmCommon)
 crownprep_set_warnings(crownprep_geometry)

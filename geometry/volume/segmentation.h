@@ -1,0 +1,61 @@
+#pragma once
+// Segmentation of one tooth from a CT/CBCT volume (stage 3 "reconstruct"): threshold, connected
+// component at a seed, morphological opening against bridges to bone or neighbours, optional pulp
+// fill, then the iso-surface of the ORIGINAL grey values inside the mask, so the surface keeps
+// sub-voxel accuracy instead of following voxel faces.
+
+#include <Eigen/Core>
+
+#include <cstddef>
+
+#include "geometry/core/mesh.h"
+#include "geometry/core/progress.h"
+#include "geometry/core/report.h"
+#include "geometry/core/result.h"
+#include "geometry/volume/volume.h"
+
+namespace crownprep::geo {
+
+struct SegmentationOptions {
+    /// Threshold and iso-value (HU): dentin/enamel above, PDL, bone and pulp below. 1200 puts the
+    /// surface where the sample phantom's partial-volume model puts the true boundary (see
+    /// reconstruct tests); real CBCT bone can reach it, hence the opening.
+    double iso_hu = 1200.0;
+    int connectivity = 6;          ///< 6 (faces) or 26 (faces, edges, corners) for the tooth component
+    /// Radius (voxels) of the ball of the morphological opening that cuts thin bridges to bone or
+    /// to neighbouring teeth; 0: none. Features thinner than about 2·r+1 voxels are removed too.
+    int opening_radius_vox = 1;
+    bool fill_pulp = true;         ///< fill enclosed cavities (the pulp); false keeps them as inner surfaces
+    double seed_search_mm = 3.0;   ///< a seed below the threshold moves to the nearest voxel above within this
+    int smooth_iterations = 0;     ///< Taubin λ|μ iterations after extraction; 0: none
+    std::size_t target_faces = 0;  ///< decimate to this many faces; 0: keep all
+    int threads = 0;               ///< iso-surface threads (0: all cores)
+};
+
+/// Segments the tooth under `seed_patient_mm` and returns its closed surface in patient mm,
+/// outward normals. Steps: voxels >= iso_hu; the connected component containing the seed (a seed
+/// voxel below the threshold moves to the nearest voxel above within seed_search_mm, reported);
+/// opening by a ball of opening_radius_vox, keeping the component nearest the seed; enclosed
+/// background filled (fill_pulp) or kept; crop to the component's box + 2 voxels; grey values kept
+/// in the mask, clamped below iso_hu in the one-voxel shell around it (so other bright structures
+/// cut off by the opening stay out but the boundary keeps its sub-voxel position), air elsewhere;
+/// extract_iso_surface at iso_hu; the largest closed component (plus, when the pulp is kept, the
+/// inner cavity surfaces inside it); optional Taubin smoothing and decimation.
+/// \param volume  validated CT volume (HU).
+/// \param seed_patient_mm  a point inside the tooth (mm, patient frame).
+/// Errors: InvalidInput (invalid volume or options, seed outside the volume, "seed (x, y, z) is
+/// not on a tooth: nearest voxel above 1200 HU is N mm away", nothing left after the opening),
+/// SolverFailed (no closed surface came out), Cancelled.
+[[nodiscard]] Result<TriMesh> segment_tooth(const Volume& volume, const Eigen::Vector3d& seed_patient_mm,
+                                            const SegmentationOptions& options, const Progress& progress = {},
+                                            Report* report = nullptr);
+
+/// A seed for segment_tooth when the user gave none: the voxel nearest to the centroid of the
+/// largest connected component of voxels >= iso_hu (that lies in the component), in patient mm.
+/// \param connectivity  6 or 26.
+/// Errors: InvalidInput (invalid volume, connectivity), NotFound (no voxel >= iso_hu), Cancelled.
+[[nodiscard]] Result<Eigen::Vector3d> largest_component_seed(const Volume& volume, double iso_hu,
+                                                             int connectivity = 6,
+                                                             const Progress& progress = {});
+
+}  // namespace crownprep::geo

@@ -1,0 +1,262 @@
+#include "geometry/volume/segmentation.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include "geometry/core/mesh_info.h"
+#include "geometry/sample/cbct_phantom.h"
+#include "geometry/sample/molar.h"
+#include "geometry/spatial/bvh.h"
+
+#include <chrono>
+#include <cstdio>
+
+namespace crownprep::geo {
+namespace {
+
+/// A volume of HU = clamp(1200 - 2000 * sdf(x), 40, 1700): the 1200 HU iso-surface is exactly
+/// sdf = 0, dentin-like inside, pulp/PDL-like outside. 0.25 mm voxels, slightly rotated.
+Volume sdf_volume(const std::function<double(const Eigen::Vector3d&)>& sdf, int n = 56) {
+    VoxelGrid g;
+    g.dims = {n, n, n};
+    g.spacing_mm = Eigen::Vector3d::Constant(0.25);
+    g.direction = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
+    g.origin_mm = -(g.direction * Eigen::Vector3d::Constant(0.25 * (n - 1) / 2.0));  // centred at 0
+    auto v = make_volume(g, 0);
+    EXPECT_TRUE(v);
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const double d = sdf(g.voxel_to_patient(Eigen::Vector3d(i, j, k)));
+                v->at(i, j, k) = std::int16_t(std::lround(std::clamp(1200.0 - 2000.0 * d, 40.0, 1700.0)));
+            }
+    return std::move(*v);
+}
+
+double sphere_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
+
+TEST(SegmentTooth, SphereIsClosedWithTheRightVolume) {
+    const Volume vol = sdf_volume([](const Eigen::Vector3d& p) { return p.norm() - 4.0; });
+    Report rep;
+    auto m = segment_tooth(vol, Eigen::Vector3d(0.5, 0.2, -0.3), {}, {}, &rep);
+    ASSERT_TRUE(m) << m.error().message;
+    const MeshInfo info = analyze_mesh(*m);
+    EXPECT_TRUE(info.closed);
+    EXPECT_EQ(info.components, 1u);
+    EXPECT_EQ(info.nonmanifold_vertices, 0u);
+    ASSERT_TRUE(info.volume_mm3);
+    EXPECT_NEAR(*info.volume_mm3, sphere_volume(4.0), 0.01 * sphere_volume(4.0));
+    double worst = 0;
+    for (auto v : m->vertices()) worst = std::max(worst, std::abs(to_eigen(m->point(v)).norm() - 4.0));
+    EXPECT_LT(worst, 0.02);
+}
+
+TEST(SegmentTooth, OpeningSeparatesTwoSpheresJoinedByABridge) {
+    // Two spheres of 3 mm, centres 7 mm apart, joined by a rod of radius 0.3 mm (2.4 voxels wide).
+    const Eigen::Vector3d a(-3.5, 0, 0), b(3.5, 0, 0);
+    auto sdf = [&](const Eigen::Vector3d& p) {
+        const double rod = std::max(std::hypot(p.y(), p.z()) - 0.3, std::abs(p.x()) - 3.5);
+        return std::min({(p - a).norm() - 3.0, (p - b).norm() - 3.0, rod});
+    };
+    const Volume vol = sdf_volume(sdf, 64);
+    SegmentationOptions joined;
+    joined.opening_radius_vox = 0;
+    auto both = segment_tooth(vol, a, joined);
+    ASSERT_TRUE(both) << both.error().message;
+    EXPECT_GT(*analyze_mesh(*both).volume_mm3, 1.9 * sphere_volume(3.0));
+
+    SegmentationOptions cut;
+    cut.opening_radius_vox = 2;
+    Report rep;
+    auto one = segment_tooth(vol, a, cut, {}, &rep);
+    ASSERT_TRUE(one) << one.error().message;
+    const MeshInfo info = analyze_mesh(*one);
+    EXPECT_TRUE(info.closed);
+    EXPECT_EQ(info.components, 1u);
+    EXPECT_NEAR(*info.volume_mm3, sphere_volume(3.0), 0.03 * sphere_volume(3.0));
+    EXPECT_LT(bounding_box(*one).max.x(), 0.5);  // nothing of the other sphere
+    EXPECT_FALSE(rep.empty());                   // the opening says what it removed
+}
+
+TEST(SegmentTooth, SeedOffTheToothIsAClearError) {
+    const Volume vol = sdf_volume([](const Eigen::Vector3d& p) { return p.norm() - 2.0; });
+    auto r = segment_tooth(vol, Eigen::Vector3d(5.5, 0, 0), {});
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::InvalidInput);
+    EXPECT_NE(r.error().message.find("is not on a tooth: nearest voxel above 1200 HU is 3.5"), std::string::npos)
+        << r.error().message;
+
+    auto outside = segment_tooth(vol, Eigen::Vector3d(100, 0, 0), {});
+    ASSERT_FALSE(outside);
+    EXPECT_EQ(outside.error().code, ErrorCode::InvalidInput);
+
+    // Within seed_search_mm the seed snaps to the tooth, with a warning.
+    Report rep;
+    auto near = segment_tooth(vol, Eigen::Vector3d(3.0, 0, 0), {}, {}, &rep);
+    ASSERT_TRUE(near) << near.error().message;
+    ASSERT_FALSE(rep.empty());
+    EXPECT_NE(rep.warnings[0].find("moved"), std::string::npos);
+
+    SegmentationOptions bad;
+    bad.connectivity = 7;
+    EXPECT_EQ(segment_tooth(vol, Eigen::Vector3d::Zero(), bad).error().code, ErrorCode::InvalidInput);
+}
+
+TEST(SegmentTooth, PulpFilledOrKept) {
+    // Hollow sphere: dentin shell between r = 2 and r = 4.5, pulp inside.
+    auto sdf = [](const Eigen::Vector3d& p) { return std::max(p.norm() - 4.5, 2.0 - p.norm()); };
+    const Volume vol = sdf_volume(sdf, 56);
+    const Eigen::Vector3d seed(3.2, 0, 0);
+    auto filled = segment_tooth(vol, seed, {});
+    ASSERT_TRUE(filled) << filled.error().message;
+    const MeshInfo f = analyze_mesh(*filled);
+    EXPECT_TRUE(f.closed);
+    EXPECT_EQ(f.components, 1u);
+    EXPECT_NEAR(*f.volume_mm3, sphere_volume(4.5), 0.01 * sphere_volume(4.5));
+
+    SegmentationOptions keep;
+    keep.fill_pulp = false;
+    Report rep;
+    auto kept = segment_tooth(vol, seed, keep, {}, &rep);
+    ASSERT_TRUE(kept) << kept.error().message;
+    const MeshInfo k = analyze_mesh(*kept);
+    EXPECT_TRUE(k.closed);
+    EXPECT_EQ(k.components, 2u);
+    const double shell = sphere_volume(4.5) - sphere_volume(2.0);
+    EXPECT_NEAR(*k.volume_mm3, shell, 0.015 * shell);
+}
+
+TEST(SegmentTooth, SmoothingAndDecimationOptions) {
+    const Volume vol = sdf_volume([](const Eigen::Vector3d& p) { return p.norm() - 4.0; });
+    SegmentationOptions opt;
+    opt.smooth_iterations = 5;
+    opt.target_faces = 2000;
+    auto m = segment_tooth(vol, Eigen::Vector3d::Zero(), opt);
+    ASSERT_TRUE(m) << m.error().message;
+    const MeshInfo info = analyze_mesh(*m);
+    EXPECT_LE(info.faces, 2000u);
+    EXPECT_TRUE(info.closed);
+    EXPECT_NEAR(*info.volume_mm3, sphere_volume(4.0), 0.03 * sphere_volume(4.0));
+}
+
+TEST(LargestComponentSeed, PicksTheBiggerObject) {
+    const Eigen::Vector3d a(-3.5, 0, 0), b(3.0, 0, 0);
+    const Volume vol = sdf_volume(
+        [&](const Eigen::Vector3d& p) { return std::min((p - a).norm() - 1.5, (p - b).norm() - 2.5); }, 64);
+    auto s = largest_component_seed(vol, 1200.0);
+    ASSERT_TRUE(s) << s.error().message;
+    EXPECT_LT((*s - b).norm(), 0.3);
+    auto none = largest_component_seed(vol, 3000.0);
+    ASSERT_FALSE(none);
+    EXPECT_EQ(none.error().code, ErrorCode::NotFound);
+}
+
+// ---- The sample CBCT: reconstruction against the known tooth ----------------------------------
+
+struct SampleCase {
+    MolarAnatomy anatomy;
+    Eigen::Isometry3d scan_to_ct = Eigen::Isometry3d::Identity();
+    Volume cbct;
+    TriMesh truth_ct;  ///< the true outer tooth surface in the CT frame
+    Eigen::Vector3d seed_ct = Eigen::Vector3d::Zero();
+};
+
+const SampleCase& sample_case() {
+    static const SampleCase c = [] {
+        SampleCase s;
+        auto a = make_molar(molar_params_from_seed(1));
+        EXPECT_TRUE(a) << a.error().message;
+        s.anatomy = std::move(*a);
+        s.scan_to_ct.translate(Eigen::Vector3d(12.0, -30.0, 55.0));
+        s.scan_to_ct.rotate(Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d(0.4, 1.0, -0.3).normalized()));
+        auto v = synthesize_cbct(s.anatomy, s.scan_to_ct);
+        EXPECT_TRUE(v) << v.error().message;
+        s.cbct = std::move(*v);
+        s.truth_ct = s.anatomy.tooth;
+        for (auto vh : s.truth_ct.vertices())
+            s.truth_ct.set_point(vh, to_point(s.scan_to_ct * to_eigen(s.truth_ct.point(vh))));
+        s.seed_ct = s.scan_to_ct * (s.anatomy.axis_origin + 3.0 * s.anatomy.axis_direction);
+        return s;
+    }();
+    return c;
+}
+
+struct SurfaceError {
+    double mean_mm = 0, max_mm = 0;            ///< symmetric: both directions pooled / worst
+    double mean_to_truth = 0, mean_from_truth = 0;
+    double volume_rel = 0;                     ///< (reconstructed - true) / true
+};
+
+SurfaceError surface_error(const TriMesh& recon, const TriMesh& truth) {
+    const TriangleBvh to_truth(truth), to_recon(recon);
+    SurfaceError e;
+    double s1 = 0, s2 = 0;
+    for (auto v : recon.vertices()) {
+        const double d = to_truth.closest_point(to_eigen(recon.point(v)))->distance;
+        s1 += d;
+        e.max_mm = std::max(e.max_mm, d);
+    }
+    for (auto v : truth.vertices()) {
+        const double d = to_recon.closest_point(to_eigen(truth.point(v)))->distance;
+        s2 += d;
+        e.max_mm = std::max(e.max_mm, d);
+    }
+    e.mean_to_truth = s1 / double(recon.n_vertices());
+    e.mean_from_truth = s2 / double(truth.n_vertices());
+    e.mean_mm = (s1 + s2) / double(recon.n_vertices() + truth.n_vertices());
+    const double vt = *analyze_mesh(truth).volume_mm3, vr = *analyze_mesh(recon).volume_mm3;
+    e.volume_rel = (vr - vt) / vt;
+    return e;
+}
+
+TEST(SegmentTooth, SampleCbctMatchesTheTrueToothWithinAThirdOfAVoxel) {
+    const SampleCase& s = sample_case();
+    ASSERT_GT(s.cbct.num_voxels(), 0u);
+    const auto t0 = std::chrono::steady_clock::now();
+    Report rep;
+    auto m = segment_tooth(s.cbct, s.seed_ct, {}, {}, &rep);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(m) << m.error().message;
+    const MeshInfo info = analyze_mesh(*m);
+    EXPECT_TRUE(info.closed);
+    EXPECT_EQ(info.components, 1u);
+    const SurfaceError e = surface_error(*m, s.truth_ct);
+    std::printf("[sample] %dx%dx%d voxels %.2f mm, %zu faces, %.3f s: mean %.4f mm (to truth %.4f, from truth "
+                "%.4f), max %.3f mm, volume %+.2f %%\n",
+                s.cbct.dims[0], s.cbct.dims[1], s.cbct.dims[2], s.cbct.spacing_mm.x(), info.faces, secs, e.mean_mm,
+                e.mean_to_truth, e.mean_from_truth, e.max_mm, 100.0 * e.volume_rel);
+    for (const auto& w : rep.warnings) std::printf("[sample] warning: %s\n", w.c_str());
+    EXPECT_LT(e.mean_mm, 0.25 / 3.0);
+    // At 1200 HU the surface sits ~0.07 mm inside the partial-volume midpoint (~900 HU between
+    // dentin 1700 and PDL 50), so the volume comes out ~5 % small; lower isos merge with the
+    // 1400 HU cortical bone (see DISABLED_SampleIsoSweep).
+    EXPECT_LT(std::abs(e.volume_rel), 0.06);
+}
+
+// The experiment behind the default iso value; run with --gtest_also_run_disabled_tests.
+TEST(SegmentTooth, DISABLED_SampleIsoSweep) {
+    const SampleCase& s = sample_case();
+    for (double iso : {800.0, 850.0, 900.0, 950.0, 1000.0, 1100.0, 1200.0, 1300.0}) {
+        SegmentationOptions opt;
+        opt.iso_hu = iso;
+        for (int r : {1, 2}) {
+            opt.opening_radius_vox = r;
+            auto m = segment_tooth(s.cbct, s.seed_ct, opt);
+            if (!m) {
+                std::printf("[sweep] iso %.0f r %d: %s\n", iso, r, m.error().message.c_str());
+                continue;
+            }
+            const SurfaceError e = surface_error(*m, s.truth_ct);
+            std::printf("[sweep] iso %.0f r %d: faces %zu mean %.4f (to %.4f from %.4f) max %.3f vol %+.2f %%\n", iso, r,
+                        m->n_faces(), e.mean_mm, e.mean_to_truth, e.mean_from_truth, e.max_mm, 100 * e.volume_rel);
+        }
+    }
+}
+
+}  // namespace
+}  // namespace crownprep::geo
