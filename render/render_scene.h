@@ -22,6 +22,8 @@ struct Material {
 
 inline constexpr glm::vec3 kEnamelIvory{0.929f, 0.902f, 0.839f};  ///< #EDE6D6
 inline constexpr glm::vec3 kGumPink{0.847f, 0.549f, 0.549f};      ///< #D88C8C
+/// A model scan is a scan of a stone cast: show it in die-stone beige, so teeth read as teeth.
+inline constexpr glm::vec3 kModelStone{0.871f, 0.831f, 0.757f};   ///< #DED4C1
 inline constexpr glm::vec3 kMarkerBlue{0.12f, 0.56f, 0.98f};
 
 struct DrawObject {

@@ -1,5 +1,7 @@
 #include "render/renderer.h"
 
+#include "geometry/core/primitives.h"
+
 #include <epoxy/gl.h>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -16,37 +18,6 @@ namespace {
 
 glm::vec3 srgb_to_linear(const glm::vec3& c) { return glm::pow(glm::clamp(c, 0.0f, 1.0f), glm::vec3(2.2f)); }
 
-/// Unit icosphere for markers (level 3: 1280 triangles, smooth enough at any marker size).
-geo::MeshArrays unit_sphere(int level) {
-    const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-    geo::MeshArrays s;
-    s.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    s.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                   {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                   {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-    for (auto& p : s.positions) p.normalize();
-    for (int l = 0; l < level; ++l) {
-        std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
-        auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
-            auto key = std::minmax(a, b);
-            if (auto it = mid.find(key); it != mid.end()) return it->second;
-            s.positions.push_back((s.positions[a] + s.positions[b]).normalized());
-            return mid[key] = static_cast<std::uint32_t>(s.positions.size() - 1);
-        };
-        std::vector<std::array<std::uint32_t, 3>> next;
-        for (auto f : s.triangles) {
-            auto a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
-            next.push_back({f[0], a, c});
-            next.push_back({f[1], b, a});
-            next.push_back({f[2], c, b});
-            next.push_back({a, b, c});
-        }
-        s.triangles = std::move(next);
-    }
-    return s;
-}
-
 }  // namespace
 
 geo::Result<std::unique_ptr<Renderer>> Renderer::create() {
@@ -61,7 +32,7 @@ geo::Result<std::unique_ptr<Renderer>> Renderer::create() {
     r->mesh_ = std::move(*mesh);
     r->lines_ = std::move(*lines);
     r->background_ = std::move(*bg);
-    r->marker_sphere_.set_data(prepare_mesh_data(unit_sphere(3)));
+    r->marker_sphere_.set_data(prepare_mesh_data(geo::make_icosphere(3))  /* 1280 triangles: smooth at any marker size */);
     return r;
 }
 

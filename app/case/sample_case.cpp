@@ -163,7 +163,9 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
     const auto& m = anatomy->gingival_margin;
     const std::size_t picks = 8;
     for (std::size_t i = 0; i < picks && !m.empty(); ++i) c.picks.margin.push_back(m[i * m.size() / picks]);
-    c.picks.axis_origin = anatomy->axis_origin + anatomy->axis_direction * params.crown_height_mm;
+    // Geodesic origin for the long axis: the central fossa, on the crown surface.
+    c.picks.axis_origin = anatomy->landmarks[3];
+    c.picks.segmentation_seed = scan_to_ct * (anatomy->axis_origin + 3.0 * anatomy->axis_direction);
     if (auto r = save_case(c, tmp / "case.json"); !r) return cleanup_on_error(r.error());
 
     // Swap the finished folder into place.

@@ -98,6 +98,13 @@ bool looks_like_soft_tissue(std::string name) {
     return false;
 }
 
+bool looks_like_model_scan(std::string name) {
+    std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+    for (const char* key : {"scan", "model", "arch"})
+        if (name.find(key) != std::string::npos) return true;
+    return false;
+}
+
 float linear_to_srgb(float c) {
     c = std::clamp(c, 0.0f, 1.0f);
     return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
@@ -153,7 +160,8 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
             const bool default_grey = std::abs(so.rgba[0] - 0.85f) < 1e-3f &&
                                       std::abs(so.rgba[1] - 0.85f) < 1e-3f &&
                                       std::abs(so.rgba[2] - 0.85f) < 1e-3f;
-            if (obj.is_soft_tissue) obj.color = render::kGumPink;
+            if (obj.is_soft_tissue)
+                obj.color = looks_like_model_scan(obj.name) ? render::kModelStone : render::kGumPink;
             else if (in.role == Role::Auto && !default_grey)
                 obj.color = {linear_to_srgb(so.rgba[0]), linear_to_srgb(so.rgba[1]), linear_to_srgb(so.rgba[2])};
             else obj.color = render::kEnamelIvory;

@@ -50,6 +50,18 @@ void weld_positions(MeshArrays& soup, double tolerance_mm);
                                           const MeshReadOptions& options);
 
 // ---- writers (return the file contents) ----
+/// Fan-triangulates the polygons of an indexed format (OBJ, OFF, PLY) into a soup, counting
+/// what it had to change so the reader can report it once at the end.
+struct PolygonSink {
+    MeshArrays& soup;
+    std::size_t polygons = 0;     ///< faces with more than 3 corners (fan-triangulated)
+    std::size_t short_faces = 0;  ///< faces with fewer than 3 corners (skipped)
+
+    void add(const std::vector<std::uint32_t>& poly);
+    /// Adds the warnings for what was counted to `report`.
+    void report_to(Report& report) const;
+};
+
 std::string stl_bytes(const MeshArrays& soup, bool binary);
 std::string ply_bytes(const MeshArrays& soup, bool binary);
 std::string obj_bytes(const MeshArrays& soup);

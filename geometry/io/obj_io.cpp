@@ -11,7 +11,8 @@ namespace crownprep::geo::io_detail {
 
 Result<MeshArrays> parse_obj(std::string_view bytes, Report& report) {
     MeshArrays soup;
-    std::size_t pos = 0, line_no = 0, polygons = 0, short_faces = 0;
+    std::size_t pos = 0, line_no = 0;
+    PolygonSink polygon_sink{soup};
     std::vector<std::uint32_t> poly;
     while (pos < bytes.size()) {
         std::size_t eol = bytes.find('\n', pos);
@@ -57,18 +58,10 @@ Result<MeshArrays> parse_obj(std::string_view bytes, Report& report) {
                                           " vertices precede it");
                 poly.push_back(static_cast<std::uint32_t>(zero_based));
             }
-            if (poly.size() < 3) {
-                ++short_faces;
-                continue;
-            }
-            if (poly.size() > 3) ++polygons;
-            for (std::size_t j = 1; j + 1 < poly.size(); ++j)
-                soup.triangles.push_back({poly[0], poly[j], poly[j + 1]});
+            polygon_sink.add(poly);
         }
     }
-    if (polygons) report.warn(std::to_string(polygons) + " polygons fan-triangulated");
-    if (short_faces)
-        report.warn(std::to_string(short_faces) + " faces with fewer than 3 vertices skipped");
+    polygon_sink.report_to(report);
     return soup;
 }
 

@@ -98,7 +98,8 @@ Result<MeshArrays> parse_off(std::string_view bytes, Report& report) {
                 "vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or Inf)");
         soup.positions.push_back(p);
     }
-    std::size_t polygons = 0, short_faces = 0;
+    
+    PolygonSink polygon_sink{soup};
     std::vector<std::uint32_t> poly;
     for (long long f = 0; f < nf; ++f) {
         if (!lines.next(line))
@@ -128,17 +129,9 @@ Result<MeshArrays> parse_off(std::string_view bytes, Report& report) {
                                       std::to_string(nv) + " vertices");
             poly.push_back(static_cast<std::uint32_t>(idx));
         }
-        if (poly.size() < 3) {
-            ++short_faces;
-            continue;
-        }
-        if (poly.size() > 3) ++polygons;
-        for (std::size_t j = 1; j + 1 < poly.size(); ++j)
-            soup.triangles.push_back({poly[0], poly[j], poly[j + 1]});
+        polygon_sink.add(poly);
     }
-    if (polygons) report.warn(std::to_string(polygons) + " polygons fan-triangulated");
-    if (short_faces)
-        report.warn(std::to_string(short_faces) + " faces with fewer than 3 vertices skipped");
+    polygon_sink.report_to(report);
     return soup;
 }
 

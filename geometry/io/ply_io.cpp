@@ -244,7 +244,8 @@ Result<MeshArrays> parse_ply(std::string_view bytes, Report& report) {
     MeshArrays soup;
     ValueSource src(body, *encoding);
     std::string err;
-    std::size_t polygons = 0, short_faces = 0;
+    
+    PolygonSink polygon_sink{soup};
     bool have_vertices = false;
     for (const auto& e : elements) {
         const bool is_vertex = e.name == "vertex";
@@ -313,13 +314,7 @@ Result<MeshArrays> parse_ply(std::string_view bytes, Report& report) {
                     }
                 }
                 if (i == ilist) {
-                    if (poly.size() < 3) {
-                        ++short_faces;
-                        continue;
-                    }
-                    if (poly.size() > 3) ++polygons;
-                    for (std::size_t j = 1; j + 1 < poly.size(); ++j)
-                        soup.triangles.push_back({poly[0], poly[j], poly[j + 1]});
+                    polygon_sink.add(poly);
                 }
             }
             if (is_vertex) {
@@ -333,9 +328,7 @@ Result<MeshArrays> parse_ply(std::string_view bytes, Report& report) {
     }
     if (!have_vertices && !soup.triangles.empty())
         return make_error(ErrorCode::InvalidInput, "faces but no 'vertex' element");
-    if (polygons) report.warn(std::to_string(polygons) + " polygons fan-triangulated");
-    if (short_faces)
-        report.warn(std::to_string(short_faces) + " faces with fewer than 3 vertices skipped");
+    polygon_sink.report_to(report);
     return soup;
 }
 

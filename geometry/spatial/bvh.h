@@ -56,7 +56,7 @@ public:
 
 private:
     struct Node {
-        Eigen::Vector3d min, max;
+        Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
         std::uint32_t first = 0;  ///< leaf: first slot in order_; inner: left child (right = first + 1)
         std::uint32_t count = 0;  ///< leaf: number of triangles; 0 for an inner node
     };
