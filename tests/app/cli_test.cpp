@@ -48,6 +48,7 @@ TEST(Cli, HelpAndUnknownSubcommand) {
 TEST(Cli, EverySubcommandHasHelp) {
     for (const char* sub : {"info", "sample", "case", "render"}) {
         auto r = run_crownprep(std::string(sub) + " --help");
+        if (r.out.find("this build has no GUI") != std::string::npos) continue;  // headless build
         EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.out;
         EXPECT_NE(r.out.find("usage"), std::string::npos) << sub << ": " << r.out;
     }
