@@ -1,7 +1,10 @@
 // `crownprep info FILE|DIR`: a JSON summary on stdout. A mesh file gives MeshInfo plus the
-// file, format and import warnings; a folder will give a DICOM series summary (not yet).
+// file, format and import warnings; a folder gives the DICOM series summary (the series that
+// would load, its geometry and HU range, and what was skipped and why).
 // Adding a kind of input = one more branch in info_command() and one summarise_* function.
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -13,6 +16,7 @@
 #include "app/cli/commands.h"
 #include "geometry/core/mesh_info.h"
 #include "geometry/io/mesh_io.h"
+#include "geometry/volume/dicom_series.h"
 
 namespace crownprep::cli {
 namespace {
@@ -27,7 +31,10 @@ constexpr const char* kUsage =
     "        counts, bounding box (mm), closedness, boundary loops, components, non-manifold\n"
     "        and degenerate counts, Euler characteristic, area (mm^2), volume (mm^3, when\n"
     "        closed), mean edge length (mm), and the repairs made while reading (warnings).\n"
-    "  DIR   a DICOM series folder (not available yet).\n"
+    "  DIR   a DICOM series folder: the series found, and for the one that loads (most slices,\n"
+    "        or --series UID): dims, spacing (mm), origin, orientation, HU range, and the files\n"
+    "        skipped and why. A series that cannot load is exit 2 with the reason.\n"
+    "  --series UID   the SeriesInstanceUID to summarise (DIR only)\n"
     "\n"
     "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 failure.";
 
@@ -80,15 +87,51 @@ int summarise_mesh(const std::string& file) {
     return kExitOk;
 }
 
-int summarise_folder(const std::string& dir) {
-    return fail("info", dir + " is a folder; DICOM series summaries are not available yet",
-                kExitBadInput);
+int summarise_folder(const std::string& dir, const std::string& series_uid) {
+    geo::DicomReadOptions options;
+    options.series_uid = series_uid;
+    auto scan = geo::scan_dicom_folder(dir, options);
+    if (!scan) return fail("info", with_file(dir, scan.error().message), kExitBadInput);
+    geo::Report report;
+    auto volume = geo::read_dicom_series(dir, &report, options);
+    if (!volume) return fail("info", with_file(dir, volume.error().message), kExitBadInput);
+
+    ordered_json j;
+    j["folder"] = dir;
+    j["format"] = "dicom";
+    ordered_json series = ordered_json::array();
+    for (const auto& s : scan->series)
+        series.push_back({{"uid", s.series_uid}, {"modality", s.modality}, {"description", s.description},
+                          {"files", s.num_files}, {"frames", s.num_frames}, {"rows", s.rows},
+                          {"columns", s.columns}});
+    j["series"] = series;
+    const geo::Volume& v = *volume;
+    j["dims"] = {v.dims[0], v.dims[1], v.dims[2]};
+    j["spacing_mm"] = xyz(v.spacing_mm);
+    j["origin_mm"] = xyz(v.origin_mm);
+    j["direction"] = {xyz(v.direction.col(0)), xyz(v.direction.col(1)), xyz(v.direction.col(2))};
+    const geo::BoundingBox box = v.grid().bounds();
+    j["extent_mm"] = xyz(box.size());
+    std::int16_t lo = INT16_MAX, hi = INT16_MIN;
+    for (std::int16_t h : v.hu) {
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+    }
+    j["hu_range"] = {lo, hi};
+    ordered_json skipped = ordered_json::array();
+    for (const auto& p : scan->not_dicom) skipped.push_back({{"file", p.string()}, {"why", "not a DICOM file"}});
+    for (const auto& p : scan->not_image)
+        skipped.push_back({{"file", p.string()}, {"why", "DICOM without image pixels"}});
+    j["skipped"] = skipped;
+    j["warnings"] = report.warnings;
+    std::puts(j.dump(2).c_str());
+    return kExitOk;
 }
 
 }  // namespace
 
 int info_command(const Args& args) {
-    auto parsed = parse_args(args, {}, {"--help"});
+    auto parsed = parse_args(args, {"--series"}, {"--help"});
     if (!parsed)
         return fail("info", parsed.error().message + " (try 'crownprep info --help')", kExitUsage);
     if (parsed->has("--help")) {
@@ -100,7 +143,9 @@ int info_command(const Args& args) {
                     kExitUsage);
     const std::string& target = parsed->positional[0];
     std::error_code ec;
-    if (fs::is_directory(target, ec)) return summarise_folder(target);
+    if (fs::is_directory(target, ec)) return summarise_folder(target, parsed->get("--series").value_or(""));
+    if (parsed->has("--series"))
+        return fail("info", "--series applies to a DICOM folder, not to a file", kExitUsage);
     if (!fs::exists(target, ec)) return fail("info", target + ": no such file", kExitBadInput);
     return summarise_mesh(target);
 }
