@@ -62,6 +62,12 @@ struct PolygonSink {
     void report_to(Report& report) const;
 };
 
+/// Appends the text body shared by OBJ, OFF and ASCII PLY: one "<vertex_prefix>x y z" line per
+/// vertex (shortest round-trip decimals), then one "<face_prefix>a b c" line per triangle with
+/// indices offset by `index_base` (OBJ counts from 1).
+void append_text_body(std::string& out, const MeshArrays& soup, std::string_view vertex_prefix,
+                      std::string_view face_prefix, std::uint32_t index_base);
+
 std::string stl_bytes(const MeshArrays& soup, bool binary);
 std::string ply_bytes(const MeshArrays& soup, bool binary);
 std::string obj_bytes(const MeshArrays& soup);

@@ -68,18 +68,7 @@ Result<MeshArrays> parse_obj(std::string_view bytes, Report& report) {
 std::string obj_bytes(const MeshArrays& soup) {
     std::string out = "# written by crownprep, units mm\n";
     out.reserve(out.size() + 40 * soup.positions.size() + 24 * soup.triangles.size());
-    for (const auto& p : soup.positions) {
-        out += "v ";
-        append_number(out, p.x());
-        out += ' ';
-        append_number(out, p.y());
-        out += ' ';
-        append_number(out, p.z());
-        out += '\n';
-    }
-    for (const auto& t : soup.triangles)
-        out += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " +
-               std::to_string(t[2] + 1) + "\n";
+    append_text_body(out, soup, "v ", "f ", 1);
     return out;
 }
 

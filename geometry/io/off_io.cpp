@@ -139,17 +139,7 @@ std::string off_bytes(const MeshArrays& soup) {
     std::string out = "OFF\n# written by crownprep, units mm\n";
     out += std::to_string(soup.positions.size()) + " " + std::to_string(soup.triangles.size()) +
            " 0\n";
-    for (const auto& p : soup.positions) {
-        append_number(out, p.x());
-        out += ' ';
-        append_number(out, p.y());
-        out += ' ';
-        append_number(out, p.z());
-        out += '\n';
-    }
-    for (const auto& t : soup.triangles)
-        out += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " +
-               std::to_string(t[2]) + "\n";
+    append_text_body(out, soup, "", "3 ", 0);
     return out;
 }
 

@@ -357,17 +357,7 @@ std::string ply_bytes(const MeshArrays& soup, bool binary) {
         }
         return out;
     }
-    for (const auto& p : soup.positions) {
-        append_number(out, p.x());
-        out += ' ';
-        append_number(out, p.y());
-        out += ' ';
-        append_number(out, p.z());
-        out += '\n';
-    }
-    for (const auto& t : soup.triangles)
-        out += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " +
-               std::to_string(t[2]) + "\n";
+    append_text_body(out, soup, "", "3 ", 0);
     return out;
 }
 
