@@ -10,6 +10,7 @@
 #include "geometry/io/mesh_io.h"
 #include "geometry/sample/cbct_phantom.h"
 #include "geometry/sample/molar.h"
+#include "geometry/sample/molar_random.h"
 #include "geometry/volume/dicom_series.h"
 
 namespace crownprep::app {
@@ -20,18 +21,6 @@ using geo::Result;
 
 namespace {
 
-// SplitMix64: a portable deterministic stream (std distributions differ between libraries).
-struct SplitMix64 {
-    std::uint64_t state;
-    std::uint64_t next() {
-        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
-    double uniform(double lo, double hi) { return lo + (hi - lo) * (double(next() >> 11) * 0x1.0p-53); }
-};
-
 nlohmann::json point_json(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
 nlohmann::json matrix_json(const Eigen::Matrix4d& m) {
@@ -41,7 +30,7 @@ nlohmann::json matrix_json(const Eigen::Matrix4d& m) {
 }
 
 // A deterministic small offset, as if a clinician had clicked near the true point.
-Eigen::Vector3d jitter(SplitMix64& rng, double radius_mm) {
+Eigen::Vector3d jitter(geo::detail::SampleRandom& rng, double radius_mm) {
     return {rng.uniform(-radius_mm, radius_mm), rng.uniform(-radius_mm, radius_mm),
             rng.uniform(-radius_mm, radius_mm)};
 }
@@ -49,12 +38,12 @@ Eigen::Vector3d jitter(SplitMix64& rng, double radius_mm) {
 }  // namespace
 
 Eigen::Isometry3d sample_ct_to_scan(std::uint64_t seed) {
-    SplitMix64 rng{seed * 7919u + 17u};
+    geo::detail::SampleRandom rng(seed * 7919u + 17u);
     // Rotation about a tilted axis by 10-30 degrees (sign varies).
     Eigen::Vector3d axis(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.3, 1));
     axis.normalize();
     double angle = rng.uniform(10.0, 30.0) * M_PI / 180.0;
-    if (rng.next() & 1) angle = -angle;
+    if (rng.uniform() < 0.5) angle = -angle;
     Eigen::Isometry3d scan_to_ct = Eigen::Isometry3d::Identity();
     scan_to_ct.rotate(Eigen::AngleAxisd(angle, axis));
     // A lower left first molar in DICOM LPS: patient left (+x), anterior (-y), below the skull base.
@@ -149,7 +138,7 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
 
     // The case a clinician would have after picking: landmark pairs and margin points placed
     // near the truth (within 0.3 mm), so `crownprep run case.json` can replay the pipeline.
-    SplitMix64 rng{seed ^ 0xC0FFEEull};
+    geo::detail::SampleRandom rng(seed ^ 0xC0FFEEull);
     Case c;
     c.name = "Sample lower left first molar (seed " + std::to_string(seed) + ")";
     c.inputs.scan = tmp / "scan.stl";

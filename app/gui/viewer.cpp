@@ -579,24 +579,20 @@ void Viewer::frame() {
 
     // Window screenshots must see this frame's UI: run them after drawing.
     std::vector<UiCommand> after_draw;
-    for (auto it = state_.pending.begin(); it != state_.pending.end();) {
-        if (it->kind == CommandKind::ScreenshotWindow) {
-            after_draw.push_back(*it);
-            it = state_.pending.erase(it);
-        } else {
-            ++it;
+    auto defer_window_screenshots = [&] {
+        for (auto it = state_.pending.begin(); it != state_.pending.end();) {
+            if (it->kind == CommandKind::ScreenshotWindow) {
+                after_draw.push_back(*it);
+                it = state_.pending.erase(it);
+            } else {
+                ++it;
+            }
         }
-    }
+    };
+    defer_window_screenshots();
     run_commands();
     run_script_step();
-    for (auto it = state_.pending.begin(); it != state_.pending.end();) {
-        if (it->kind == CommandKind::ScreenshotWindow) {
-            after_draw.push_back(*it);
-            it = state_.pending.erase(it);
-        } else {
-            ++it;
-        }
-    }
+    defer_window_screenshots();
 
     const glm::ivec2 fb = framebuffer_size();
     if (!view_fb_) {

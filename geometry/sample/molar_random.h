@@ -1,5 +1,6 @@
 #pragma once
-// Internal to geometry/sample: a portable deterministic random source. std::mt19937_64 is
+// Shared by the sample generators (geometry/sample, app/case/sample_case): a portable
+// deterministic random source. std::mt19937_64 is
 // specified bit for bit; the std distributions are not (they differ across standard libraries),
 // so the uniform and normal draws are written here.
 

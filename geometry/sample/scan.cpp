@@ -17,17 +17,14 @@
 #include "geometry/sample/molar_polygonize.h"
 #include "geometry/sample/molar_random.h"
 #include "geometry/sample/tooth_shape.h"
+#include "geometry/sample/smooth_blend.h"
 
 namespace crownprep::geo {
 namespace {
 
-inline double smin(double a, double b, double k) {
-    const double h = std::clamp(0.5 + 0.5 * (b - a) / k, 0.0, 1.0);
-    return b + (a - b) * h - k * h * (1.0 - h);
-}
-inline double smax(double a, double b, double k) {
-    return -smin(-a, -b, k);
-}
+using detail::smax;
+using detail::smin;
+
 
 struct RoundedRect {
     Eigen::Vector2d lo, hi;

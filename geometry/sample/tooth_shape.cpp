@@ -1,4 +1,5 @@
 #include "geometry/sample/tooth_shape.h"
+#include "geometry/sample/smooth_blend.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,14 +7,6 @@
 namespace crownprep::geo::detail {
 namespace {
 
-// Polynomial smooth minimum / maximum (C1), blend radius k (mm).
-inline double smin(double a, double b, double k) {
-    const double h = std::clamp(0.5 + 0.5 * (b - a) / k, 0.0, 1.0);
-    return b + (a - b) * h - k * h * (1.0 - h);
-}
-inline double smax(double a, double b, double k) {
-    return -smin(-a, -b, k);
-}
 
 inline double smoothstep(double e0, double e1, double x) {
     const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
