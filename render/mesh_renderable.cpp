@@ -52,7 +52,26 @@ void MeshRenderable::set_data(MeshGpuData data) {
     dirty_ = true;
 }
 
+void MeshRenderable::set_field(std::vector<float> values) {
+    field_ = std::move(values);
+    field_dirty_ = true;
+}
+
 void MeshRenderable::upload_if_dirty() {
+    if (field_dirty_ || dirty_) {
+        vao_.bind();
+        // Attribute 2 reads the field only when it matches the vertex count; otherwise the
+        // constant 0 (and FieldStyle::None) applies.
+        if (!field_.empty() && field_.size() == data_.num_vertices()) {
+            field_vbo_.upload(field_.data(), field_.size() * sizeof(float));
+            gl::VertexArray::float_attribute(2, 1, sizeof(float), 0);
+        } else {
+            glDisableVertexAttribArray(2);
+            glVertexAttrib1f(2, 0.0f);
+        }
+        glBindVertexArray(0);
+        field_dirty_ = false;
+    }
     if (!dirty_) return;
     vao_.bind();
     vbo_.upload(data_.vertices.data(), data_.vertices.size() * sizeof(float));

@@ -35,6 +35,10 @@ public:
     void set_data(MeshGpuData data);
     void set_mesh(const geo::TriMesh& mesh) { set_data(prepare_mesh_data(mesh)); }
     void mark_dirty() { dirty_ = true; }
+    /// One scalar per vertex (deviation in mm, normalised geodesic distance, ...), coloured by
+    /// DrawObject::field; kFieldNoData marks vertices without a value. Empty clears it.
+    void set_field(std::vector<float> values);
+    bool has_field() const { return !field_.empty(); }
 
     /// Uploads if the data changed since the last upload; needs a current GL context.
     void upload_if_dirty();
@@ -52,8 +56,11 @@ private:
     gl::VertexArray vao_;
     gl::Buffer vbo_{GL_ARRAY_BUFFER};
     gl::Buffer ebo_{GL_ELEMENT_ARRAY_BUFFER};
+    gl::Buffer field_vbo_{GL_ARRAY_BUFFER};
+    std::vector<float> field_;
     std::size_t num_indices_ = 0;
     bool dirty_ = false;
+    bool field_dirty_ = false;
 };
 
 }  // namespace crownprep::render

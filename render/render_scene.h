@@ -4,6 +4,7 @@
 
 #include <glm/glm.hpp>
 
+#include <array>
 #include <vector>
 
 #include "render/view/camera.h"
@@ -26,22 +27,53 @@ inline constexpr glm::vec3 kGumPink{0.847f, 0.549f, 0.549f};      ///< #D88C8C
 inline constexpr glm::vec3 kModelStone{0.871f, 0.831f, 0.757f};   ///< #DED4C1
 inline constexpr glm::vec3 kMarkerBlue{0.12f, 0.56f, 0.98f};
 
+/// How a mesh's per-vertex scalar (MeshRenderable::set_field) colours it.
+enum class FieldStyle {
+    None,       ///< plain material colour
+    Deviation,  ///< signed distance, mm: blue (inside) .. green (within tolerance) .. red (outside)
+    Bands,      ///< 0..1 normalised field in `bands` alternating layers (geodesic layers)
+};
+
+struct FieldColoring {
+    FieldStyle style = FieldStyle::None;
+    float range_mm = 0.2f;      ///< Deviation: |value| that saturates blue / red
+    float tolerance_mm = 0.02f; ///< Deviation: |value| below this is green
+    int bands = 10;             ///< Bands: number of layers
+};
+
+/// Values at or above this mark "no data" (e.g. no correspondence): drawn in the material colour.
+inline constexpr float kFieldNoData = 1e29f;
+
 struct DrawObject {
     MeshRenderable* mesh = nullptr;  ///< not owned; uploaded on first draw after a change
     Material material;
     bool visible = true;
+    glm::mat4 model{1.0f};           ///< object → world (the CT tooth after registration)
+    FieldColoring field;
+};
+
+/// A textured rectangle in the scene (a CBCT slice): corners in mm, counter-clockwise from the
+/// one at texture (0, 0), i.e. c0 (0,0), c1 (1,0), c2 (1,1), c3 (0,1).
+struct ImagePlane {
+    std::array<glm::vec3, 4> corners{};
+    unsigned texture = 0;   ///< GL texture name (RGBA8), not owned
+    float opacity = 0.9f;
+    glm::vec4 frame_color{0.3f, 0.8f, 0.8f, 1.0f};  ///< outline, sRGB + alpha
 };
 
 struct Marker {
     glm::vec3 position{0.0f};  ///< mm
     float radius = 0.15f;      ///< mm
     glm::vec3 color = kMarkerBlue;
+    bool show_hidden = false;  ///< also drawn faintly where a surface hides it (margin picks)
 };
 
 struct Polyline {
     std::vector<glm::vec3> points;  ///< mm
     glm::vec4 color{1.0f, 0.8f, 0.2f, 1.0f};  ///< sRGB + alpha
     bool closed = false;
+    bool segments = false;  ///< pairs of points are separate segments (slice contours)
+    bool show_hidden = false;  ///< also drawn faintly where a surface hides it (a margin under the bulge)
     float width_px = 2.0f;  ///< honoured where the driver supports wide lines
 };
 
@@ -63,6 +95,7 @@ struct RenderScene {
     std::vector<DrawObject> objects;
     std::vector<Marker> markers;
     std::vector<Polyline> polylines;
+    std::vector<ImagePlane> planes;
     ClipPlane clip;
     Background background;
     float rim = 0.35f;

@@ -29,6 +29,9 @@ geo::Result<std::unique_ptr<Renderer>> Renderer::create() {
     auto bg = gl::ShaderProgram::create(shader_source("background.vert"),
                                         shader_source("background.frag"), "background");
     if (!bg) return bg.error();
+    auto image = gl::ShaderProgram::create(shader_source("image.vert"), shader_source("image.frag"), "image");
+    if (!image) return image.error();
+    r->image_ = std::move(*image);
     r->mesh_ = std::move(*mesh);
     r->lines_ = std::move(*lines);
     r->background_ = std::move(*bg);
@@ -41,6 +44,12 @@ void Renderer::draw_object(const DrawObject& o) {
     mesh_.set("u_opacity", std::clamp(o.material.opacity, 0.0f, 1.0f));
     mesh_.set("u_gloss", o.material.gloss);
     mesh_.set("u_specular", o.material.specular);
+    mesh_.set("u_model", o.model);
+    const bool field = o.field.style != FieldStyle::None && o.mesh->has_field();
+    mesh_.set("u_field_style", field ? static_cast<int>(o.field.style) : 0);
+    mesh_.set("u_field_range", std::max(o.field.range_mm, 1e-4f));
+    mesh_.set("u_field_tolerance", std::max(o.field.tolerance_mm, 0.0f));
+    mesh_.set("u_field_bands", static_cast<float>(std::max(o.field.bands, 1)));
     o.mesh->draw();
 }
 
@@ -56,9 +65,51 @@ void Renderer::draw_polyline(const Polyline& line, const glm::mat4& view_proj, c
     GLfloat range[2] = {1, 1};
     glGetFloatv(GL_ALIASED_LINE_WIDTH_RANGE, range);
     glLineWidth(std::clamp(line.width_px, 1.0f, range[1]));
-    glDrawArrays(line.closed ? GL_LINE_LOOP : GL_LINE_STRIP, 0, static_cast<GLsizei>(line.points.size()));
+    const GLenum mode = line.segments ? GL_LINES : line.closed ? GL_LINE_LOOP : GL_LINE_STRIP;
+    glDrawArrays(mode, 0, static_cast<GLsizei>(line.points.size()));
     glLineWidth(1.0f);
     glBindVertexArray(0);
+}
+
+void Renderer::draw_planes(const std::vector<ImagePlane>& planes, const glm::mat4& view_proj,
+                           const glm::vec4& clip) {
+    if (planes.empty()) return;
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);  // crossing slices must not hide each other
+    for (const auto& plane : planes) {
+        if (!plane.texture) continue;
+        image_.use();
+        image_.set("u_view_projection", view_proj);
+        image_.set("u_opacity", std::clamp(plane.opacity, 0.0f, 1.0f));
+        image_.set("u_image", 0);
+        const glm::vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+        float vertices[4 * 5];
+        for (int i = 0; i < 4; ++i) {
+            vertices[5 * i + 0] = plane.corners[i].x;
+            vertices[5 * i + 1] = plane.corners[i].y;
+            vertices[5 * i + 2] = plane.corners[i].z;
+            vertices[5 * i + 3] = uv[i].x;
+            vertices[5 * i + 4] = uv[i].y;
+        }
+        plane_vao_.bind();
+        plane_vbo_.upload(vertices, sizeof vertices, GL_STREAM_DRAW);
+        gl::VertexArray::float_attribute(0, 3, 5 * sizeof(float), 0);
+        gl::VertexArray::float_attribute(1, 2, 5 * sizeof(float), 3 * sizeof(float));
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, plane.texture);
+        glDrawArrays(GL_TRIANGLE_FAN, 0, 4);
+        glBindTexture(GL_TEXTURE_2D, 0);
+        glBindVertexArray(0);
+        Polyline frame;
+        frame.points.assign(plane.corners.begin(), plane.corners.end());
+        frame.closed = true;
+        frame.color = plane.frame_color;
+        frame.width_px = 1.5f;
+        draw_polyline(frame, view_proj, clip);
+    }
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
 }
 
 void Renderer::draw(const RenderScene& scene, const glm::ivec2& viewport) {
@@ -113,29 +164,55 @@ void Renderer::draw(const RenderScene& scene, const glm::ivec2& viewport) {
 
     // Markers (never clipped: a pick stays visible).
     glDisable(GL_CLIP_DISTANCE0);
-    for (const auto& m : scene.markers) {
+    mesh_.set("u_field_style", 0);
+    auto draw_marker = [&](const Marker& m, float opacity) {
         glm::mat4 model = glm::translate(glm::mat4(1.0f), m.position) *
                           glm::scale(glm::mat4(1.0f), glm::vec3(std::max(m.radius, 1e-4f)));
         mesh_.set("u_model", model);
         mesh_.set("u_albedo", srgb_to_linear(m.color));
-        mesh_.set("u_opacity", 1.0f);
+        mesh_.set("u_opacity", opacity);
         mesh_.set("u_gloss", 0.7f);
         mesh_.set("u_specular", 0.6f);
         marker_sphere_.draw();
-    }
+    };
+    for (const auto& m : scene.markers) draw_marker(m, 1.0f);
     mesh_.set("u_model", glm::mat4(1.0f));
     glEnable(GL_CLIP_DISTANCE0);
 
     // Polylines.
     const glm::mat4 view_proj = proj * view;
     for (const auto& line : scene.polylines) draw_polyline(line, view_proj, clip);
+    // Hidden parts of lines and markers that ask for it: faint, on top (depth test reversed), so a
+    // margin running under the crown's bulge still reads as one closed loop.
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    glDepthFunc(GL_GREATER);
+    for (const auto& line : scene.polylines) {
+        if (!line.show_hidden) continue;
+        Polyline ghost = line;
+        ghost.color.a *= 0.35f;
+        ghost.width_px = std::max(1.0f, 0.6f * line.width_px);
+        draw_polyline(ghost, view_proj, clip);
+    }
+    mesh_.use();
+    glDisable(GL_CLIP_DISTANCE0);
+    for (const auto& m : scene.markers)
+        if (m.show_hidden) draw_marker(m, 0.35f);
+    mesh_.set("u_model", glm::mat4(1.0f));
+    glEnable(GL_CLIP_DISTANCE0);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    draw_planes(scene.planes, view_proj, glm::vec4(0, 0, 0, 1));
+    mesh_.use();
 
     // Transparent objects, farthest first; each: depth pre-pass, then blended colour.
     if (!transparent.empty()) {
         const glm::vec3 eye = scene.camera.eye();
         std::sort(transparent.begin(), transparent.end(), [&](const DrawObject* a, const DrawObject* b) {
-            glm::vec3 ca = 0.5f * (a->mesh->bounds_min() + a->mesh->bounds_max());
-            glm::vec3 cb = 0.5f * (b->mesh->bounds_min() + b->mesh->bounds_max());
+            glm::vec3 ca = glm::vec3(a->model * glm::vec4(0.5f * (a->mesh->bounds_min() + a->mesh->bounds_max()), 1.0f));
+            glm::vec3 cb = glm::vec3(b->model * glm::vec4(0.5f * (b->mesh->bounds_min() + b->mesh->bounds_max()), 1.0f));
             return glm::distance(ca, eye) > glm::distance(cb, eye);
         });
         mesh_.use();

@@ -34,13 +34,17 @@ private:
     Renderer() = default;
     void draw_object(const DrawObject& o);
     void draw_polyline(const Polyline& line, const glm::mat4& view_proj, const glm::vec4& clip);
+    void draw_planes(const std::vector<ImagePlane>& planes, const glm::mat4& view_proj, const glm::vec4& clip);
 
     gl::ShaderProgram mesh_;
     gl::ShaderProgram lines_;
     gl::ShaderProgram background_;
+    gl::ShaderProgram image_;
     gl::VertexArray empty_vao_;
     gl::VertexArray line_vao_;
     gl::Buffer line_vbo_{GL_ARRAY_BUFFER};
+    gl::VertexArray plane_vao_;
+    gl::Buffer plane_vbo_{GL_ARRAY_BUFFER};
     MeshRenderable marker_sphere_;
 };
 

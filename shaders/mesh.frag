@@ -6,6 +6,7 @@
 // shaded flat with the plane's normal and a cap colour, so a cut looks solid.
 in vec3 v_view_position;
 in vec3 v_view_normal;
+in float v_field;
 
 uniform vec3 u_albedo;          // linear RGB
 uniform float u_opacity;
@@ -16,6 +17,10 @@ uniform float u_exposure;
 uniform int u_clip_enabled;
 uniform vec3 u_clip_view_normal;  // the section plane's normal, view space
 uniform vec3 u_cap_albedo;        // linear RGB for the cut face
+uniform int u_field_style;        // 0 none, 1 deviation (mm), 2 bands (0..1)
+uniform float u_field_range;      // deviation: |value| that saturates
+uniform float u_field_tolerance;  // deviation: |value| shown green
+uniform float u_field_bands;      // bands: number of layers
 
 out vec4 frag_color;
 
@@ -26,6 +31,32 @@ vec3 aces(vec3 x) {  // Narkowicz 2015 fit of the ACES filmic curve
 vec3 to_srgb(vec3 c) {
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
 }
+
+// Signed deviation: blue (inside, -range) .. cyan .. green (|d| <= tolerance) .. yellow .. red
+// (outside, +range). Kept in step with render/colormap.h, which draws the legend.
+vec3 deviation_color(float d) {
+    float a = abs(d);
+    if (a <= u_field_tolerance) return vec3(0.30, 0.74, 0.42);
+    float t = clamp((a - u_field_tolerance) / max(u_field_range - u_field_tolerance, 1e-6), 0.0, 1.0);
+    vec3 near_c = d > 0.0 ? vec3(0.95, 0.84, 0.30) : vec3(0.30, 0.80, 0.92);
+    vec3 far_c = d > 0.0 ? vec3(0.86, 0.22, 0.20) : vec3(0.16, 0.30, 0.86);
+    return mix(near_c, far_c, t);
+}
+
+// Geodesic layers: a warm-to-cool ramp from the origin, alternate layers lighter, with a thin
+// dark line on each layer boundary (screen-space width, so it stays crisp at any zoom).
+vec3 band_color(float t) {
+    t = clamp(t, 0.0, 1.0);
+    vec3 ramp = mix(mix(vec3(0.98, 0.80, 0.45), vec3(0.55, 0.78, 0.62), smoothstep(0.0, 0.5, t)),
+                    vec3(0.33, 0.50, 0.82), smoothstep(0.5, 1.0, t));
+    float x = t * u_field_bands;
+    float layer = floor(min(x, u_field_bands - 0.001));
+    ramp *= mod(layer, 2.0) < 0.5 ? 1.0 : 0.82;
+    float edge = abs(fract(x + 0.5) - 0.5) / max(fwidth(x), 1e-6);
+    return mix(vec3(0.12, 0.13, 0.16), ramp, smoothstep(0.6, 1.6, edge));
+}
+
+vec3 srgb_to_linear(vec3 c) { return pow(c, vec3(2.2)); }
 
 vec3 light(vec3 n, vec3 v, vec3 l, vec3 radiance, vec3 albedo, float wrap, float shininess,
            float spec_strength) {
@@ -43,6 +74,9 @@ void main() {
     vec3 v = normalize(-v_view_position);
     vec3 n = normalize(v_view_normal);
     vec3 albedo = u_albedo;
+    if (u_field_style != 0 && v_field < 1e29) {
+        albedo = srgb_to_linear(u_field_style == 1 ? deviation_color(v_field) : band_color(v_field));
+    }
     float spec_strength = u_specular;
     bool cap = false;
     if (!gl_FrontFacing) {

@@ -1,5 +1,7 @@
 #include "app/case/sample_case.h"
 
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -114,6 +116,7 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
     // Ground truth, in the frames truth.json documents.
     nlohmann::json truth;
     truth["seed"] = seed;
+    truth["generator"] = kSampleGeneratorVersion;
     truth["ct_to_scan"] = matrix_json(ct_to_scan.matrix());
     nlohmann::json margin = nlohmann::json::array();
     for (const auto& p : anatomy->gingival_margin) margin.push_back(point_json(p));
@@ -184,6 +187,19 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
     s.voxel_mm = volume->spacing_mm.x();
     s.ct_to_scan = ct_to_scan;
     return s;
+}
+
+bool is_current_sample(const std::filesystem::path& dir) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(dir / "case.json", ec)) return false;
+    std::ifstream in(dir / "truth.json");
+    if (!in) return false;
+    try {
+        const nlohmann::json truth = nlohmann::json::parse(in);
+        return truth.value("generator", 0) == kSampleGeneratorVersion;
+    } catch (const std::exception&) {
+        return false;  // unreadable: regenerate
+    }
 }
 
 }  // namespace crownprep::app

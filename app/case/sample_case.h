@@ -11,6 +11,13 @@
 
 namespace crownprep::app {
 
+/// Bumped whenever the generator's output changes, so a cached sample from an older build is
+/// regenerated instead of silently reused (written to truth.json as "generator").
+inline constexpr int kSampleGeneratorVersion = 2;
+
+/// Whether `dir` holds a complete sample case written by this generator version.
+bool is_current_sample(const std::filesystem::path& dir);
+
 struct SampleCaseSummary {
     std::filesystem::path case_file;
     std::size_t tooth_triangles = 0;

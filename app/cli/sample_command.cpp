@@ -71,7 +71,10 @@ std::string default_sample_dir() {
 std::string ensure_default_sample() {
     const fs::path dir = default_sample_dir();
     std::error_code ec;
-    if (fs::is_regular_file(dir / "case.json", ec)) return (dir / "case.json").string();
+    if (app::is_current_sample(dir)) return (dir / "case.json").string();
+    if (fs::is_regular_file(dir / "case.json", ec))
+        std::fprintf(stderr, "crownprep: the cached sample in %s is from an older version; regenerating\n",
+                     dir.string().c_str());
     std::fprintf(stderr, "crownprep: generating the built-in sample case into %s ...\n", dir.string().c_str());
     auto summary = app::generate_sample_case(dir, 1, /*overwrite=*/true);
     if (!summary) {

@@ -17,11 +17,22 @@ const LogEntry* Log::latest_problem() const {
     return nullptr;
 }
 
+geo::BoundingBox ViewObject::world_bounds() const {
+    geo::BoundingBox out;
+    if (bounds.empty()) return out;
+    for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d corner((c & 1) ? bounds.max.x() : bounds.min.x(), (c & 2) ? bounds.max.y() : bounds.min.y(),
+                                     (c & 4) ? bounds.max.z() : bounds.min.z());
+        out.extend(to_world * corner);
+    }
+    return out;
+}
+
 geo::BoundingBox AppState::scene_bounds() const {
     geo::BoundingBox all, visible;
     for (const auto& o : objects) {
-        all.extend(o.bounds);
-        if (o.visible) visible.extend(o.bounds);
+        all.extend(o.world_bounds());
+        if (o.visible) visible.extend(o.world_bounds());
     }
     return visible.empty() ? all : visible;
 }
@@ -51,6 +62,29 @@ std::size_t AppState::total_triangles() const {
     std::size_t n = 0;
     for (const auto& o : objects) n += o.num_triangles;
     return n;
+}
+
+ViewObject* AppState::find(const std::string& name) {
+    for (auto& o : objects)
+        if (o.name == name) return &o;
+    return nullptr;
+}
+
+const ViewObject* AppState::find(const std::string& name) const {
+    for (const auto& o : objects)
+        if (o.name == name) return &o;
+    return nullptr;
+}
+
+const char* to_string(Tool t) {
+    switch (t) {
+        case Tool::View: return "view";
+        case Tool::Cbct: return "cbct";
+        case Tool::Register: return "register";
+        case Tool::Margin: return "margin";
+        case Tool::Axis: return "axis";
+    }
+    return "view";
 }
 
 }  // namespace crownprep::gui

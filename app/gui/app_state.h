@@ -12,7 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "app/case/case_file.h"
 #include "app/gui/load_job.h"
+#include "app/gui/workflow.h"
 #include "geometry/core/mesh.h"
 #include "geometry/spatial/bvh.h"
 #include "render/mesh_renderable.h"
@@ -57,13 +59,18 @@ struct ViewObject {
     std::unique_ptr<render::MeshRenderable> gpu;
     render::Material material;
     bool visible = true;
+    /// Object frame → scene (scan) frame: the registration for the CT tooth, identity otherwise.
+    Eigen::Isometry3d to_world = Eigen::Isometry3d::Identity();
+    render::FieldColoring field;  ///< how the GPU field (if any) colours it
     std::size_t num_vertices = 0, num_triangles = 0;
-    geo::BoundingBox bounds;
+    geo::BoundingBox bounds;  ///< object frame
+    geo::BoundingBox world_bounds() const;
 };
 
 /// The last picked surface point.
 struct Pick {
-    glm::dvec3 point{0.0};   ///< mm, exact (BVH ray cast in double)
+    glm::dvec3 point{0.0};   ///< mm, exact (BVH ray cast in double), scene frame
+    glm::dvec3 local{0.0};   ///< the same point in the hit object's own frame
     std::string object;      ///< name of the hit object
     std::uint32_t triangle = 0;
     glm::dvec2 pixel{0.0};   ///< window position that was clicked
@@ -78,7 +85,8 @@ struct ClipSettings {
 };
 
 /// Work the panels ask for; the viewer runs it after ImGui::Render() (errors go to the log).
-enum class CommandKind { Open, OpenSample, Screenshot, ScreenshotWindow, Fit, SetView, ClearPicks };
+/// Action: a workflow step named by `arg` (see run_workflow_action).
+enum class CommandKind { Open, OpenSample, Screenshot, ScreenshotWindow, Fit, SetView, ClearPicks, Action };
 
 struct UiCommand {
     CommandKind kind;
@@ -96,6 +104,8 @@ struct AppState {
     LoadJob job;
     std::string loaded_label;  ///< "case 'sample' (3 meshes)", for the status bar
     std::filesystem::path case_file;
+    std::optional<app::Case> case_data;  ///< the open case (picks, parameters), when one is open
+    Workflow flow;
 
     // UI fields (edited by panels).
     std::string open_path;
@@ -113,6 +123,8 @@ struct AppState {
     /// The clip plane for the renderer from `clip` and the scene bounds.
     render::ClipPlane clip_plane() const;
     std::size_t total_triangles() const;
+    ViewObject* find(const std::string& name);
+    const ViewObject* find(const std::string& name) const;
 };
 
 }  // namespace crownprep::gui

@@ -26,6 +26,9 @@ constexpr const char* kGuiHelp =
     "Opens the viewer (no argument: the built-in sample case).\n"
     "  mouse: left-drag orbit, right/middle-drag or shift-drag pan, wheel zoom,\n"
     "         click pick a surface point, double-click centre on it; keys: F fit, F12 screenshot\n"
+    "  planning tools (PLAN panel, right): CBCT slices + seed + segmentation, Register (paired\n"
+    "         points, align + animated ICP, deviation map, fusion), Margin (click/drag/right-click\n"
+    "         delete, live path, cut), Axis (geodesic layers, long axis)\n"
     "\n"
     "scripted mode (tests, documentation):\n"
     "  --script FILE          run the commands in FILE, one per frame (see below)\n"
@@ -40,7 +43,11 @@ constexpr const char* kGuiHelp =
     "script commands: size W H | open PATH... | sample | view NAME | fit | orbit YAW PITCH |\n"
     "  zoom F | pick X Y | focus X Y | clip off|x|y|z [POS] [flip] | visible NAME 0|1 |\n"
     "  opacity NAME V | color NAME R G B | screenshot PATH | screenshot-window PATH |\n"
-    "  state PATH | wait N | quit     ('#' starts a comment)\n";
+    "  state PATH | wait N | quit     ('#' starts a comment)\n"
+    "  tool view|cbct|register|margin|axis | action segment|register|fuse|margin-tool|\n"
+    "  propose-margin|cut|axis|deviation|clear-margin|clear-registration |\n"
+    "  slice axial|coronal|sagittal INDEX | slice-click AXIS U V | window W L |\n"
+    "  drag X0 Y0 X1 Y1 | right-click X Y   (scripts wait for jobs and the ICP playback)\n";
 
 constexpr const char* kRenderHelp =
     "usage: crownprep render CASE.json|MESH... --out PNG [--size WxH] [--view NAME] [--samples N]\n"

@@ -5,6 +5,11 @@
 #include <cmath>
 
 #include "app/case/case_file.h"
+#include "geometry/volume/dicom_series.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
 #include "geometry/io/mesh_io.h"
 #include "render/render_scene.h"
 
@@ -112,6 +117,31 @@ float linear_to_srgb(float c) {
 
 }  // namespace
 
+/// Ground truth is optional: a truth.json that does not parse only loses the read-outs.
+static void read_truth(const fs::path& file, LoadOutcome& out) {
+    std::ifstream in(file);
+    if (!in) return;
+    try {
+        const nlohmann::json j = nlohmann::json::parse(in);
+        if (j.contains("ct_to_scan")) {
+            Eigen::Matrix4d m;
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c) m(r, c) = j["ct_to_scan"].at(r).at(c).get<double>();
+            Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+            t.linear() = m.topLeftCorner<3, 3>();
+            t.translation() = m.topRightCorner<3, 1>();
+            out.truth_ct_to_scan = t;
+        }
+        if (j.contains("axis")) {
+            const auto& d = j["axis"].at("direction");
+            Eigen::Vector3d v(d.at(0).get<double>(), d.at(1).get<double>(), d.at(2).get<double>());
+            if (v.norm() > 0) out.truth_axis_direction = v.normalized();
+        }
+    } catch (const std::exception& e) {
+        out.report.warn(file.string() + ": ground truth not read (" + e.what() + ")");
+    }
+}
+
 geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const geo::Progress& progress) {
     if (paths.empty()) return geo::make_error(geo::ErrorCode::InvalidInput, "nothing to open: no path given");
     LoadOutcome out;
@@ -127,6 +157,15 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
         fs::path truth = paths[0].parent_path() / "tooth_truth.stl";
         std::error_code ec;
         if (fs::exists(truth, ec)) inputs.push_back({truth, Role::Tooth, "tooth (truth)"});
+        if (!c->inputs.cbct.empty()) {
+            progress.report(0.02, "reading the CBCT series");
+            auto volume = geo::read_dicom_series(c->inputs.cbct, &out.report);
+            // A case whose CBCT does not read still opens its meshes; the log says why.
+            if (volume) out.volume = std::make_shared<geo::Volume>(std::move(*volume));
+            else out.report.warn("CBCT not shown: " + volume.error().message);
+        }
+        if (!c->inputs.truth.empty()) read_truth(c->inputs.truth, out);
+        out.case_data = *c;
     } else {
         for (const auto& p : paths) {
             if (is_case_file(p))
@@ -139,7 +178,7 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
                                       : std::to_string(paths.size()) + " mesh files";
     }
 
-    const double share = 1.0 / static_cast<double>(inputs.size());
+    const double share = 1.0 / static_cast<double>(std::max<std::size_t>(inputs.size(), 1));
     for (std::size_t i = 0; i < inputs.size(); ++i) {
         const Input& in = inputs[i];
         const double base = share * static_cast<double>(i);

@@ -14,8 +14,11 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <Eigen/Geometry>
 
+#include "app/case/case_file.h"
 #include "geometry/core/mesh.h"
+#include "geometry/volume/volume.h"
 #include "geometry/core/progress.h"
 #include "geometry/core/report.h"
 #include "geometry/core/result.h"
@@ -35,8 +38,20 @@ struct LoadedObject {
     bool is_soft_tissue = false;               ///< scan / gingiva: pink, less glossy
 };
 
+struct AppState;
+
 struct LoadOutcome {
     std::vector<LoadedObject> objects;
+    /// Objects whose name is already in the scene replace it (a re-run segmentation, a new cut).
+    bool replace_same_name = false;
+    /// Runs on the GUI thread after the objects are added (results beyond meshes).
+    std::function<void(AppState&)> apply;
+    /// The open case and its CBCT, when a case was opened.
+    std::optional<app::Case> case_data;
+    std::shared_ptr<geo::Volume> volume;
+    /// From a sample case's truth.json: for accuracy read-outs in the window.
+    std::optional<Eigen::Isometry3d> truth_ct_to_scan;
+    std::optional<Eigen::Vector3d> truth_axis_direction;
     geo::Report report;
     std::string label;                ///< what was loaded, for the status bar
     bool replace_scene = true;        ///< a case replaces the scene; dropped meshes are added

@@ -17,6 +17,10 @@ constexpr Arity kVerbs[] = {
     {"focus", 2, 2},   {"clip", 1, 3},      {"visible", 2, 2},    {"opacity", 2, 2},
     {"color", 4, 4},   {"screenshot", 1, 1}, {"screenshot-window", 1, 1}, {"state", 1, 1},
     {"wait", 1, 1},    {"quit", 0, 0},
+    // Workflow: tool NAME; action NAME; slice AXIS INDEX; slice-click AXIS U V; window W L;
+    // drag X0 Y0 X1 Y1 (left-drag in the 3-D view, e.g. a margin point); right-click X Y.
+    {"tool", 1, 1},    {"action", 1, 1},    {"slice", 2, 2},      {"slice-click", 3, 3},
+    {"window", 2, 2},  {"drag", 4, 4},      {"right-click", 2, 2},
 };
 
 }  // namespace

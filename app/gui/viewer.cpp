@@ -9,6 +9,7 @@
 #include "app/gui/viewer.h"
 
 #include <epoxy/gl.h>
+#include <glm/gtc/type_ptr.hpp>
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
@@ -28,6 +29,7 @@
 #include "app/gui/panels/panels.h"
 #include "app/gui/picking.h"
 #include "app/gui/state_json.h"
+#include "app/gui/workflow_controller.h"
 #include "geometry/io/atomic_file.h"
 #include "render/gl/framebuffer.h"
 #include "render/gl/gl_check.h"
@@ -94,6 +96,9 @@ private:
     bool run_script_step();
     geo::Result<void> execute(const ScriptCommand& cmd);
     void record_pick(const glm::dvec2& window_px, bool focus);
+    std::optional<Pick> pick_at(const glm::dvec2& window_px) const;
+    glm::dvec2 window_of(const glm::dvec3& scene_point) const;
+    void click_in_view(const glm::dvec2& window_px, int button);
 
     void handle_input();
     glm::ivec2 framebuffer_size() const;
@@ -111,6 +116,7 @@ private:
     GLFWwindow* window_ = nullptr;
     bool imgui_ready_ = false;
     AppState state_;
+    std::unique_ptr<WorkflowController> flow_ = std::make_unique<WorkflowController>();
     PanelLayout layout_;
     std::unique_ptr<render::Renderer> renderer_;
     std::optional<render::gl::Framebuffer> view_fb_;
@@ -123,6 +129,7 @@ Viewer::~Viewer() {
     state_.job.cancel_and_join();
     // GL objects die while the context is still current.
     state_.objects.clear();
+    flow_.reset();
     view_fb_.reset();
     renderer_.reset();
     if (imgui_ready_) {
@@ -201,8 +208,17 @@ render::RenderScene Viewer::snapshot() const {
     scene.camera = state_.camera;
     scene.background = state_.background;
     scene.clip = state_.clip_plane();
-    for (const auto& o : state_.objects) scene.objects.push_back({o.gpu.get(), o.material, o.visible});
+    for (const auto& o : state_.objects) {
+        render::DrawObject d;
+        d.mesh = o.gpu.get();
+        d.material = o.material;
+        d.visible = o.visible;
+        d.model = glm::mat4(glm::dmat4(glm::make_mat4(o.to_world.matrix().data())));
+        d.field = o.field;
+        scene.objects.push_back(d);
+    }
     const float r = std::max(0.012f * state_.camera.scene_radius(), 0.03f);
+    flow_->add_to_scene(state_, scene, r);
     for (std::size_t i = 0; i < state_.picks.size(); ++i) {
         const bool last = i + 1 == state_.picks.size();
         render::Marker m;
@@ -283,13 +299,18 @@ void Viewer::adopt_load_result() {
     }
     LoadOutcome& out = **result;
     for (const auto& w : out.report.warnings) state_.log.warn(w);
+    if (out.replace_same_name)
+        for (const auto& lo : out.objects)
+            std::erase_if(state_.objects, [&](const ViewObject& o) { return o.name == lo.name; });
+    const bool workflow_step = out.replace_same_name || out.apply;
     if (out.replace_scene) {
         state_.objects.clear();
         state_.picks.clear();
         state_.last_pick.reset();
         state_.loaded_label = out.label;
         state_.case_file = out.case_file;
-    } else {
+        state_.case_data = out.case_data;
+    } else if (!workflow_step) {
         state_.loaded_label = state_.objects.empty() ? out.label : state_.loaded_label + " + " + out.label;
     }
     const bool is_case = !out.case_file.empty();
@@ -307,11 +328,14 @@ void Viewer::adopt_load_result() {
         o.material.specular = lo.is_soft_tissue ? 0.22f : 0.50f;
         // A case opens on the scan; the other meshes are listed, one click away.
         o.visible = !is_case || lo.is_soft_tissue;
+        if (o.name == kCtToothObject) o.to_world = state_.flow.registration.ct_to_scan;
         o.gpu = std::make_unique<render::MeshRenderable>(std::move(lo.gpu));
         state_.log.info("loaded " + o.name + ": " + std::to_string(o.num_triangles) + " triangles");
         state_.objects.push_back(std::move(o));
     }
-    if (fit_after_load_ || out.replace_scene) fit();
+    flow_->on_loaded(state_, out);
+    if (out.apply) out.apply(state_);
+    if (out.replace_scene || (fit_after_load_ && !workflow_step)) fit();
 }
 
 void Viewer::fit(const std::string& object_name) {
@@ -345,6 +369,7 @@ void Viewer::run_commands() {
                 case CommandKind::SetView:
                     if (auto v = render::parse_named_view(cmd.arg)) state_.camera.set_view(*v);
                     break;
+                case CommandKind::Action: (void)flow_->run_action(state_, cmd.arg); break;
                 case CommandKind::ClearPicks:
                     state_.picks.clear();
                     state_.last_pick.reset();
@@ -363,9 +388,29 @@ void Viewer::run_commands() {
     }
 }
 
+std::optional<Pick> Viewer::pick_at(const glm::dvec2& window_px) const {
+    auto pick = pick_surface(state_, window_to_framebuffer(window_px), framebuffer_size());
+    if (pick) pick->pixel = window_px;
+    return pick;
+}
+
+glm::dvec2 Viewer::window_of(const glm::dvec3& p) const {
+    const glm::ivec2 win = window_size();
+    const float aspect = static_cast<float>(framebuffer_size().x) / static_cast<float>(framebuffer_size().y);
+    const glm::vec4 clip = state_.camera.projection_matrix(aspect) * state_.camera.view_matrix() * glm::vec4(glm::vec3(p), 1.0f);
+    if (clip.w <= 0.0f) return {-1e9, -1e9};
+    const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+    return {(0.5 * ndc.x + 0.5) * win.x, (0.5 - 0.5 * ndc.y) * win.y};
+}
+
+void Viewer::click_in_view(const glm::dvec2& window_px, int button) {
+    auto pick = pick_at(window_px);
+    if (flow_->on_click(state_, pick, button)) return;
+    if (button == 0) record_pick(window_px, false);
+}
+
 void Viewer::record_pick(const glm::dvec2& window_px, bool focus) {
-    const glm::dvec2 px = window_to_framebuffer(window_px);
-    auto pick = pick_surface(state_, px, framebuffer_size());
+    auto pick = pick_at(window_px);
     if (!pick) {
         if (focus) state_.log.info("double-click on a surface to centre the view there");
         return;
@@ -423,7 +468,12 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
     } else if (cmd.verb == "pick" || cmd.verb == "focus") {
         const double x = num(0), y = num(1);
         if (!std::isfinite(x) || !std::isfinite(y)) return bad("expects pixel coordinates X Y");
-        record_pick({x, y}, cmd.verb == "focus");
+        if (cmd.verb == "focus") record_pick({x, y}, true);
+        else {
+            flow_->on_hover(state_, pick_at({x, y}), false, false, {x, y},
+                            [this](const glm::dvec3& q) { return window_of(q); });
+            click_in_view({x, y}, 0);  // the active tool gets the click, as with the mouse
+        }
     } else if (cmd.verb == "clip") {
         if (a[0] == "off") {
             state_.clip.enabled = false;
@@ -467,6 +517,58 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
         const double n = num(0);
         if (!(n >= 0 && n <= 100000)) return bad("frame count must be 0..100000");
         wait_frames_ = static_cast<int>(n);
+    } else if (cmd.verb == "tool") {
+        const std::string& t = a[0];
+        Tool tool = Tool::View;
+        if (t == "view") tool = Tool::View;
+        else if (t == "cbct") tool = Tool::Cbct;
+        else if (t == "register") tool = Tool::Register;
+        else if (t == "margin") tool = Tool::Margin;
+        else if (t == "axis") tool = Tool::Axis;
+        else return bad("unknown tool '" + t + "' (view, cbct, register, margin, axis)");
+        state_.flow.tool = tool;
+        if (tool == Tool::Margin) (void)flow_->run_action(state_, "margin-tool");
+    } else if (cmd.verb == "action") {
+        return flow_->run_action(state_, a[0]);
+    } else if (cmd.verb == "slice" || cmd.verb == "slice-click") {
+        const int axis = a[0] == "axial" ? 0 : a[0] == "coronal" ? 1 : a[0] == "sagittal" ? 2 : -1;
+        if (axis < 0) return bad("axis must be axial, coronal or sagittal");
+        if (!state_.flow.cbct.volume) return bad("no CBCT is loaded");
+        if (cmd.verb == "slice") {
+            const double i = num(1);
+            if (!std::isfinite(i)) return bad("expects a slice index");
+            const int n = state_.flow.cbct.volume->dims[geo::fixed_index_of(geo::SliceAxis(axis))];
+            state_.flow.cbct.slice[axis] = std::clamp(static_cast<int>(i), 0, n - 1);
+            state_.flow.cbct.revision++;
+        } else {
+            const double u = num(1), v = num(2);
+            if (!std::isfinite(u) || !std::isfinite(v)) return bad("expects slice pixel coordinates U V");
+            flow_->on_slice_click(state_, geo::SliceAxis(axis), u, v);
+        }
+    } else if (cmd.verb == "window") {
+        const double w = num(0), l = num(1);
+        if (!(w >= 1 && w <= 20000) || !std::isfinite(l)) return bad("expects WINDOW (1..20000) and LEVEL in HU");
+        state_.flow.cbct.window = static_cast<float>(w);
+        state_.flow.cbct.level = static_cast<float>(l);
+        state_.flow.cbct.revision++;
+    } else if (cmd.verb == "drag") {
+        const glm::dvec2 p0(num(0), num(1)), p1(num(2), num(3));
+        if (!std::isfinite(p0.x + p0.y + p1.x + p1.y)) return bad("expects X0 Y0 X1 Y1 in window pixels");
+        // Press on the handle, move in 8 steps, release: what a hand does, one event per step.
+        auto screen = [this](const glm::dvec3& p) { return window_of(p); };
+        flow_->on_hover(state_, pick_at(p0), true, true, p0, screen);
+        if (!flow_->dragging(state_)) return bad("no point to drag at (" + a[0] + ", " + a[1] + ")");
+        for (int k = 1; k <= 8; ++k) {
+            const glm::dvec2 p = p0 + (p1 - p0) * (k / 8.0);
+            flow_->on_hover(state_, pick_at(p), true, false, p, screen);
+            flow_->update(state_);
+        }
+        flow_->on_hover(state_, pick_at(p1), false, false, p1, screen);
+    } else if (cmd.verb == "right-click") {
+        const glm::dvec2 p(num(0), num(1));
+        if (!std::isfinite(p.x + p.y)) return bad("expects X Y in window pixels");
+        flow_->on_hover(state_, pick_at(p), false, false, p, [this](const glm::dvec3& q) { return window_of(q); });
+        click_in_view(p, 1);
     } else if (cmd.verb == "quit") {
         quit_ = true;
     }
@@ -476,6 +578,7 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
 bool Viewer::run_script_step() {
     if (script_pos_ >= script_.size()) return false;
     if (state_.job.running() || state_.job.has_result()) return true;  // wait for loads
+    if (state_.flow.registration.history_frame >= 0) return true;     // and for the ICP playback
     if (wait_frames_ > 0) {
         --wait_frames_;
         return true;
@@ -517,8 +620,20 @@ glm::dvec2 Viewer::window_to_framebuffer(const glm::dvec2& p) const {
 void Viewer::handle_input() {
     ImGuiIO& io = ImGui::GetIO();
     const glm::ivec2 fb = framebuffer_size();
+    const glm::dvec2 cursor(io.MousePos.x, io.MousePos.y);
+    // The tools see the cursor first: hovering a handle highlights it, pressing on one drags it.
+    bool tool_has_mouse = false;
+    const bool in_view = !io.WantCaptureMouse || flow_->dragging(state_);
+    if (in_view && (state_.flow.tool == Tool::Margin || state_.flow.tool == Tool::Register) &&
+        (io.MouseDelta.x != 0.0f || io.MouseDelta.y != 0.0f || ImGui::IsMouseClicked(0) || flow_->dragging(state_))) {
+        const auto pick = pick_at(cursor);
+        tool_has_mouse = flow_->on_hover(state_, pick, ImGui::IsMouseDown(0), ImGui::IsMouseClicked(0), cursor,
+                                         [this](const glm::dvec3& p) { return window_of(p); });
+    } else if (!in_view && !flow_->dragging(state_)) {
+        state_.flow.margin.preview.clear();
+    }
     for (int b = 0; b < 3; ++b)
-        if (ImGui::IsMouseClicked(b) && !io.WantCaptureMouse) {
+        if (ImGui::IsMouseClicked(b) && !io.WantCaptureMouse && !tool_has_mouse) {
             drag_in_view_ = true;
             drag_button_ = b;
         }
@@ -530,14 +645,10 @@ void Viewer::handle_input() {
             else state_.camera.pan(d.x, d.y, static_cast<float>(window_size().y));
         }
         if (ImGui::IsMouseReleased(drag_button_)) {
-            if (drag_button_ == 0 && !dragging) record_pick({io.MousePos.x, io.MousePos.y}, false);
+            if ((drag_button_ == 0 || drag_button_ == 1) && !dragging) click_in_view(cursor, drag_button_);
             drag_in_view_ = false;
             drag_button_ = -1;
         }
-    }
-    if (!io.WantCaptureMouse) {
-        if (ImGui::IsMouseDoubleClicked(0)) record_pick({io.MousePos.x, io.MousePos.y}, true);
-        if (io.MouseWheel != 0.0f) state_.camera.zoom(std::pow(0.87f, io.MouseWheel));
     }
     (void)fb;
     if (!io.WantCaptureKeyboard) {
@@ -562,8 +673,12 @@ void Viewer::handle_input() {
 
 void Viewer::frame() {
     const bool scripted = script_pos_ < script_.size();
-    const bool busy = scripted || state_.job.running() || drag_in_view_ || state_.job.has_result();
+    const bool animating = state_.flow.registration.history_frame >= 0;
+    const bool busy = (scripted && !state_.job.running()) || drag_in_view_ || state_.job.has_result() || animating ||
+                      flow_->dragging(state_);
     if (busy) glfwPollEvents();
+    // A worker is computing: redraw the progress ~10 times a second and leave it the CPU.
+    else if (state_.job.running()) glfwWaitEventsTimeout(0.1);
     else glfwWaitEventsTimeout(0.25);  // idle: no busy loop, still wakes for input at once
 
     adopt_load_result();
@@ -572,6 +687,9 @@ void Viewer::frame() {
     ImGui::NewFrame();
     handle_input();
     sidebar_panel(state_, layout_);
+    workflow_panel(state_, layout_);
+    slice_panes(state_, layout_);
+    view_overlay(state_, layout_);
     status_bar(state_, layout_);
     log_panel(state_, layout_);
     progress_overlay(state_, layout_);
@@ -594,6 +712,7 @@ void Viewer::frame() {
     run_script_step();
     defer_window_screenshots();
 
+    flow_->update(state_);
     const glm::ivec2 fb = framebuffer_size();
     if (!view_fb_) {
         auto f = render::gl::Framebuffer::create(fb.x, fb.y, 4);

@@ -70,6 +70,22 @@ TEST_F(SampleCase, WritesEveryFileAndAValidCase) {
     EXPECT_GE(c->picks.margin.size(), 6u);
 }
 
+TEST_F(SampleCase, ACachedSampleFromAnOlderGeneratorIsNotReused) {
+    EXPECT_TRUE(app::is_current_sample(*dir_));
+    EXPECT_EQ((*truth_)["generator"].get<int>(), app::kSampleGeneratorVersion);
+    // A copy whose truth.json says an older generator wrote it (or that is missing) is stale.
+    const fs::path stale = dir_->parent_path() / "stale";
+    fs::create_directories(stale);
+    fs::copy_file(*dir_ / "case.json", stale / "case.json", fs::copy_options::overwrite_existing);
+    EXPECT_FALSE(app::is_current_sample(stale)) << "no truth.json";
+    nlohmann::json old = *truth_;
+    old["generator"] = app::kSampleGeneratorVersion - 1;
+    std::ofstream(stale / "truth.json") << old.dump();
+    EXPECT_FALSE(app::is_current_sample(stale));
+    std::ofstream(stale / "truth.json") << "{ not json";
+    EXPECT_FALSE(app::is_current_sample(stale));
+}
+
 TEST_F(SampleCase, ToothIsAClosedMolarOfNaturalSize) {
     auto tooth = geo::read_mesh(*dir_ / "tooth_truth.stl");
     ASSERT_TRUE(tooth) << tooth.error().message;

@@ -57,7 +57,7 @@ Bench& bench() {
         s.mesh = std::make_unique<render::MeshRenderable>(std::move(data));
         s.mesh->upload_if_dirty();
         render::Material enamel;
-        s.scene.objects.push_back({s.mesh.get(), enamel, true});
+        { render::DrawObject d; d.mesh = s.mesh.get(); d.material = enamel; s.scene.objects.push_back(d); }
         s.scene.camera.fit({0, 0, 0}, 5.0f);
         s.scene.camera.set_view(render::NamedView::Iso);
         return s;

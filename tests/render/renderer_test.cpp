@@ -25,7 +25,7 @@ protected:
         ASSERT_TRUE(r) << r.error().message;
         renderer = std::move(*r);
         sphere = std::make_unique<MeshRenderable>(prepare_mesh_data(fixtures::icosphere(4, 5.0)));
-        scene.objects.push_back({sphere.get(), Material{}, true});
+        { DrawObject d; d.mesh = sphere.get(); scene.objects.push_back(d); }
         scene.camera.fit({0, 0, 0}, 5.0f);
         scene.camera.set_view(NamedView::Iso);
     }
@@ -82,8 +82,8 @@ TEST_F(RendererTest, ClipPlaneCutsAndCapsTheSolid) {
 
 TEST_F(RendererTest, MarkersAndLinesDraw) {
     scene.objects.clear();
-    scene.markers.push_back({{0, 0, 0}, 2.0f, {0.1f, 0.3f, 1.0f}});
-    scene.polylines.push_back({{{-5, 0, -5}, {5, 0, 5}}, {1, 0, 0, 1}, false, 3.0f});
+    scene.markers.push_back({{0, 0, 0}, 2.0f, {0.1f, 0.3f, 1.0f}, false});
+    scene.polylines.push_back({{{-5, 0, -5}, {5, 0, 5}}, {1, 0, 0, 1}, false, false, false, 3.0f});
     auto px = renderer->render_rgba(scene, {w, h}, 0);
     ASSERT_TRUE(px);
     Rgb c = at(*px, w, w / 2, h / 2);

@@ -1,0 +1,232 @@
+// The planning tools driven through the real window (`crownprep gui --script`) on a generated
+// sample case: CBCT slices and a seed clicked on a slice, live margin editing (drag, delete,
+// insert, cut), and registration → fusion → long axis, checked against the case's ground truth.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "fixtures/fixtures.h"
+#include "geometry/volume/dicom_series.h"
+
+namespace crownprep {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& cmd) {
+    int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+Eigen::Vector3d vec3(const nlohmann::json& j) {
+    return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+Eigen::Isometry3d matrix(const nlohmann::json& j) {
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m(r, c) = j[r][c].get<double>();
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = m.topLeftCorner<3, 3>();
+    t.translation() = m.topRightCorner<3, 1>();
+    return t;
+}
+
+/// Distance from p to the closed polyline `loop`.
+double distance_to_loop(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& loop) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+        const Eigen::Vector3d a = loop[i], b = loop[(i + 1) % loop.size()];
+        const double t =
+            std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
+        best = std::min(best, (a + t * (b - a) - p).norm());
+    }
+    return best;
+}
+
+class GuiWorkflowTest : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) return;
+        case_dir = new fs::path(fixtures::temp_dir("gui_workflow") / "case");
+        const std::string cmd = std::string(CROWNPREP_BINARY) + " sample --out " +
+                                case_dir->string() + " --force > /dev/null 2>&1";
+        ASSERT_EQ(run(cmd), 0);
+        std::ifstream in(*case_dir / "truth.json");
+        truth = new nlohmann::json(nlohmann::json::parse(in));
+    }
+    static void TearDownTestSuite() {
+        delete case_dir;
+        delete truth;
+        case_dir = nullptr;
+        truth = nullptr;
+    }
+    void SetUp() override {
+        if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
+            GTEST_SKIP() << "no display: run under xvfb-run -a -s \"-screen 0 1600x1000x24\"";
+        ASSERT_NE(case_dir, nullptr);
+    }
+    /// Runs `body` after opening the case; returns the states written by `state NAME` lines.
+    nlohmann::json run_script(const std::string& name, const std::string& body,
+                              int expected_exit = 0) {
+        const fs::path dir = case_dir->parent_path();
+        const fs::path script = dir / (name + ".txt"), log = dir / (name + ".log");
+        std::ofstream(script) << "size 1600 1000\nopen " << (*case_dir / "case.json").string()
+                              << "\n"
+                              << body << "quit\n";
+        EXPECT_EQ(run("timeout 300 " + std::string(CROWNPREP_BINARY) + " gui --script " +
+                      script.string() + " > " + log.string() + " 2>&1"),
+                  expected_exit)
+            << "see " << log;
+        return {};
+    }
+    nlohmann::json state(const std::string& name) {
+        std::ifstream in(case_dir->parent_path() / (name + ".json"));
+        EXPECT_TRUE(in) << name << ".json not written";
+        return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+    }
+    std::string state_path(const std::string& name) {
+        return (case_dir->parent_path() / (name + ".json")).string();
+    }
+
+    static fs::path* case_dir;
+    static nlohmann::json* truth;
+};
+
+fs::path* GuiWorkflowTest::case_dir = nullptr;
+nlohmann::json* GuiWorkflowTest::truth = nullptr;
+
+TEST_F(GuiWorkflowTest, SlicePanesFollowAClickAndSegmentTheToothFromIt) {
+    auto volume = geo::read_dicom_series(*case_dir / "cbct");
+    ASSERT_TRUE(volume) << volume.error().message;
+    std::ifstream in(*case_dir / "case.json");
+    const nlohmann::json c = nlohmann::json::parse(in);
+    const Eigen::Vector3d seed = vec3(c["picks"]["segmentation_seed"]);
+    const Eigen::Vector3d ijk = volume->patient_to_voxel(seed);
+    std::ostringstream body;
+    body << "tool cbct\nslice axial " << std::lround(ijk.z()) << "\n"
+         << "slice-click axial " << ijk.x() << " " << ijk.y() << "\n"
+         << "window 2500 500\nwait 2\n"
+         << "state " << state_path("cbct0") << "\n"
+         << "action segment\nwait 2\n"
+         << "state " << state_path("cbct1") << "\n";
+    run_script("cbct", body.str());
+    const auto s0 = state("cbct0");
+    ASSERT_FALSE(s0["cbct"].is_null());
+    EXPECT_EQ(s0["cbct"]["dims"][0].get<int>(), volume->dims[0]);
+    // The click moved the coronal (j) and sagittal (i) slices through the clicked voxel.
+    EXPECT_EQ(s0["cbct"]["slice"][1].get<long>(), std::lround(ijk.y()));
+    EXPECT_EQ(s0["cbct"]["slice"][2].get<long>(), std::lround(ijk.x()));
+    EXPECT_LT((vec3(s0["cbct"]["seed_mm"]) - seed).norm(), volume->spacing_mm.z());
+    EXPECT_EQ(s0["cbct"]["window"].get<double>(), 2500.0);
+    // Before registration there is no scan contour (it would be in the wrong place).
+    EXPECT_EQ(s0["cbct"]["contour_segments"]["scan"][0].get<int>(), 0);
+
+    const auto s1 = state("cbct1");
+    bool has_tooth = false;
+    for (const auto& o : s1["objects"])
+        if (o["name"] == "CT tooth") has_tooth = o["triangles"].get<int>() > 1000;
+    EXPECT_TRUE(has_tooth) << "segmentation did not add the CT tooth";
+    for (int a = 0; a < 3; ++a)
+        EXPECT_GT(s1["cbct"]["contour_segments"]["tooth"][a].get<int>(), 50) << "pane " << a;
+    EXPECT_TRUE(s1["errors"].empty()) << s1["errors"].dump();
+}
+
+TEST_F(GuiWorkflowTest, MarginIsEditedLiveAndCut) {
+    const std::string look = "tool margin\nview buccal\norbit 0 -20\nfit\nwait 2\n";
+    run_script("margin0", look + "state " + state_path("margin0") + "\n");
+    const auto s0 = state("margin0");
+    ASSERT_TRUE(s0["margin"]["ready"].get<bool>());
+    ASSERT_EQ(s0["margin"]["picks"].size(), 8u);
+    const auto px = s0["margin"]["picks_px"];
+    std::vector<Eigen::Vector3d> truth_margin;
+    for (const auto& p : (*truth)["margin"]) truth_margin.push_back(vec3(p));
+    auto mean_deviation = [&](const nlohmann::json& loop) {
+        double sum = 0;
+        for (const auto& p : loop) sum += distance_to_loop(vec3(p), truth_margin);
+        return sum / static_cast<double>(std::max<std::size_t>(loop.size(), 1));
+    };
+    EXPECT_LT(mean_deviation(s0["margin"]["loop"]), 0.05);
+
+    // Drag pick 1 a few pixels, delete pick 3 (right-click), insert one between picks 1 and 2.
+    const double x0 = px[0][0].get<double>(), y0 = px[0][1].get<double>();
+    const double x2 = px[2][0].get<double>(), y2 = px[2][1].get<double>();
+    const double xm = 0.5 * (px[0][0].get<double>() + px[1][0].get<double>());
+    const double ym = 0.5 * (px[0][1].get<double>() + px[1][1].get<double>());
+    std::ostringstream body;
+    body << look << "drag " << x0 << " " << y0 << " " << x0 - 10 << " " << y0 - 4 << "\n"
+         << "state " << state_path("margin1") << "\n"
+         << "right-click " << x2 << " " << y2 << "\n"
+         << "state " << state_path("margin2") << "\n"
+         << "pick " << xm << " " << ym << "\n"
+         << "state " << state_path("margin3") << "\n"
+         << "action cut\nwait 2\n"
+         << "state " << state_path("margin4") << "\n";
+    run_script("margin", body.str());
+    const auto s1 = state("margin1"), s2 = state("margin2"), s3 = state("margin3"),
+               s4 = state("margin4");
+    EXPECT_GT((vec3(s1["margin"]["picks"][0]) - vec3(s0["margin"]["picks"][0])).norm(), 0.05)
+        << "the drag moved nothing";
+    EXPECT_EQ(s2["margin"]["picks"].size(), 7u);
+    EXPECT_EQ(s3["margin"]["picks"].size(), 8u);
+    for (const auto* s : {&s1, &s2, &s3}) {
+        EXPECT_EQ((*s)["margin"]["error"], "");
+        EXPECT_GT((*s)["margin"]["loop"].size(), 100u);
+        // Editing by a few pixels keeps the loop on the crease.
+        EXPECT_LT(mean_deviation((*s)["margin"]["loop"]), 0.06);
+        EXPECT_LT((*s)["margin"]["update_ms"].get<double>(), 100.0);
+    }
+    std::map<std::string, int> faces;
+    for (const auto& o : s4["objects"]) faces[o["name"]] = o["triangles"].get<int>();
+    EXPECT_GT(faces["scan crown"], 1000);
+    EXPECT_GT(faces["gingiva"], 1000);
+}
+
+TEST_F(GuiWorkflowTest, RegistrationFusionAndAxisAgainstTheTruth) {
+    std::ostringstream body;
+    body << "tool cbct\naction segment\ntool margin\nwait 1\naction cut\n"
+         << "tool register\naction register\n"
+         << "state " << state_path("reg") << "\n"
+         << "action fuse\nwait 2\n"
+         << "state " << state_path("fuse") << "\n"
+         << "tool axis\naction axis\nwait 1\n"
+         << "state " << state_path("axis") << "\n";
+    run_script("pipeline", body.str());
+    const auto reg = state("reg"), fuse = state("fuse"), axis = state("axis");
+    ASSERT_TRUE(reg["registration"]["registered"].get<bool>());
+    EXPECT_FALSE(reg["registration"]["animating"].get<bool>())
+        << "scripts wait for the ICP playback";
+    const Eigen::Isometry3d error =
+        matrix((*truth)["ct_to_scan"]).inverse() * matrix(reg["registration"]["ct_to_scan"]);
+    const double angle_deg = Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI;
+    std::printf("[gui] registration vs truth: %.3f deg, %.4f mm; ICP %d iterations RMS %.4f mm\n",
+                angle_deg, error.translation().norm(), reg["registration"]["iterations"].get<int>(),
+                reg["registration"]["icp_rms_mm"].get<double>());
+    EXPECT_LT(angle_deg, 0.5);
+    EXPECT_LT(error.translation().norm(), 0.3);
+    for (int a = 0; a < 3; ++a)
+        EXPECT_GT(reg["cbct"]["contour_segments"]["scan"][a].get<int>(), 10) << "pane " << a;
+    EXPECT_EQ(reg["registration"]["deviation_object"], "CT tooth");
+    EXPECT_GT(reg["registration"]["deviation_vertices"].get<int>(), 500);
+
+    EXPECT_EQ(fuse["registration"]["deviation_object"], "fused tooth");
+    std::printf("[gui] fused crown vs scan crown: mean %.4f mm\n",
+                fuse["registration"]["deviation_mean_mm"].get<double>());
+    EXPECT_LT(fuse["registration"]["deviation_mean_mm"].get<double>(), 0.02);
+
+    ASSERT_TRUE(axis["axis"]["has_axis"].get<bool>());
+    EXPECT_EQ(axis["axis"]["object"], "fused tooth");
+    EXPECT_EQ(axis["axis"]["centres"].get<int>(), 10);
+    std::printf("[gui] axis vs truth: %.2f deg\n",
+                axis["axis"]["angle_to_truth_deg"].get<double>());
+    EXPECT_GE(axis["axis"]["angle_to_truth_deg"].get<double>(), 0.0);
+    EXPECT_TRUE(axis["errors"].empty()) << axis["errors"].dump();
+}
+
+}  // namespace
+}  // namespace crownprep
