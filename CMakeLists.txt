@@ -32,6 +32,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(GDCM REQUIRED)
+find_package(ZLIB REQUIRED)  # gzip-encoded NRRD and .nii.gz volumes
 
 add_subdirectory(geometry)
 if(CROWNPREP_BUILD_GUI)

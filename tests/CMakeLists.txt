@@ -16,7 +16,7 @@ endfunction()
 # Geometry: every *_test.cpp under tests/geometry in one executable.
 file(GLOB_RECURSE GEOMETRY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*_test.cpp)
 crownprep_add_test_exe(crownprep_geometry_tests geometry ${GEOMETRY_TESTS} fixtures/fixtures.cpp)
-target_link_libraries(crownprep_geometry_tests PRIVATE crownprep_geometry GTest::gtest_main)
+target_link_libraries(crownprep_geometry_tests PRIVATE crownprep_geometry GTest::gtest_main ZLIB::ZLIB)
 
 # App (case file, CLI): headless.
 file(GLOB_RECURSE APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_test.cpp)

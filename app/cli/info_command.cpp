@@ -17,6 +17,7 @@
 #include "geometry/core/mesh_info.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/volume/dicom_series.h"
+#include "geometry/volume/volume_file.h"
 
 namespace crownprep::cli {
 namespace {
@@ -31,6 +32,8 @@ constexpr const char* kUsage =
     "        counts, bounding box (mm), closedness, boundary loops, components, non-manifold\n"
     "        and degenerate counts, Euler characteristic, area (mm^2), volume (mm^3, when\n"
     "        closed), mean edge length (mm), and the repairs made while reading (warnings).\n"
+    "  FILE  a volume (.nrrd .nhdr .nii .nii.gz): dims, spacing (mm), origin, orientation\n"
+    "        (patient LPS), HU range, and any scaling or clamping applied.\n"
     "  DIR   a DICOM series folder: the series found, and for the one that loads (most slices,\n"
     "        or --series UID): dims, spacing (mm), origin, orientation, HU range, and the files\n"
     "        skipped and why. A series that cannot load is exit 2 with the reason.\n"
@@ -87,6 +90,35 @@ int summarise_mesh(const std::string& file) {
     return kExitOk;
 }
 
+void add_volume_fields(ordered_json& j, const geo::Volume& v) {
+    j["dims"] = {v.dims[0], v.dims[1], v.dims[2]};
+    j["spacing_mm"] = xyz(v.spacing_mm);
+    j["origin_mm"] = xyz(v.origin_mm);
+    j["direction"] = {xyz(v.direction.col(0)), xyz(v.direction.col(1)), xyz(v.direction.col(2))};
+    const geo::BoundingBox box = v.grid().bounds();
+    j["extent_mm"] = xyz(box.size());
+    std::int16_t lo = INT16_MAX, hi = INT16_MIN;
+    for (std::int16_t h : v.hu) {
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+    }
+    j["hu_range"] = {lo, hi};
+}
+
+int summarise_volume_file(const std::string& file) {
+    geo::Report report;
+    auto volume = geo::read_volume_file(file, &report);
+    if (!volume) return fail("info", with_file(file, volume.error().message), kExitBadInput);
+    ordered_json j;
+    j["file"] = file;
+    const std::string name = fs::path(file).filename().string();
+    j["format"] = name.find(".nii") != std::string::npos ? "nifti" : "nrrd";
+    add_volume_fields(j, *volume);
+    j["warnings"] = report.warnings;
+    std::puts(j.dump(2).c_str());
+    return kExitOk;
+}
+
 int summarise_folder(const std::string& dir, const std::string& series_uid) {
     geo::DicomReadOptions options;
     options.series_uid = series_uid;
@@ -101,25 +133,18 @@ int summarise_folder(const std::string& dir, const std::string& series_uid) {
     j["format"] = "dicom";
     ordered_json series = ordered_json::array();
     for (const auto& s : scan->series)
-        series.push_back({{"uid", s.series_uid}, {"modality", s.modality}, {"description", s.description},
-                          {"files", s.num_files}, {"frames", s.num_frames}, {"rows", s.rows},
+        series.push_back({{"uid", s.series_uid},
+                          {"modality", s.modality},
+                          {"description", s.description},
+                          {"files", s.num_files},
+                          {"frames", s.num_frames},
+                          {"rows", s.rows},
                           {"columns", s.columns}});
     j["series"] = series;
-    const geo::Volume& v = *volume;
-    j["dims"] = {v.dims[0], v.dims[1], v.dims[2]};
-    j["spacing_mm"] = xyz(v.spacing_mm);
-    j["origin_mm"] = xyz(v.origin_mm);
-    j["direction"] = {xyz(v.direction.col(0)), xyz(v.direction.col(1)), xyz(v.direction.col(2))};
-    const geo::BoundingBox box = v.grid().bounds();
-    j["extent_mm"] = xyz(box.size());
-    std::int16_t lo = INT16_MAX, hi = INT16_MIN;
-    for (std::int16_t h : v.hu) {
-        lo = std::min(lo, h);
-        hi = std::max(hi, h);
-    }
-    j["hu_range"] = {lo, hi};
+    add_volume_fields(j, *volume);
     ordered_json skipped = ordered_json::array();
-    for (const auto& p : scan->not_dicom) skipped.push_back({{"file", p.string()}, {"why", "not a DICOM file"}});
+    for (const auto& p : scan->not_dicom)
+        skipped.push_back({{"file", p.string()}, {"why", "not a DICOM file"}});
     for (const auto& p : scan->not_image)
         skipped.push_back({{"file", p.string()}, {"why", "DICOM without image pixels"}});
     j["skipped"] = skipped;
@@ -143,7 +168,9 @@ int info_command(const Args& args) {
                     kExitUsage);
     const std::string& target = parsed->positional[0];
     std::error_code ec;
-    if (fs::is_directory(target, ec)) return summarise_folder(target, parsed->get("--series").value_or(""));
+    if (fs::is_directory(target, ec))
+        return summarise_folder(target, parsed->get("--series").value_or(""));
+    if (geo::is_volume_file(target)) return summarise_volume_file(target);
     if (parsed->has("--series"))
         return fail("info", "--series applies to a DICOM folder, not to a file", kExitUsage);
     if (!fs::exists(target, ec)) return fail("info", target + ": no such file", kExitBadInput);

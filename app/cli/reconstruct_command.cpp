@@ -12,6 +12,7 @@
 #include "geometry/core/mesh_info.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/volume/dicom_series.h"
+#include "geometry/volume/volume_file.h"
 #include "geometry/volume/segmentation.h"
 
 namespace crownprep::cli {
@@ -19,10 +20,11 @@ namespace crownprep::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: crownprep reconstruct --dicom DIR --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth N]\n"
+    "usage: crownprep reconstruct --dicom DIR|FILE --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth N]\n"
     "                             [--keep-pulp] [--faces N] [--opening R]\n"
     "  Segments one tooth from a CT/CBCT DICOM series and writes its closed surface (patient mm).\n"
-    "  --dicom DIR    folder with the series (the one with most slices)\n"
+    "  --dicom DIR    folder with the series (the one with most slices), or a NRRD / NIfTI\n"
+    "                 volume file (.nrrd .nhdr .nii .nii.gz)\n"
     "  --out FILE     .stl .ply .obj .off .gltf .glb, written atomically\n"
     "  --seed X,Y,Z   a point inside the tooth (patient mm); default: the largest component above --iso\n"
     "  --iso HU       threshold and iso-value, default 1200 (dentin/enamel above, bone and pulp below)\n"
@@ -101,7 +103,8 @@ int reconstruct_command(const Args& args) {
 
     const auto t0 = std::chrono::steady_clock::now();
     geo::Report report;
-    auto volume = geo::read_dicom_series(*parsed->get("--dicom"), &report);
+    // --dicom takes a series folder or a NRRD / NIfTI volume file.
+    auto volume = geo::read_volume(*parsed->get("--dicom"), &report);
     if (!volume) return fail("reconstruct", volume.error().message, code_for(volume.error()));
     bool auto_seed = false;
     if (!seed) {

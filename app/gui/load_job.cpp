@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "app/case/case_file.h"
-#include "geometry/volume/dicom_series.h"
+#include "geometry/volume/volume_file.h"
 
 #include <nlohmann/json.hpp>
 
@@ -159,7 +159,7 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
         if (fs::exists(truth, ec)) inputs.push_back({truth, Role::Tooth, "tooth (truth)"});
         if (!c->inputs.cbct.empty()) {
             progress.report(0.02, "reading the CBCT series");
-            auto volume = geo::read_dicom_series(c->inputs.cbct, &out.report);
+            auto volume = geo::read_volume(c->inputs.cbct, &out.report);
             // A case whose CBCT does not read still opens its meshes; the log says why.
             if (volume) out.volume = std::make_shared<geo::Volume>(std::move(*volume));
             else out.report.warn("CBCT not shown: " + volume.error().message);
