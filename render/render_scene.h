@@ -5,6 +5,7 @@
 #include <glm/glm.hpp>
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "render/view/camera.h"
@@ -85,6 +86,21 @@ struct ClipPlane {
     glm::vec3 cap_color{0.80f, 0.70f, 0.62f};
 };
 
+/// Transfer functions for volume rendering (HU → colour and opacity).
+enum class VolumePreset {
+    Teeth,  ///< dentin ivory, enamel white; bone and soft tissue clear
+    Bone,   ///< bone and teeth, soft tissue clear
+};
+
+/// A CT volume ray-marched inside its box (drawn over the opaque scene, blended).
+struct VolumeView {
+    unsigned texture = 0;           ///< GL 3-D texture (R16: (HU + 32768) / 65535), not owned
+    glm::mat4 texture_to_world{1};  ///< texture coordinates [0,1]^3 → world mm
+    glm::ivec3 dims{1};             ///< voxels (for the step size and gradients)
+    VolumePreset preset = VolumePreset::Teeth;
+    float opacity = 1.0f;           ///< overall opacity scale
+};
+
 struct Background {
     glm::vec3 top{0.275f, 0.325f, 0.388f};     ///< sRGB, slate blue-grey
     glm::vec3 bottom{0.090f, 0.106f, 0.129f};  ///< sRGB, near black
@@ -96,6 +112,7 @@ struct RenderScene {
     std::vector<Marker> markers;
     std::vector<Polyline> polylines;
     std::vector<ImagePlane> planes;
+    std::optional<VolumeView> volume;
     ClipPlane clip;
     Background background;
     float rim = 0.35f;

@@ -16,26 +16,36 @@ namespace crownprep::render {
 
 namespace {
 
-glm::vec3 srgb_to_linear(const glm::vec3& c) { return glm::pow(glm::clamp(c, 0.0f, 1.0f), glm::vec3(2.2f)); }
+glm::vec3 srgb_to_linear(const glm::vec3& c) {
+    return glm::pow(glm::clamp(c, 0.0f, 1.0f), glm::vec3(2.2f));
+}
 
 }  // namespace
 
 geo::Result<std::unique_ptr<Renderer>> Renderer::create() {
     std::unique_ptr<Renderer> r(new Renderer());
-    auto mesh = gl::ShaderProgram::create(shader_source("mesh.vert"), shader_source("mesh.frag"), "mesh");
+    auto mesh =
+        gl::ShaderProgram::create(shader_source("mesh.vert"), shader_source("mesh.frag"), "mesh");
     if (!mesh) return mesh.error();
-    auto lines = gl::ShaderProgram::create(shader_source("lines.vert"), shader_source("lines.frag"), "lines");
+    auto lines = gl::ShaderProgram::create(shader_source("lines.vert"), shader_source("lines.frag"),
+                                           "lines");
     if (!lines) return lines.error();
     auto bg = gl::ShaderProgram::create(shader_source("background.vert"),
                                         shader_source("background.frag"), "background");
     if (!bg) return bg.error();
-    auto image = gl::ShaderProgram::create(shader_source("image.vert"), shader_source("image.frag"), "image");
+    auto image = gl::ShaderProgram::create(shader_source("image.vert"), shader_source("image.frag"),
+                                           "image");
     if (!image) return image.error();
     r->image_ = std::move(*image);
+    auto volume = gl::ShaderProgram::create(shader_source("volume.vert"),
+                                            shader_source("volume.frag"), "volume");
+    if (!volume) return volume.error();
+    r->volume_ = std::move(*volume);
     r->mesh_ = std::move(*mesh);
     r->lines_ = std::move(*lines);
     r->background_ = std::move(*bg);
-    r->marker_sphere_.set_data(prepare_mesh_data(geo::make_icosphere(3))  /* 1280 triangles: smooth at any marker size */);
+    r->marker_sphere_.set_data(
+        prepare_mesh_data(geo::make_icosphere(3)) /* 1280 triangles: smooth at any marker size */);
     return r;
 }
 
@@ -53,7 +63,8 @@ void Renderer::draw_object(const DrawObject& o) {
     o.mesh->draw();
 }
 
-void Renderer::draw_polyline(const Polyline& line, const glm::mat4& view_proj, const glm::vec4& clip) {
+void Renderer::draw_polyline(const Polyline& line, const glm::mat4& view_proj,
+                             const glm::vec4& clip) {
     if (line.points.size() < 2) return;
     lines_.use();
     lines_.set("u_view_projection", view_proj);
@@ -68,6 +79,58 @@ void Renderer::draw_polyline(const Polyline& line, const glm::mat4& view_proj, c
     const GLenum mode = line.segments ? GL_LINES : line.closed ? GL_LINE_LOOP : GL_LINE_STRIP;
     glDrawArrays(mode, 0, static_cast<GLsizei>(line.points.size()));
     glLineWidth(1.0f);
+    glBindVertexArray(0);
+}
+
+void Renderer::draw_volume(const VolumeView& volume, const Camera& camera,
+                           const glm::mat4& view_proj) {
+    if (!volume.texture) return;
+    // The unit cube as 12 triangles (36 corners), wound outward.
+    static const float kCube[] = {
+        0, 0, 0, 1, 1, 0, 1, 0, 0, 0, 0, 0, 0, 1, 0, 1, 1, 0,  // z = 0
+        0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 0, 1, 1,  // z = 1
+        0, 0, 0, 1, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1,  // y = 0
+        0, 1, 0, 1, 1, 1, 1, 1, 0, 0, 1, 0, 0, 1, 1, 1, 1, 1,  // y = 1
+        0, 0, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 1, 0,  // x = 0
+        1, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 0, 1,  // x = 1
+    };
+    const glm::mat4 world_to_tex = glm::inverse(volume.texture_to_world);
+    const glm::vec3 eye_tex = glm::vec3(world_to_tex * glm::vec4(camera.eye(), 1.0f));
+    // Headlight from the upper left of the camera, in texture coordinates.
+    const glm::vec3 light_world =
+        glm::normalize(camera.eye() - camera.target()) + 0.4f * camera.up();
+    const glm::vec3 light_tex = glm::normalize(glm::mat3(world_to_tex) * light_world);
+    volume_.use();
+    volume_.set("u_view_projection", view_proj);
+    volume_.set("u_texture_to_world", volume.texture_to_world);
+    volume_.set("u_eye_tex", eye_tex);
+    volume_.set("u_light_tex", light_tex);
+    volume_.set("u_voxel", 1.0f / glm::vec3(glm::max(volume.dims, glm::ivec3(1))));
+    volume_.set("u_preset", static_cast<int>(volume.preset));
+    volume_.set("u_opacity", volume.opacity);
+    const int longest = std::max({volume.dims.x, volume.dims.y, volume.dims.z});
+    volume_.set("u_steps", std::clamp(2 * longest, 64, 1024));
+    volume_.set("u_volume", 0);
+    cube_vao_.bind();
+    if (cube_vbo_.size_bytes() == 0)
+        cube_vbo_.upload(kCube, sizeof kCube);
+    else
+        cube_vbo_.bind();
+    gl::VertexArray::float_attribute(0, 3, 3 * sizeof(float), 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_3D, volume.texture);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_CULL_FACE);
+    // Back faces: fragments exist even with the eye inside the box. A mirroring placement flips
+    // the winding.
+    glCullFace(glm::determinant(glm::mat3(volume.texture_to_world)) > 0.0f ? GL_FRONT : GL_BACK);
+    glDrawArrays(GL_TRIANGLES, 0, 36);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    glBindTexture(GL_TEXTURE_3D, 0);
     glBindVertexArray(0);
 }
 
@@ -113,7 +176,8 @@ void Renderer::draw_planes(const std::vector<ImagePlane>& planes, const glm::mat
 }
 
 void Renderer::draw(const RenderScene& scene, const glm::ivec2& viewport) {
-    const float aspect = static_cast<float>(viewport.x) / static_cast<float>(std::max(viewport.y, 1));
+    const float aspect =
+        static_cast<float>(viewport.x) / static_cast<float>(std::max(viewport.y, 1));
     const glm::mat4 view = scene.camera.view_matrix();
     const glm::mat4 proj = scene.camera.projection_matrix(aspect);
     const glm::vec4 clip = scene.clip.enabled
@@ -205,16 +269,22 @@ void Renderer::draw(const RenderScene& scene, const glm::ivec2& viewport) {
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
     draw_planes(scene.planes, view_proj, glm::vec4(0, 0, 0, 1));
+    if (scene.volume) draw_volume(*scene.volume, scene.camera, view_proj);
     mesh_.use();
 
     // Transparent objects, farthest first; each: depth pre-pass, then blended colour.
     if (!transparent.empty()) {
         const glm::vec3 eye = scene.camera.eye();
-        std::sort(transparent.begin(), transparent.end(), [&](const DrawObject* a, const DrawObject* b) {
-            glm::vec3 ca = glm::vec3(a->model * glm::vec4(0.5f * (a->mesh->bounds_min() + a->mesh->bounds_max()), 1.0f));
-            glm::vec3 cb = glm::vec3(b->model * glm::vec4(0.5f * (b->mesh->bounds_min() + b->mesh->bounds_max()), 1.0f));
-            return glm::distance(ca, eye) > glm::distance(cb, eye);
-        });
+        std::sort(transparent.begin(), transparent.end(),
+                  [&](const DrawObject* a, const DrawObject* b) {
+                      glm::vec3 ca = glm::vec3(
+                          a->model *
+                          glm::vec4(0.5f * (a->mesh->bounds_min() + a->mesh->bounds_max()), 1.0f));
+                      glm::vec3 cb = glm::vec3(
+                          b->model *
+                          glm::vec4(0.5f * (b->mesh->bounds_min() + b->mesh->bounds_max()), 1.0f));
+                      return glm::distance(ca, eye) > glm::distance(cb, eye);
+                  });
         mesh_.use();
         glEnable(GL_BLEND);
         glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);

@@ -34,12 +34,16 @@ private:
     Renderer() = default;
     void draw_object(const DrawObject& o);
     void draw_polyline(const Polyline& line, const glm::mat4& view_proj, const glm::vec4& clip);
+    void draw_volume(const VolumeView& volume, const Camera& camera, const glm::mat4& view_proj);
     void draw_planes(const std::vector<ImagePlane>& planes, const glm::mat4& view_proj, const glm::vec4& clip);
 
     gl::ShaderProgram mesh_;
     gl::ShaderProgram lines_;
     gl::ShaderProgram background_;
     gl::ShaderProgram image_;
+    gl::ShaderProgram volume_;
+    gl::VertexArray cube_vao_;
+    gl::Buffer cube_vbo_{GL_ARRAY_BUFFER};
     gl::VertexArray empty_vao_;
     gl::VertexArray line_vao_;
     gl::Buffer line_vbo_{GL_ARRAY_BUFFER};

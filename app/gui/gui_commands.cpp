@@ -47,6 +47,7 @@ constexpr const char* kGuiHelp =
     "  tool view|cbct|register|margin|axis | action segment|register|fuse|margin-tool|\n"
     "  propose-margin|cut|axis|deviation|clear-margin|clear-registration |\n"
     "  slice axial|coronal|sagittal INDEX | slice-click AXIS U V | window W L |\n"
+    "  volume on|off [teeth|bone] |\n"
     "  drag X0 Y0 X1 Y1 | right-click X Y   (scripts wait for jobs and the ICP playback)\n";
 
 constexpr const char* kRenderHelp =

@@ -20,7 +20,7 @@ constexpr Arity kVerbs[] = {
     // Workflow: tool NAME; action NAME; slice AXIS INDEX; slice-click AXIS U V; window W L;
     // drag X0 Y0 X1 Y1 (left-drag in the 3-D view, e.g. a margin point); right-click X Y.
     {"tool", 1, 1},    {"action", 1, 1},    {"slice", 2, 2},      {"slice-click", 3, 3},
-    {"window", 2, 2},  {"drag", 4, 4},      {"right-click", 2, 2},
+    {"window", 2, 2},  {"drag", 4, 4},      {"right-click", 2, 2}, {"volume", 1, 2},
 };
 
 }  // namespace

@@ -340,7 +340,15 @@ void Viewer::adopt_load_result() {
 
 void Viewer::fit(const std::string& object_name) {
     geo::BoundingBox b;
-    if (!object_name.empty()) {
+    if (object_name == kFitCbct) {
+        // The CBCT's box as placed in the scene (it sits in its own frame until registered).
+        if (!state_.flow.cbct.volume) return;
+        const geo::BoundingBox grid = state_.flow.cbct.volume->grid().bounds();
+        for (int c = 0; c < 8; ++c)
+            b.extend(state_.flow.registration.ct_to_scan *
+                     Eigen::Vector3d((c & 1) ? grid.max.x() : grid.min.x(), (c & 2) ? grid.max.y() : grid.min.y(),
+                                     (c & 4) ? grid.max.z() : grid.min.z()));
+    } else if (!object_name.empty()) {
         for (const auto& o : state_.objects)
             if (o.name == object_name) b.extend(o.bounds);
     } else {
@@ -528,6 +536,7 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
         else return bad("unknown tool '" + t + "' (view, cbct, register, margin, axis)");
         state_.flow.tool = tool;
         if (tool == Tool::Margin) (void)flow_->run_action(state_, "margin-tool");
+        if (tool == Tool::Cbct && !state_.flow.registration.registered) fit(kFitCbct);
     } else if (cmd.verb == "action") {
         return flow_->run_action(state_, a[0]);
     } else if (cmd.verb == "slice" || cmd.verb == "slice-click") {
@@ -544,6 +553,13 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
             const double u = num(1), v = num(2);
             if (!std::isfinite(u) || !std::isfinite(v)) return bad("expects slice pixel coordinates U V");
             flow_->on_slice_click(state_, geo::SliceAxis(axis), u, v);
+        }
+    } else if (cmd.verb == "volume") {
+        if (a[0] != "on" && a[0] != "off") return bad("expects on or off, then optionally teeth or bone");
+        state_.flow.cbct.volume_render = a[0] == "on";
+        if (a.size() > 1) {
+            if (a[1] != "teeth" && a[1] != "bone") return bad("preset must be teeth or bone");
+            state_.flow.cbct.volume_preset = a[1] == "bone" ? 1 : 0;
         }
     } else if (cmd.verb == "window") {
         const double w = num(0), l = num(1);

@@ -32,6 +32,9 @@ inline constexpr const char* kScanCrownObject = "scan crown";
 inline constexpr const char* kGingivaObject = "gingiva";
 inline constexpr const char* kFusedObject = "fused tooth";
 
+/// Fit-command argument that frames the CBCT volume instead of an object.
+inline constexpr const char* kFitCbct = "@cbct";
+
 /// Window/level presets (HU).
 struct WindowPreset {
     const char* name;
@@ -52,6 +55,9 @@ struct CbctState {
     bool overlay_scan = true;   ///< the scan's contour (through the registration)
     bool overlay_tooth = true;  ///< the segmented CT tooth's contour
     bool show_panes = true;
+    bool volume_render = false;           ///< ray-marched volume in the 3-D view
+    int volume_preset = 0;                ///< render::VolumePreset
+    float volume_opacity = 1.0f;
     double iso_hu = 1200.0;
     std::optional<Eigen::Vector3d> seed;                    ///< segmentation seed, CT patient mm
     std::array<unsigned, 3> textures{0, 0, 0};              ///< GL names, owned by the viewer

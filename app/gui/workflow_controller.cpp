@@ -1,5 +1,7 @@
 #include "app/gui/workflow_controller.h"
 
+#include <glm/gtc/type_ptr.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +14,11 @@
 namespace crownprep::gui {
 
 namespace {
+
+bool cbct_visible_volume(const AppState& state) {
+    return state.flow.cbct.volume && state.flow.cbct.volume_render &&
+           (state.flow.tool == Tool::Cbct || state.flow.tool == Tool::Register);
+}
 
 glm::vec3 to_glm(const Eigen::Vector3d& p) {
     return {float(p.x()), float(p.y()), float(p.z())};
@@ -519,7 +526,34 @@ void WorkflowController::refresh_slices(AppState& state) {
     }
 }
 
+void WorkflowController::upload_volume(AppState& state) {
+    const auto& cbct = state.flow.cbct;
+    if (!cbct.volume || !cbct.volume_render || volume_uploaded_ == cbct.volume.get()) return;
+    const geo::Volume& v = *cbct.volume;
+    // At most 256 samples along any axis: a chairside GPU (or llvmpipe) keeps its frame rate and
+    // the 3-D overview needs no more; the slices keep full resolution.
+    const int longest = std::max({v.dims[0], v.dims[1], v.dims[2]});
+    volume_stride_ = std::max(1, (longest + 255) / 256);
+    const int s = volume_stride_;
+    const glm::ivec3 n((v.dims[0] + s - 1) / s, (v.dims[1] + s - 1) / s, (v.dims[2] + s - 1) / s);
+    std::vector<std::uint16_t> samples(static_cast<std::size_t>(n.x) * n.y * n.z);
+    std::size_t at = 0;
+    for (int k = 0; k < n.z; ++k)
+        for (int j = 0; j < n.y; ++j)
+            for (int i = 0; i < n.x; ++i)
+                samples[at++] =
+                    static_cast<std::uint16_t>(static_cast<int>(v.at(i * s, j * s, k * s)) + 32768);
+    volume_texture_.upload(samples, n.x, n.y, n.z);
+    volume_texture_dims_ = n;
+    volume_uploaded_ = cbct.volume.get();
+    if (s > 1)
+        state.log.info("volume rendering at every " + std::to_string(s) + "th voxel (" +
+                       std::to_string(n.x) + "x" + std::to_string(n.y) + "x" + std::to_string(n.z) +
+                       ")");
+}
+
 void WorkflowController::update(AppState& state) {
+    upload_volume(state);
     auto& reg = state.flow.registration;
     if (reg.history_frame >= 0 && !reg.history.empty()) {
         if (++reg.frame_counter >= reg.frames_per_step) {
@@ -637,6 +671,26 @@ void WorkflowController::add_to_scene(const AppState& state, render::RenderScene
     if (flow.axis.origin && (flow.tool == Tool::Axis || flow.axis.has_axis))
         scene.markers.push_back(
             {to_glm(*flow.axis.origin), 0.8f * r, glm::vec3(0.95f, 0.3f, 0.55f), true});
+    // CBCT volume rendering, placed through the registration.
+    if (cbct_visible_volume(state) && volume_texture_.id()) {
+        const geo::Volume& v = *flow.cbct.volume;
+        const double s = volume_stride_;
+        // Texture coordinate t ↔ sampled voxel t·n - ½ ↔ voxel s·(t·n - ½).
+        Eigen::Matrix4d tex_to_voxel = Eigen::Matrix4d::Identity();
+        for (int a = 0; a < 3; ++a) {
+            tex_to_voxel(a, a) = s * volume_texture_dims_[a];
+            tex_to_voxel(a, 3) = -0.5 * s;
+        }
+        const Eigen::Matrix4d m = flow.registration.ct_to_scan.matrix() *
+                                  v.grid().voxel_to_patient_matrix() * tex_to_voxel;
+        render::VolumeView view;
+        view.texture = volume_texture_.id();
+        view.texture_to_world = glm::mat4(glm::make_mat4(Eigen::Matrix4f(m.cast<float>()).data()));
+        view.dims = volume_texture_dims_;
+        view.preset = static_cast<render::VolumePreset>(flow.cbct.volume_preset);
+        view.opacity = flow.cbct.volume_opacity;
+        scene.volume = view;
+    }
     // CBCT: the three slice planes, placed through the registration.
     const auto& cbct = flow.cbct;
     if (cbct.volume && cbct.planes_in_3d &&

@@ -60,6 +60,11 @@ class WorkflowController {
     int preview_vertex_ = -1;
 
     std::array<render::gl::Texture2D, 3> textures_;
+    render::gl::Texture3D volume_texture_;
+    const geo::Volume* volume_uploaded_ = nullptr;
+    glm::ivec3 volume_texture_dims_{0};
+    int volume_stride_ = 1;
+    void upload_volume(AppState& state);
     // Cached voxel-space vertices for the contours (recomputed when the transform changes).
     struct VoxelMesh {
         const geo::TriMesh* mesh = nullptr;

@@ -66,3 +66,48 @@ class Texture2D {
 };
 
 }  // namespace crownprep::render::gl
+
+namespace crownprep::render::gl {
+
+/// A single-channel 16-bit 3-D texture (a CT volume for ray marching): unsigned normalised, so a
+/// sample reads value / 65535. Move-only; needs a current GL context.
+class Texture3D {
+  public:
+    Texture3D() = default;
+    ~Texture3D() { reset(); }
+    Texture3D(Texture3D&& o) noexcept : id_(std::exchange(o.id_, 0)) {}
+    Texture3D& operator=(Texture3D&& o) noexcept {
+        if (this != &o) {
+            reset();
+            id_ = std::exchange(o.id_, 0);
+        }
+        return *this;
+    }
+    Texture3D(const Texture3D&) = delete;
+    Texture3D& operator=(const Texture3D&) = delete;
+
+    /// Uploads nx·ny·nz samples, x fastest. Trilinear filtering, clamped to the edge.
+    void upload(const std::vector<std::uint16_t>& samples, int nx, int ny, int nz) {
+        if (!id_) glGenTextures(1, &id_);
+        glBindTexture(GL_TEXTURE_3D, id_);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_R16, nx, ny, nz, 0, GL_RED, GL_UNSIGNED_SHORT,
+                     samples.data());
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+            glTexParameteri(GL_TEXTURE_3D, wrap, GL_CLAMP_TO_EDGE);
+        glBindTexture(GL_TEXTURE_3D, 0);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    }
+    void reset() {
+        if (id_) glDeleteTextures(1, &id_);
+        id_ = 0;
+    }
+    GLuint id() const { return id_; }
+
+  private:
+    GLuint id_ = 0;
+};
+
+}  // namespace crownprep::render::gl

@@ -71,6 +71,17 @@ void cbct_tool(AppState& state) {
     if (ImGui::Checkbox("Slices in 3-D", &cbct.planes_in_3d)) cbct.revision++;
     ImGui::SameLine();
     ImGui::Checkbox("Panes", &cbct.show_panes);
+    if (ImGui::SmallButton("Frame the CBCT")) state.queue(CommandKind::Fit, kFitCbct);
+    ImGui::Checkbox("Volume", &cbct.volume_render);
+    if (cbct.volume_render) {
+        ImGui::SameLine();
+        ImGui::SetNextItemWidth(110.0f * ImGui::GetFontSize() / 17.0f);
+        const char* presets[] = {"Teeth", "Bone"};
+        ImGui::Combo("##vr_preset", &cbct.volume_preset, presets, 2);
+        ImGui::SameLine();
+        ImGui::SetNextItemWidth(-1);
+        ImGui::SliderFloat("##vr_opacity", &cbct.volume_opacity, 0.05f, 2.0f, "opacity %.2f");
+    }
     if (ImGui::Checkbox("Scan contour", &cbct.overlay_scan)) cbct.revision++;
     ImGui::SameLine();
     if (ImGui::Checkbox("Tooth contour", &cbct.overlay_tooth)) cbct.revision++;
@@ -232,6 +243,8 @@ void workflow_panel(AppState& state, const PanelLayout& layout) {
         if (ImGui::Button(labels[i])) {
             state.flow.tool = tools[i];
             if (tools[i] == Tool::Margin) state.queue(CommandKind::Action, "margin-tool");
+            if (tools[i] == Tool::Cbct && !state.flow.registration.registered)
+                state.queue(CommandKind::Fit, kFitCbct);
         }
         if (active) ImGui::PopStyleColor();
     }
