@@ -1,6 +1,9 @@
-// crownprep margin: gingival margin by heuristic search through picked points, and the cut along it.
+// crownprep margin: gingival margin by heuristic search through picked points, and the cut along
+// it.
 
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -13,6 +16,7 @@
 #include "geometry/io/atomic_file.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/margin/margin_tracer.h"
+#include "geometry/margin/propose_margin.h"
 
 namespace crownprep::cli {
 
@@ -29,25 +33,43 @@ int exit_code_for(const geo::Error& e) {
 
 int margin_command(const Args& args) {
     const char* usage =
-        "usage: crownprep margin --mesh MESH --points \"x,y,z;x,y,z;...\" --out MARGIN.json\n"
-        "                        [--crown CROWN.stl] [--rest REST.stl]\n"
+        "usage: crownprep margin --mesh MESH (--points \"x,y,z;x,y,z;...\" | --propose X,Y,Z)\n"
+        "                        --out MARGIN.json [--crown CROWN.stl] [--rest REST.stl]\n"
         "  Traces the gingival margin through the picked points (at least 3, in order around the\n"
-        "  tooth, mm) by heuristic search along the concave crease, closes and smooths it, and writes\n"
-        "  MARGIN.json = {\"points\": [[x,y,z], ...]} (closed, ordered, ~0.15 mm apart, on the surface).\n"
-        "  --crown/--rest  also cut the mesh along the margin and write the crown (the part away from\n"
+        "  tooth, mm) by heuristic search along the concave crease, closes and smooths it, and "
+        "writes\n"
+        "  MARGIN.json = {\"points\": [[x,y,z], ...]} (closed, ordered, ~0.15 mm apart, on the "
+        "surface).\n"
+        "  --propose X,Y,Z  no picks: propose the margin from curvature around the crown "
+        "containing\n"
+        "                  this point (e.g. the central fossa), to accept or edit.\n"
+        "  --crown/--rest  also cut the mesh along the margin and write the crown (the part away "
+        "from\n"
         "                  the mesh boundary) and the rest.\n"
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, picks), 3 algorithm failure";
-    auto parsed = parse_args(args, {"--mesh", "--points", "--out", "--crown", "--rest"}, {"--help"});
+    auto parsed = parse_args(
+        args, {"--mesh", "--points", "--propose", "--out", "--crown", "--rest"}, {"--help"});
     if (!parsed) return fail("margin", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(usage);
         return kExitOk;
     }
-    if (!parsed->get("--mesh") || !parsed->get("--points") || !parsed->get("--out") || !parsed->positional.empty())
-        return fail("margin", std::string("--mesh, --points and --out are required\n") + usage, kExitUsage);
+    const bool propose = parsed->get("--propose").has_value();
+    if (!parsed->get("--mesh") || propose == parsed->get("--points").has_value() ||
+        !parsed->get("--out") || !parsed->positional.empty())
+        return fail(
+            "margin",
+            std::string("--mesh, --out and one of --points or --propose are required\n") + usage,
+            kExitUsage);
+    std::optional<Eigen::Vector3d> hint;
+    if (propose) {
+        auto h = parse_xyz(*parsed->get("--propose"), "--propose");
+        if (!h) return fail("margin", h.error().message, kExitUsage);
+        hint = Eigen::Vector3d((*h)[0], (*h)[1], (*h)[2]);
+    }
 
     std::vector<Eigen::Vector3d> picks;
-    {
+    if (!propose) {
         std::stringstream ss(*parsed->get("--points"));
         std::string item;
         int index = 0;
@@ -59,15 +81,25 @@ int margin_command(const Args& args) {
             picks.emplace_back((*p)[0], (*p)[1], (*p)[2]);
         }
     }
-    if (picks.size() < 3)
-        return fail("margin", "--points gives " + std::to_string(picks.size()) +
-                                  " points; give at least 3 (\"x,y,z;x,y,z;x,y,z\")",
+    if (!propose && picks.size() < 3)
+        return fail("margin",
+                    "--points gives " + std::to_string(picks.size()) +
+                        " points; give at least 3 (\"x,y,z;x,y,z;x,y,z\")",
                     kExitUsage);
 
     auto mesh = geo::read_mesh(*parsed->get("--mesh"));
     if (!mesh) return fail("margin", mesh.error().message, exit_code_for(mesh.error()));
     auto tracer = geo::MarginTracer::create(*mesh);
     if (!tracer) return fail("margin", tracer.error().message, exit_code_for(tracer.error()));
+    if (propose) {
+        auto proposed = geo::propose_margin(*tracer, geo::to_arrays(*mesh), *hint);
+        if (!proposed)
+            return fail("margin", proposed.error().message, exit_code_for(proposed.error()));
+        // The proposal is a traced loop already; re-tracing through a dozen of its points gives the
+        // same smoothing and spacing as picks would.
+        const std::size_t step = std::max<std::size_t>(1, proposed->size() / 12);
+        for (std::size_t i = 0; i < proposed->size(); i += step) picks.push_back((*proposed)[i]);
+    }
     auto line = tracer->trace_closed(picks);
     if (!line) return fail("margin", line.error().message, exit_code_for(line.error()));
 

@@ -39,11 +39,10 @@ struct MarginOptions {
     int smoothing_iterations = 3;         ///< Laplacian rounds on the loop (each re-projected)
     double sample_spacing_mm = 0.15;      ///< spacing of the returned loop
     // propose_margin only:
-    /// Region growing stops at vertices with k_min < -proposal_concavity·k_ref.
-    double proposal_concavity = 0.5;
-    /// ... and at vertices farther than this from the hint (keeps it off the neighbours and the base).
+    /// Candidates lie within this distance of the occlusal axis through the hint (keeps the ring off
+    /// the neighbours and the base).
     double proposal_max_radius_mm = 9.0;
-    /// Picks taken along the grown region's boundary and re-traced with the heuristic search.
+    /// Picks taken along the chosen ring and traced with the heuristic search.
     int proposal_picks = 12;
 };
 

@@ -21,7 +21,7 @@ struct Sample {
 };
 
 const Sample* sample() {
-    static const Sample* s = [] () -> const Sample* {
+    static const Sample* s = []() -> const Sample* {
         auto a = make_molar(molar_params_from_seed(1));
         if (!a) return nullptr;
         auto scan = make_scan(*a, {});
@@ -43,17 +43,20 @@ TEST(MarginSample, EightPicksNearTheTrueMargin) {
     ASSERT_GE(truth.size(), 10u);
     const TriangleBvh bvh(s->scan);
     std::vector<Eigen::Vector3d> picks = at_arc_lengths(truth, 8);
-    for (auto& p : picks) p = bvh.closest_point(p + 0.15 * s->anatomy.axis_direction)->point;  // 0.15 mm off, up the crown
+    for (auto& p : picks)
+        p = bvh.closest_point(p + 0.15 * s->anatomy.axis_direction)
+                ->point;  // 0.15 mm off, up the crown
     auto tracer = MarginTracer::create(s->scan);
     ASSERT_TRUE(tracer) << tracer.error().message;
     auto line = tracer->trace_closed(picks);
     ASSERT_TRUE(line) << line.error().message;
     auto [mean_a, max_a] = testing::polyline_deviation(line->points, truth);
     auto [mean_b, max_b] = testing::polyline_deviation(truth, line->points);
-    std::printf("[ sample seed 1, %zu scan triangles ] traced %zu points, %.2f mm (truth %.2f mm)\n"
-                "  traced->true mean %.4f max %.4f mm; true->traced mean %.4f max %.4f mm\n",
-                s->scan.n_faces(), line->points.size(), line->length_mm, closed_polyline_length(truth), mean_a, max_a,
-                mean_b, max_b);
+    std::printf(
+        "[ sample seed 1, %zu scan triangles ] traced %zu points, %.2f mm (truth %.2f mm)\n"
+        "  traced->true mean %.4f max %.4f mm; true->traced mean %.4f max %.4f mm\n",
+        s->scan.n_faces(), line->points.size(), line->length_mm, closed_polyline_length(truth),
+        mean_a, max_a, mean_b, max_b);
     EXPECT_LE(mean_a, 0.05);
     EXPECT_LE(mean_b, 0.05);
 
@@ -77,12 +80,35 @@ TEST(MarginSample, ProposalFromAHint) {
     ASSERT_TRUE(loop) << loop.error().message;
     auto [mean_a, max_a] = testing::polyline_deviation(*loop, s->anatomy.gingival_margin);
     auto [mean_b, max_b] = testing::polyline_deviation(s->anatomy.gingival_margin, *loop);
-    std::printf("[ sample proposal ] proposed->true mean %.4f max %.4f; true->proposed mean %.4f max %.4f mm\n",
-                mean_a, max_a, mean_b, max_b);
-    // Known weak (2026-12): on the sample scan the region grown from the hint leaks past the crease
-    // (neighbour contacts, shallow crease on the lingual side), so the proposal is only a starting
-    // point; the figure above is recorded, the bound only checks it stays near the tooth.
-    EXPECT_LT(mean_a, 6.0);
+    std::printf(
+        "[ sample proposal ] proposed->true mean %.4f max %.4f; true->proposed mean %.4f max %.4f "
+        "mm\n",
+        mean_a, max_a, mean_b, max_b);
+    EXPECT_LT(mean_a, 0.05);
+    EXPECT_LT(mean_b, 0.05);
+}
+
+TEST(MarginSample, ProposalHoldsOnOtherTeeth) {
+    // Other seeds: other sizes, cusp heights, tilts and rotations, and other neighbour contacts.
+    for (std::uint64_t seed : {2u, 3u, 4u}) {
+        auto a = make_molar(molar_params_from_seed(seed));
+        ASSERT_TRUE(a) << a.error().message;
+        auto scan = make_scan(*a, {});
+        ASSERT_TRUE(scan) << scan.error().message;
+        const TriangleBvh bvh(*scan);
+        auto hit = bvh.intersect(a->axis_origin + 20.0 * a->axis_direction, -a->axis_direction);
+        ASSERT_TRUE(hit);
+        auto loop = propose_margin(*scan, hit->point);
+        ASSERT_TRUE(loop) << "seed " << seed << ": " << loop.error().message;
+        auto [mean_a, max_a] = testing::polyline_deviation(*loop, a->gingival_margin);
+        auto [mean_b, max_b] = testing::polyline_deviation(a->gingival_margin, *loop);
+        std::printf(
+            "[ proposal seed %u ] proposed->true mean %.4f max %.4f; true->proposed mean %.4f max "
+            "%.4f mm\n",
+            static_cast<unsigned>(seed), mean_a, max_a, mean_b, max_b);
+        EXPECT_LT(mean_a, 0.05) << "seed " << seed;
+        EXPECT_LT(mean_b, 0.05) << "seed " << seed;
+    }
 }
 
 }  // namespace
