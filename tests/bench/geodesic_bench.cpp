@@ -8,9 +8,13 @@
 
 #include <cmath>
 #include <map>
+#include <cstdlib>
+#include <memory>
+#include <filesystem>
 #include <tuple>
 
 #include "geometry/geodesic/heat_geodesics.h"
+#include "geometry/io/mesh_io.h"
 
 namespace {
 
@@ -88,8 +92,65 @@ void BM_HeatQuery(benchmark::State& state) {
     state.counters["vertices"] = static_cast<double>(m.num_vertices());
 }
 
+/// The peers' own tooth meshes ($CROWNPREP_PEERS_DATA/tooth_<k>k.stl, default /tmp/peers_icp), so
+/// the comparison with geodesic_cgal runs on the same triangles; source = the highest vertex, as
+/// the peers do.
+const MeshArrays* peer_tooth(int k) {
+    static std::map<int, std::unique_ptr<MeshArrays>> cache;
+    auto it = cache.find(k);
+    if (it != cache.end()) return it->second.get();
+    const char* env = std::getenv("CROWNPREP_PEERS_DATA");
+    const std::filesystem::path file = std::filesystem::path(env ? env : "/tmp/peers_icp") / ("tooth_" + std::to_string(k) + "k.stl");
+    std::unique_ptr<MeshArrays> m;
+    if (std::filesystem::exists(file))
+        if (auto mesh = read_mesh(file)) m = std::make_unique<MeshArrays>(to_arrays(*mesh));
+    return cache.emplace(k, std::move(m)).first->second.get();
+}
+
+int highest_vertex(const MeshArrays& m) {
+    int best = 0;
+    for (std::size_t i = 1; i < m.positions.size(); ++i)
+        if (m.positions[i].z() > m.positions[static_cast<std::size_t>(best)].z()) best = static_cast<int>(i);
+    return best;
+}
+
+void BM_HeatPeerTooth(benchmark::State& state) {
+    const MeshArrays* m = peer_tooth(static_cast<int>(state.range(0)));
+    if (!m) {
+        state.SkipWithError("peer tooth mesh missing: python3 /work/shared/peers/scripts/gen_meshes.py --out /tmp/peers_icp");
+        return;
+    }
+    const int source = highest_vertex(*m);
+    for (auto _ : state) {
+        auto heat = HeatGeodesics::create(*m);
+        if (!heat) state.SkipWithError(heat.error().message.c_str());
+        auto d = heat->distance_from({source});
+        benchmark::DoNotOptimize(d->data());
+    }
+    state.counters["vertices"] = static_cast<double>(m->num_vertices());
+    state.counters["faces"] = static_cast<double>(m->num_triangles());
+}
+
+void BM_HeatPeerToothQuery(benchmark::State& state) {
+    const MeshArrays* m = peer_tooth(static_cast<int>(state.range(0)));
+    if (!m) {
+        state.SkipWithError("peer tooth mesh missing");
+        return;
+    }
+    auto heat = HeatGeodesics::create(*m);
+    int src = highest_vertex(*m);
+    for (auto _ : state) {
+        auto d = heat->distance_from({src});
+        src = (src + 7919) % static_cast<int>(m->num_vertices());
+        benchmark::DoNotOptimize(d->data());
+    }
+    state.counters["vertices"] = static_cast<double>(m->num_vertices());
+}
+
 }  // namespace
 
+BENCHMARK(BM_HeatPeerTooth)->Arg(50)->Arg(200)->Arg(500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeatPeerToothQuery)->Arg(50)->Arg(200)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HeatPrecomputeAndQuery)
     ->ArgsProduct({{32, 65, 129, 204}, {1}})
     ->Args({129, 0})
