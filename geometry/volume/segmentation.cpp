@@ -167,6 +167,38 @@ std::ptrdiff_t nearest_above(const Volume& vol, const Eigen::Vector3d& p_mm, int
     return best;
 }
 
+/// The marked voxel (cells != 0) of a dense grid nearest to voxel `from`, within `radius_mm`
+/// (spacing-scaled distance), or -1; the distance goes to `distance_mm`.
+std::ptrdiff_t nearest_marked(const std::vector<std::uint8_t>& cells,
+                              const std::array<int, 3>& dims, const Eigen::Vector3d& spacing,
+                              const std::array<int, 3>& from, double radius_mm,
+                              double* distance_mm) {
+    std::array<int, 3> lo{}, hi{};
+    for (std::size_t a = 0; a < 3; ++a) {
+        const double r = std::min(radius_mm / spacing[int(a)] + 1, double(dims[a]));
+        lo[a] = std::max(0, int(std::floor(from[a] - r)));
+        hi[a] = std::min(dims[a] - 1, int(std::ceil(from[a] + r)));
+    }
+    const std::size_t nx = std::size_t(dims[0]), nxy = nx * std::size_t(dims[1]);
+    std::ptrdiff_t best = -1;
+    double best_d2 = radius_mm * radius_mm;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int i = lo[0]; i <= hi[0]; ++i) {
+                const std::size_t id = std::size_t(i) + nx * std::size_t(j) + nxy * std::size_t(k);
+                if (!cells[id]) continue;
+                const double d2 =
+                    spacing.cwiseProduct(Eigen::Vector3d(i - from[0], j - from[1], k - from[2]))
+                        .squaredNorm();
+                if (d2 <= best_d2) {
+                    best_d2 = d2;
+                    best = std::ptrdiff_t(id);
+                }
+            }
+    if (distance_mm) *distance_mm = std::sqrt(best_d2);
+    return best;
+}
+
 int threshold_of(double iso) {
     return int(std::clamp(std::ceil(iso), -32767.0, 32767.0));
 }
@@ -238,8 +270,12 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed,
         return Error{ErrorCode::InvalidInput, "opening radius " +
                                                   std::to_string(opt.opening_radius_vox) +
                                                   " voxels is out of range [0, 8]"};
-    if (!std::isfinite(opt.iso_hu) || !seed.allFinite())
-        return Error{ErrorCode::InvalidInput, "segmentation: iso value and seed must be finite"};
+    if (opt.regrow_vox < 0 || opt.regrow_vox > 8)
+        return Error{ErrorCode::InvalidInput, "rim regrowth of " + std::to_string(opt.regrow_vox) +
+                                                  " voxels is out of range [0, 8]"};
+    if (!std::isfinite(opt.iso_hu) || !std::isfinite(opt.separation_hu) || !seed.allFinite())
+        return Error{ErrorCode::InvalidInput,
+                     "segmentation: iso value, separation threshold and seed must be finite"};
     Report local;
     Report& rep = report ? *report : local;
     const int thr = threshold_of(opt.iso_hu);
@@ -312,53 +348,121 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed,
         int(seed_id % std::size_t(vol.dims[0])) - crop.lo[0],
         int((seed_id / std::size_t(vol.dims[0])) % std::size_t(vol.dims[1])) - crop.lo[1],
         int(seed_id / (std::size_t(vol.dims[0]) * std::size_t(vol.dims[1]))) - crop.lo[2]};
-    progress.report(0.2, "segment: opening");
+    progress.report(0.2, "segment: core");
 
-    // Opening, then the opened component nearest the seed.
+    // Bone touches the tooth above iso_hu where the ligament is thinner than a voxel, but stays
+    // below the separation threshold (between cortical bone and dentin). The core: voxels of the
+    // component at or above it, connected to the seed: the tooth without its partial-volume rim.
+    const int sep = std::max(thr, threshold_of(opt.separation_hu));
+    const std::size_t component_voxels =
+        std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+    std::vector<std::uint8_t> core(crop.size(), 0);
+    for (int k = 0; k < cd[2]; ++k)
+        for (int j = 0; j < cd[1]; ++j)
+            for (int i = 0; i < cd[0]; ++i) {
+                const std::size_t c = crop.index(i, j, k);
+                core[c] = mask[c] && vol.at(i + crop.lo[0], j + crop.lo[1], k + crop.lo[2]) >= sep;
+            }
+    std::size_t start = crop.index(sl[0], sl[1], sl[2]);
+    if (sep > thr && !core[start]) {
+        // The seed (or the voxel it moved to) is in the rim or in the pulp.
+        double d = 0;
+        const std::ptrdiff_t near =
+            nearest_marked(core, cd, vol.spacing_mm, sl, opt.seed_search_mm, &d);
+        if (near >= 0) {
+            start = std::size_t(near);
+        } else {
+            rep.warn("no voxel reaches the separation threshold (" +
+                     std::to_string(int(std::lround(opt.separation_hu))) + " HU) within " +
+                     fmt_mm(opt.seed_search_mm) +
+                     " mm of the seed; segmenting at the iso value alone, so bone touching the "
+                     "tooth is cut off by the opening only");
+            core = mask;
+        }
+    }
+    // Bright voxels not connected to the seed's core (other teeth, noise in the bone): the rim
+    // never grows into them.
+    std::vector<std::uint8_t> foreign(crop.size(), 0);
+    flood(core, cd, start, 1, 2, nb);
+    for (std::size_t n = 0; n < core.size(); ++n) {
+        foreign[n] = core[n] == 1;
+        core[n] = core[n] == 2;
+    }
+    if (progress.cancelled()) return cancelled_error();
+
+    // The rim grows back: up to regrow_vox face-neighbour steps from the core into voxels of the
+    // component, never uphill. One face step from the core is rim, not bone: the ligament keeps
+    // bone farther than a voxel from anything bright enough for the core. Further steps can reach
+    // bone, but only uphill from the darker rim voxel between (mostly: noise and blur make that
+    // rule leaky, hence one step by default).
+    {
+        const Offsets nb6 = neighbourhood(6);
+        const std::size_t nx = std::size_t(cd[0]), nxy = nx * std::size_t(cd[1]);
+        const auto hu_at = [&](std::size_t id) {
+            return vol.at(int(id % nx) + crop.lo[0], int((id % nxy) / nx) + crop.lo[1],
+                          int(id / nxy) + crop.lo[2]);
+        };
+        std::vector<std::size_t> frontier, next;
+        for (std::size_t n = 0; n < core.size(); ++n)
+            if (core[n]) frontier.push_back(n);
+        for (int step = 0; step < opt.regrow_vox && !frontier.empty(); ++step) {
+            next.clear();
+            for (std::size_t id : frontier) {
+                const int k = int(id / nxy), j = int((id % nxy) / nx), i = int(id % nx);
+                const std::int16_t from = hu_at(id);
+                for (const auto& o : nb6) {
+                    const int a = i + o[0], b = j + o[1], c = k + o[2];
+                    if (a < 0 || b < 0 || c < 0 || a >= cd[0] || b >= cd[1] || c >= cd[2]) continue;
+                    const std::size_t n =
+                        std::size_t(a) + nx * std::size_t(b) + nxy * std::size_t(c);
+                    if (core[n] || !mask[n] || foreign[n] || hu_at(n) > from) continue;
+                    core[n] = 1;
+                    next.push_back(n);
+                }
+            }
+            frontier.swap(next);
+        }
+    }
+    mask.swap(core);
+    const std::size_t separated =
+        std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+    if (separated < component_voxels * 9 / 10)
+        rep.warn("the separation threshold cut off " +
+                 std::to_string(component_voxels - separated) + " of the " +
+                 std::to_string(component_voxels) + " voxels above " + iso_text +
+                 " HU connected to the seed (bone or other bright structures touching the tooth)");
+    if (progress.cancelled()) return cancelled_error();
+    progress.report(0.3, "segment: opening");
+
+    // Opening against thin bridges left (neighbouring teeth in contact, bone brighter than the
+    // separation threshold), then the opened component nearest the seed.
     if (opt.opening_radius_vox > 0) {
         const Offsets se = ball(opt.opening_radius_vox);
         std::vector<std::uint8_t> opened = morph(morph(mask, cd, se, true), cd, se, false);
         if (progress.cancelled()) return cancelled_error();
-        std::size_t start = crop.index(sl[0], sl[1], sl[2]);
         if (!opened[start]) {
-            const Eigen::Vector3d sp = vol.voxel_to_patient(sv);
-            double best = std::numeric_limits<double>::infinity();
-            bool found = false;
-            for (int k = 0; k < cd[2]; ++k)
-                for (int j = 0; j < cd[1]; ++j)
-                    for (int i = 0; i < cd[0]; ++i) {
-                        if (!opened[crop.index(i, j, k)]) continue;
-                        const double d = (vol.voxel_to_patient(Eigen::Vector3d(
-                                              i + crop.lo[0], j + crop.lo[1], k + crop.lo[2])) -
-                                          sp)
-                                             .squaredNorm();
-                        if (d < best) {
-                            best = d;
-                            start = crop.index(i, j, k);
-                            found = true;
-                        }
-                    }
-            if (!found)
+            double d = 0;
+            const std::ptrdiff_t near = nearest_marked(opened, cd, vol.spacing_mm, sl,
+                                                       std::numeric_limits<double>::infinity(), &d);
+            if (near < 0)
                 return Error{
                     ErrorCode::InvalidInput,
                     "nothing of the structure at the seed survives an opening of radius " +
                         std::to_string(opt.opening_radius_vox) +
                         " voxels (it is thinner than the opening); lower the opening radius"};
+            start = std::size_t(near);
             rep.warn(
                 "the seed voxel was removed by the opening; using the nearest remaining voxel, " +
-                fmt_mm(std::sqrt(best)) + " mm away");
+                fmt_mm(d) + " mm away");
         }
-        const std::size_t before =
-            std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
         flood(opened, cd, start, 1, 2, nb);
         for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = opened[n] == 2;
         const std::size_t after =
             std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
-        if (after < before * 9 / 10)
-            rep.warn("the opening removed " + std::to_string(before - after) + " of " +
-                     std::to_string(before) +
-                     " voxels connected to the seed (bridges to bone or neighbouring teeth, thin "
-                     "parts)");
+        if (after < separated * 9 / 10)
+            rep.warn("the opening removed " + std::to_string(separated - after) + " of " +
+                     std::to_string(separated) +
+                     " voxels of the tooth (bridges to bone or neighbouring teeth, thin parts)");
     }
     if (progress.cancelled()) return cancelled_error();
 

@@ -1,8 +1,10 @@
 #pragma once
-// Segmentation of one tooth from a CT/CBCT volume (stage 3 "reconstruct"): threshold, connected
-// component at a seed, morphological opening against bridges to bone or neighbours, optional pulp
-// fill, then the iso-surface of the ORIGINAL grey values inside the mask, so the surface keeps
-// sub-voxel accuracy instead of following voxel faces.
+// Segmentation of one tooth from a CT/CBCT volume (stage 3 "reconstruct"): connected component at
+// a seed, taken at two thresholds (a separation threshold between bone and dentin for the tooth's
+// core, the iso value for its partial-volume rim) so that bone touching the tooth through a
+// ligament thinner than a voxel stays out, morphological opening against bridges to neighbours,
+// optional pulp fill, then the iso-surface of the ORIGINAL grey values inside the mask, so the
+// surface keeps sub-voxel accuracy instead of following voxel faces.
 
 #include <Eigen/Core>
 
@@ -17,14 +19,25 @@
 namespace crownprep::geo {
 
 struct SegmentationOptions {
-    /// Threshold and iso-value (HU): dentin/enamel above, PDL, bone and pulp below. 1200 puts the
-    /// surface where the sample phantom's partial-volume model puts the true boundary (see
-    /// reconstruct tests); real CBCT bone can reach it, hence the opening.
+    /// Threshold and iso-value (HU) of the surface: dentin/enamel above, PDL, soft tissue and pulp
+    /// below; cortical bone reaches it, hence separation_hu. On the sample phantom 1200 puts the
+    /// surface ~0.07 mm inside the true one (volume ~5 % small), 1000 within ~0.03 mm (see the
+    /// segmentation tests).
     double iso_hu = 1200.0;
     int connectivity = 6;  ///< 6 (faces) or 26 (faces, edges, corners) for the tooth component
-    /// Radius (voxels) of the ball of the morphological opening that cuts thin bridges to bone or
-    /// to neighbouring teeth; 0: none. Features thinner than about 2·r+1 voxels are removed too.
+    /// Radius (voxels) of the ball of the morphological opening (after the separation) that cuts
+    /// thin bridges to neighbouring teeth or to bone brighter than separation_hu; 0: none.
+    /// Features thinner than about 2·r+1 voxels are removed too.
     int opening_radius_vox = 1;
+    /// Separation threshold (HU), between cortical bone (~1400) and dentin (~1700). Bone touches
+    /// the tooth above iso_hu where the ligament is thinner than a voxel but stays below this, so
+    /// the tooth's core is taken at this threshold and only its partial-volume rim at iso_hu.
+    /// <= iso_hu: one threshold (the old behaviour: only the opening cuts bone off).
+    double separation_hu = 1500.0;
+    /// Face-neighbour steps by which the rim (voxels >= iso_hu) grows back from the core, never
+    /// into a brighter voxel. 1 covers the sample phantom's rim (0.15 mm blur) for iso values of
+    /// 900-1200 HU; more steps can reach bone through the ligament, 0 loses the rim.
+    int regrow_vox = 1;
     bool fill_pulp =
         true;  ///< fill enclosed cavities (the pulp); false keeps them as inner surfaces
     double seed_search_mm =
@@ -37,6 +50,9 @@ struct SegmentationOptions {
 /// Segments the tooth under `seed_patient_mm` and returns its closed surface in patient mm,
 /// outward normals. Steps: voxels >= iso_hu; the connected component containing the seed (a seed
 /// voxel below the threshold moves to the nearest voxel above within seed_search_mm, reported);
+/// its core: the voxels >= separation_hu connected to the seed (or to the nearest such voxel
+/// within seed_search_mm; none: the whole component, reported); the rim: regrow_vox face steps
+/// from the core into the component, never uphill, never into bright voxels of other structures;
 /// opening by a ball of opening_radius_vox, keeping the component nearest the seed; enclosed
 /// background filled (fill_pulp) or kept; crop to the component's box + 2 voxels; grey values kept
 /// in the mask, clamped below iso_hu in the one-voxel shell around it (so other bright structures

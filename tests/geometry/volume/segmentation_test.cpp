@@ -68,7 +68,8 @@ TEST(SegmentTooth, OpeningSeparatesTwoSpheresJoinedByABridge) {
         return std::min({(p - a).norm() - 3.0, (p - b).norm() - 3.0, rod});
     };
     const Volume vol = sdf_volume(sdf, 64);
-    SegmentationOptions joined;
+    SegmentationOptions joined;  // one threshold, no opening
+    joined.separation_hu = joined.iso_hu;
     joined.opening_radius_vox = 0;
     auto both = segment_tooth(vol, a, joined);
     ASSERT_TRUE(both) << both.error().message;
