@@ -7,14 +7,19 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "geometry/core/mesh_info.h"
 #include "geometry/sample/cbct_phantom.h"
 #include "geometry/sample/molar.h"
+#include "geometry/sample/molar_random.h"
 #include "geometry/spatial/bvh.h"
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 
 namespace crownprep::geo {
 namespace {
@@ -174,6 +179,7 @@ struct SampleCase {
     Volume cbct;
     TriMesh truth_ct;  ///< the true outer tooth surface in the CT frame
     Eigen::Vector3d seed_ct = Eigen::Vector3d::Zero();
+    std::uint64_t seed = 1;  ///< of the anatomy, orientation and noise
 };
 
 const SampleCase& sample_case() {
@@ -247,9 +253,167 @@ TEST(SegmentTooth, SampleCbctMatchesTheTrueToothWithinAThirdOfAVoxel) {
     for (const auto& w : rep.warnings) std::printf("[sample] warning: %s\n", w.c_str());
     EXPECT_LT(e.mean_mm, 0.25 / 3.0);
     // At 1200 HU the surface sits ~0.07 mm inside the partial-volume midpoint (~900 HU between
-    // dentin 1700 and PDL 50), so the volume comes out ~5 % small; lower isos merge with the
-    // 1400 HU cortical bone (see DISABLED_SampleIsoSweep).
+    // dentin 1700 and PDL 50), so the volume comes out ~5 % small. With one threshold lower isos
+    // merge with the 1400 HU cortical bone (see DISABLED_SampleIsoSweep); the separation
+    // threshold lets them be used (AppSampleCasesStaySeparateFromTheBone, iso 1000).
     EXPECT_LT(std::abs(e.volume_rel), 0.06);
+}
+
+// ---- The app's sample cases: several anatomies and orientations -----------------------------
+
+/// The CT-to-scan motion of `crownprep sample --seed N` (app/case/sample_case.cpp,
+/// sample_ct_to_scan), copied: the geometry library cannot depend on the app.
+Eigen::Isometry3d app_sample_ct_to_scan(std::uint64_t seed) {
+    detail::SampleRandom rng(seed * 7919u + 17u);
+    Eigen::Vector3d axis(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.3, 1));
+    axis.normalize();
+    double angle = rng.uniform(10.0, 30.0) * M_PI / 180.0;
+    if (rng.uniform() < 0.5) angle = -angle;
+    Eigen::Isometry3d scan_to_ct = Eigen::Isometry3d::Identity();
+    scan_to_ct.rotate(Eigen::AngleAxisd(angle, axis));
+    scan_to_ct.pretranslate(Eigen::Vector3d(24.0 + rng.uniform(-4, 4), -18.0 + rng.uniform(-4, 4),
+                                            -62.0 + rng.uniform(-4, 4)));
+    return scan_to_ct.inverse();
+}
+
+/// The CT frame's copy of a scan-frame mesh.
+TriMesh to_ct(const TriMesh& scan_mesh, const Eigen::Isometry3d& scan_to_ct) {
+    TriMesh m = scan_mesh;
+    for (auto vh : m.vertices()) m.set_point(vh, to_point(scan_to_ct * to_eigen(m.point(vh))));
+    return m;
+}
+
+/// The CBCT, true tooth and seed of `crownprep sample --seed N`: anatomy of the seed, its
+/// orientation, noise seeded by it, seed point 3 mm up the axis (case.json's segmentation_seed).
+SampleCase app_sample_case(std::uint64_t seed) {
+    SampleCase s;
+    s.seed = seed;
+    auto a = make_molar(molar_params_from_seed(seed));
+    EXPECT_TRUE(a) << a.error().message;
+    s.anatomy = std::move(*a);
+    s.scan_to_ct = app_sample_ct_to_scan(seed).inverse();
+    CbctPhantomOptions cbct;
+    cbct.seed = seed;
+    auto v = synthesize_cbct(s.anatomy, s.scan_to_ct, cbct);
+    EXPECT_TRUE(v) << v.error().message;
+    s.cbct = std::move(*v);
+    s.truth_ct = to_ct(s.anatomy.tooth, s.scan_to_ct);
+    s.seed_ct = s.scan_to_ct * (s.anatomy.axis_origin + 3.0 * s.anatomy.axis_direction);
+    return s;
+}
+
+/// Seeds 1..5 of app_sample_case, built once (the molars take most of the time).
+const std::vector<SampleCase>& app_sample_cases() {
+    static const std::vector<SampleCase> cases = [] {
+        std::vector<SampleCase> c;
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) c.push_back(app_sample_case(seed));
+        return c;
+    }();
+    return cases;
+}
+
+/// The cases of `seeds` (1..5) with a ligament of `pdl_width_mm` (the phantom's is 0.2 mm).
+std::vector<SampleCase> with_ligament(double pdl_width_mm,
+                                      const std::vector<std::uint64_t>& seeds) {
+    std::vector<SampleCase> out;
+    for (std::uint64_t seed : seeds) {
+        SampleCase s = app_sample_cases()[seed - 1];
+        CbctPhantomOptions cbct;
+        cbct.seed = seed;
+        cbct.pdl_width_mm = pdl_width_mm;
+        auto v = synthesize_cbct(s.anatomy, s.scan_to_ct, cbct);
+        EXPECT_TRUE(v) << v.error().message;
+        s.cbct = std::move(*v);
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
+/// What segment_and_measure found.
+struct Measured {
+    MeshInfo info;
+    double volume_rel = 0;          ///< (reconstructed - true) / true
+    std::optional<SurfaceError> e;  ///< when asked for (the distances take most of the time)
+};
+
+/// Segments `s` with `opt` and prints the figures, labelled `what`.
+Measured segment_and_measure(const SampleCase& s, const SegmentationOptions& opt,
+                             const std::string& what, bool distances = true) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Report rep;
+    auto m = segment_tooth(s.cbct, s.seed_ct, opt, {}, &rep);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    Measured out;
+    EXPECT_TRUE(m) << what << ": " << m.error().message;
+    if (!m) return out;
+    out.info = analyze_mesh(*m);
+    const double truth_volume = *analyze_mesh(s.truth_ct).volume_mm3;
+    out.volume_rel = (out.info.volume_mm3.value_or(0) - truth_volume) / truth_volume;
+    std::printf("[%s] %zu faces, %.3f s: volume %+.2f %%", what.c_str(), out.info.faces, secs,
+                100.0 * out.volume_rel);
+    if (distances) {
+        out.e = surface_error(*m, s.truth_ct);
+        std::printf(", mean %.4f mm (to truth %.4f, from truth %.4f), max %.3f mm", out.e->mean_mm,
+                    out.e->mean_to_truth, out.e->mean_from_truth, out.e->max_mm);
+    }
+    std::printf("\n");
+    for (const auto& w : rep.warnings) std::printf("[%s] warning: %s\n", what.c_str(), w.c_str());
+    return out;
+}
+
+// The phantom's ligament (0.2 mm) is thinner than a voxel (0.25 mm): where the voxel centres miss
+// it, tooth and cortical bone (1400 HU) touch above 1200 HU. With one threshold, seed 5 merges
+// with the bone (93k faces, +58 % volume) unless the opening cuts it off; the separation
+// threshold must keep every seed apart by itself, and stay as accurate as before.
+TEST(SegmentTooth, AppSampleCasesStaySeparateFromTheBone) {
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        const SampleCase& s = app_sample_cases()[seed - 1];
+        const std::string name = "app sample " + std::to_string(seed);
+        const Measured d = segment_and_measure(s, {}, name);
+        ASSERT_TRUE(d.e) << name;
+        EXPECT_TRUE(d.info.closed) << name;
+        EXPECT_EQ(d.info.components, 1u) << name;
+        EXPECT_LT(std::abs(d.volume_rel), 0.06) << name;
+        EXPECT_LT(d.e->mean_mm, 0.25 / 3.0) << name;
+        EXPECT_LT(d.e->max_mm, 0.5) << name;  // a bone bridge sits millimetres away
+
+        SegmentationOptions no_opening;
+        no_opening.opening_radius_vox = 0;
+        const Measured n = segment_and_measure(s, no_opening, name + ", no opening", false);
+        EXPECT_LT(std::abs(n.volume_rel), 0.06) << name << ", no opening";
+
+        // Now that bone cannot leak in, a lower iso value is safe and closer to the true surface
+        // (the partial-volume midpoint between dentin and ligament is ~900 HU).
+        SegmentationOptions low;
+        low.iso_hu = 1000;
+        const Measured l = segment_and_measure(s, low, name + ", iso 1000");
+        ASSERT_TRUE(l.e) << name;
+        EXPECT_LT(std::abs(l.volume_rel), 0.03) << name << ", iso 1000";
+        EXPECT_LT(l.e->mean_mm, 0.04) << name << ", iso 1000";
+        EXPECT_LT(l.e->max_mm, 0.5) << name << ", iso 1000";
+    }
+}
+
+// Half the ligament (0.1 mm): one threshold merges the tooth with the bone (+50-70 % volume),
+// even with the opening; the separation threshold keeps them apart. Three of the seeds, for time.
+TEST(SegmentTooth, ThinLigamentStaysSeparateFromTheBone) {
+    const std::vector<SampleCase> cases = with_ligament(0.1, {1, 3, 5});
+    for (const SampleCase& s : cases) {
+        const std::string name = "thin ligament " + std::to_string(s.seed);
+        const Measured d = segment_and_measure(s, {}, name);
+        ASSERT_TRUE(d.e) << name;
+        EXPECT_TRUE(d.info.closed) << name;
+        EXPECT_EQ(d.info.components, 1u) << name;
+        EXPECT_LT(std::abs(d.volume_rel), 0.06) << name;
+        EXPECT_LT(d.e->mean_mm, 0.25 / 3.0) << name;
+        EXPECT_LT(d.e->max_mm, 0.6) << name;
+
+        SegmentationOptions one_threshold;
+        one_threshold.separation_hu = one_threshold.iso_hu;
+        const Measured o = segment_and_measure(s, one_threshold, name + ", one threshold", false);
+        EXPECT_GT(o.volume_rel, 0.2) << name << ": the phantom no longer tests the separation";
+    }
 }
 
 // The experiment behind the default iso value; run with --gtest_also_run_disabled_tests.
@@ -272,6 +436,73 @@ TEST(SegmentTooth, DISABLED_SampleIsoSweep) {
                 iso, r, m->n_faces(), e.mean_mm, e.mean_to_truth, e.mean_from_truth, e.max_mm,
                 100 * e.volume_rel);
         }
+    }
+}
+
+// The experiment behind the separation defaults; run with --gtest_also_run_disabled_tests.
+TEST(SegmentTooth, DISABLED_AppSampleSeparationSweep) {
+    struct Variant {
+        const char* name;
+        SegmentationOptions opt;
+    };
+    std::vector<Variant> variants;
+    auto add = [&](const char* name, auto edit) {
+        SegmentationOptions o;
+        edit(o);
+        variants.push_back({name, o});
+    };
+    add("one threshold", [](SegmentationOptions& o) { o.separation_hu = o.iso_hu; });
+    add("one thr., no opening", [](SegmentationOptions& o) {
+        o.separation_hu = o.iso_hu;
+        o.opening_radius_vox = 0;
+    });
+    add("one thr., opening 2", [](SegmentationOptions& o) {
+        o.separation_hu = o.iso_hu;
+        o.opening_radius_vox = 2;
+    });
+    add("one thr., iso 1000", [](SegmentationOptions& o) {
+        o.iso_hu = 1000;
+        o.separation_hu = o.iso_hu;
+    });
+    add("defaults", [](SegmentationOptions&) {});
+    add("no opening", [](SegmentationOptions& o) { o.opening_radius_vox = 0; });
+    add("regrow 0", [](SegmentationOptions& o) { o.regrow_vox = 0; });
+    add("regrow 2", [](SegmentationOptions& o) { o.regrow_vox = 2; });
+    add("regrow 3", [](SegmentationOptions& o) { o.regrow_vox = 3; });
+    add("separation 1450", [](SegmentationOptions& o) { o.separation_hu = 1450; });
+    add("separation 1600", [](SegmentationOptions& o) { o.separation_hu = 1600; });
+    add("iso 1100", [](SegmentationOptions& o) { o.iso_hu = 1100; });
+    add("iso 1000", [](SegmentationOptions& o) { o.iso_hu = 1000; });
+    add("iso 1000 regrow 2", [](SegmentationOptions& o) {
+        o.iso_hu = 1000;
+        o.regrow_vox = 2;
+    });
+    add("iso 900", [](SegmentationOptions& o) { o.iso_hu = 900; });
+    const char* ligament = std::getenv("CROWNPREP_SWEEP_PDL_MM");  // e.g. 0.1; unset: the phantom's
+    const std::vector<SampleCase> cases =
+        ligament ? with_ligament(std::atof(ligament), {1, 2, 3, 4, 5}) : app_sample_cases();
+    for (const Variant& v : variants) {
+        double worst_mean = 0, worst_vol = 0, worst_max = 0;
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+            const SampleCase& s = cases[seed - 1];
+            auto m = segment_tooth(s.cbct, s.seed_ct, v.opt);
+            if (!m) {
+                std::printf("[sweep] %-20s seed %d: %s\n", v.name, int(seed),
+                            m.error().message.c_str());
+                continue;
+            }
+            const SurfaceError e = surface_error(*m, s.truth_ct);
+            std::printf(
+                "[sweep] %-20s seed %d: faces %6zu mean %.4f (to %.4f from %.4f) max %.3f vol "
+                "%+6.2f %%\n",
+                v.name, int(seed), m->n_faces(), e.mean_mm, e.mean_to_truth, e.mean_from_truth,
+                e.max_mm, 100 * e.volume_rel);
+            worst_mean = std::max(worst_mean, e.mean_mm);
+            worst_max = std::max(worst_max, e.max_mm);
+            worst_vol = std::max(worst_vol, std::abs(e.volume_rel));
+        }
+        std::printf("[sweep] %-20s worst: mean %.4f max %.3f |vol| %.2f %%\n", v.name, worst_mean,
+                    worst_max, 100 * worst_vol);
     }
 }
 
