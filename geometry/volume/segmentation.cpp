@@ -57,21 +57,25 @@ Offsets ball(int r) {
 /// A box of voxels [lo, hi] (inclusive) of a bigger grid, with its own dense arrays.
 struct Box {
     std::array<int, 3> lo{}, hi{};
-    std::array<int, 3> dims() const { return {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1}; }
+    std::array<int, 3> dims() const {
+        return {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+    }
     std::size_t size() const {
         const auto d = dims();
         return std::size_t(d[0]) * std::size_t(d[1]) * std::size_t(d[2]);
     }
     std::size_t index(int i, int j, int k) const {  // local coordinates
         const auto d = dims();
-        return std::size_t(i) + std::size_t(d[0]) * (std::size_t(j) + std::size_t(d[1]) * std::size_t(k));
+        return std::size_t(i) +
+               std::size_t(d[0]) * (std::size_t(j) + std::size_t(d[1]) * std::size_t(k));
     }
 };
 
 /// Labels (value 1 → `label`) the component of `inside` voxels connected to `start` in a dense
 /// grid of `dims`; returns the voxels reached. Voxels must hold 1 to be visited.
-std::vector<std::size_t> flood(std::vector<std::uint8_t>& cells, const std::array<int, 3>& dims, std::size_t start,
-                               std::uint8_t from, std::uint8_t to, const Offsets& nb) {
+std::vector<std::size_t> flood(std::vector<std::uint8_t>& cells, const std::array<int, 3>& dims,
+                               std::size_t start, std::uint8_t from, std::uint8_t to,
+                               const Offsets& nb) {
     std::vector<std::size_t> out;
     if (cells[start] != from) return out;
     const std::size_t nx = std::size_t(dims[0]), nxy = nx * std::size_t(dims[1]);
@@ -93,8 +97,8 @@ std::vector<std::size_t> flood(std::vector<std::uint8_t>& cells, const std::arra
 }
 
 /// Erosion (all) or dilation (any) of a 0/1 grid by `se`; outside the grid counts as 0.
-std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& m, const std::array<int, 3>& d, const Offsets& se,
-                                bool erode) {
+std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& m, const std::array<int, 3>& d,
+                                const Offsets& se, bool erode) {
     std::vector<std::uint8_t> out(m.size(), 0);
     const std::size_t nx = std::size_t(d[0]), nxy = nx * std::size_t(d[1]);
     for (int k = 0; k < d[2]; ++k)
@@ -109,7 +113,8 @@ std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& m, const std::a
                 bool result = erode;
                 for (const auto& o : se) {
                     const int a = i + o[0], b = j + o[1], c = k + o[2];
-                    const bool in = a >= 0 && b >= 0 && c >= 0 && a < d[0] && b < d[1] && c < d[2] &&
+                    const bool in = a >= 0 && b >= 0 && c >= 0 && a < d[0] && b < d[1] &&
+                                    c < d[2] &&
                                     m[std::size_t(a) + nx * std::size_t(b) + nxy * std::size_t(c)];
                     if (erode && !in) {
                         result = false;
@@ -137,8 +142,8 @@ std::string fmt_mm(double v) {
 }
 
 /// The nearest voxel >= thr to `p` (continuous voxel coords) within `radius_mm`, or -1.
-std::ptrdiff_t nearest_above(const Volume& vol, const Eigen::Vector3d& p_mm, int thr, double radius_mm,
-                             double* distance_mm) {
+std::ptrdiff_t nearest_above(const Volume& vol, const Eigen::Vector3d& p_mm, int thr,
+                             double radius_mm, double* distance_mm) {
     const Eigen::Vector3d c = vol.patient_to_voxel(p_mm);
     std::array<int, 3> lo{}, hi{};
     for (int a = 0; a < 3; ++a) {
@@ -162,7 +167,41 @@ std::ptrdiff_t nearest_above(const Volume& vol, const Eigen::Vector3d& p_mm, int
     return best;
 }
 
-int threshold_of(double iso) { return int(std::clamp(std::ceil(iso), -32767.0, 32767.0)); }
+/// The marked voxel (cells != 0) of a dense grid nearest to voxel `from`, within `radius_mm`
+/// (spacing-scaled distance), or -1; the distance goes to `distance_mm`.
+std::ptrdiff_t nearest_marked(const std::vector<std::uint8_t>& cells,
+                              const std::array<int, 3>& dims, const Eigen::Vector3d& spacing,
+                              const std::array<int, 3>& from, double radius_mm,
+                              double* distance_mm) {
+    std::array<int, 3> lo{}, hi{};
+    for (std::size_t a = 0; a < 3; ++a) {
+        const double r = std::min(radius_mm / spacing[int(a)] + 1, double(dims[a]));
+        lo[a] = std::max(0, int(std::floor(from[a] - r)));
+        hi[a] = std::min(dims[a] - 1, int(std::ceil(from[a] + r)));
+    }
+    const std::size_t nx = std::size_t(dims[0]), nxy = nx * std::size_t(dims[1]);
+    std::ptrdiff_t best = -1;
+    double best_d2 = radius_mm * radius_mm;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int i = lo[0]; i <= hi[0]; ++i) {
+                const std::size_t id = std::size_t(i) + nx * std::size_t(j) + nxy * std::size_t(k);
+                if (!cells[id]) continue;
+                const double d2 =
+                    spacing.cwiseProduct(Eigen::Vector3d(i - from[0], j - from[1], k - from[2]))
+                        .squaredNorm();
+                if (d2 <= best_d2) {
+                    best_d2 = d2;
+                    best = std::ptrdiff_t(id);
+                }
+            }
+    if (distance_mm) *distance_mm = std::sqrt(best_d2);
+    return best;
+}
+
+int threshold_of(double iso) {
+    return int(std::clamp(std::ceil(iso), -32767.0, 32767.0));
+}
 
 /// Signed volume (mm³) and face count of each edge-connected face component of `mesh`.
 struct FaceComponents {
@@ -206,10 +245,13 @@ FaceComponents face_components(const TriMesh& mesh) {
 }
 
 bool box_inside(const BoundingBox& inner, const BoundingBox& outer) {
-    return (inner.min.array() >= outer.min.array()).all() && (inner.max.array() <= outer.max.array()).all();
+    return (inner.min.array() >= outer.min.array()).all() &&
+           (inner.max.array() <= outer.max.array()).all();
 }
 
-Error cancelled_error() { return Error{ErrorCode::Cancelled, "segmentation cancelled"}; }
+Error cancelled_error() {
+    return Error{ErrorCode::Cancelled, "segmentation cancelled"};
+}
 
 }  // namespace
 
@@ -217,17 +259,23 @@ Error cancelled_error() { return Error{ErrorCode::Cancelled, "segmentation cance
 // [SECTION] segment_tooth
 // ---------------------------------------------------------------------------------------------
 
-Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, const SegmentationOptions& opt,
-                              const Progress& progress, Report* report) {
+Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed,
+                              const SegmentationOptions& opt, const Progress& progress,
+                              Report* report) {
     if (auto ok = validate_volume(vol); !ok) return ok.error();
     if (opt.connectivity != 6 && opt.connectivity != 26)
         return Error{ErrorCode::InvalidInput, "segmentation connectivity must be 6 or 26, not " +
                                                   std::to_string(opt.connectivity)};
     if (opt.opening_radius_vox < 0 || opt.opening_radius_vox > 8)
-        return Error{ErrorCode::InvalidInput, "opening radius " + std::to_string(opt.opening_radius_vox) +
+        return Error{ErrorCode::InvalidInput, "opening radius " +
+                                                  std::to_string(opt.opening_radius_vox) +
                                                   " voxels is out of range [0, 8]"};
-    if (!std::isfinite(opt.iso_hu) || !seed.allFinite())
-        return Error{ErrorCode::InvalidInput, "segmentation: iso value and seed must be finite"};
+    if (opt.regrow_vox < 0 || opt.regrow_vox > 8)
+        return Error{ErrorCode::InvalidInput, "rim regrowth of " + std::to_string(opt.regrow_vox) +
+                                                  " voxels is out of range [0, 8]"};
+    if (!std::isfinite(opt.iso_hu) || !std::isfinite(opt.separation_hu) || !seed.allFinite())
+        return Error{ErrorCode::InvalidInput,
+                     "segmentation: iso value, separation threshold and seed must be finite"};
     Report local;
     Report& rep = report ? *report : local;
     const int thr = threshold_of(opt.iso_hu);
@@ -235,13 +283,14 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
 
     // Seed voxel.
     const Eigen::Vector3d sv = vol.patient_to_voxel(seed);
-    const std::array<int, 3> si{int(std::lround(sv.x())), int(std::lround(sv.y())), int(std::lround(sv.z()))};
+    const std::array<int, 3> si{int(std::lround(sv.x())), int(std::lround(sv.y())),
+                                int(std::lround(sv.z()))};
     if (!vol.contains(si[0], si[1], si[2]))
-        return Error{ErrorCode::InvalidInput, "seed " + fmt_point(seed) + " mm lies outside the volume (voxel " +
-                                                  std::to_string(si[0]) + ", " + std::to_string(si[1]) + ", " +
-                                                  std::to_string(si[2]) + " of " + std::to_string(vol.dims[0]) +
-                                                  "x" + std::to_string(vol.dims[1]) + "x" +
-                                                  std::to_string(vol.dims[2]) + ")"};
+        return Error{ErrorCode::InvalidInput,
+                     "seed " + fmt_point(seed) + " mm lies outside the volume (voxel " +
+                         std::to_string(si[0]) + ", " + std::to_string(si[1]) + ", " +
+                         std::to_string(si[2]) + " of " + std::to_string(vol.dims[0]) + "x" +
+                         std::to_string(vol.dims[1]) + "x" + std::to_string(vol.dims[2]) + ")"};
     std::size_t seed_id = vol.index(si[0], si[1], si[2]);
     if (vol.hu[seed_id] < thr) {
         double d = 0;
@@ -250,9 +299,11 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
             constexpr double kFar = 20.0;
             const std::ptrdiff_t far = nearest_above(vol, seed, thr, kFar, &d);
             return Error{ErrorCode::InvalidInput,
-                         "seed " + fmt_point(seed) + " is not on a tooth: nearest voxel above " + iso_text + " HU is " +
-                             (far < 0 ? "more than " + fmt_mm(kFar) : fmt_mm(d)) + " mm away (search radius " +
-                             fmt_mm(opt.seed_search_mm) + " mm); pick a point inside the tooth or lower --iso"};
+                         "seed " + fmt_point(seed) + " is not on a tooth: nearest voxel above " +
+                             iso_text + " HU is " +
+                             (far < 0 ? "more than " + fmt_mm(kFar) : fmt_mm(d)) +
+                             " mm away (search radius " + fmt_mm(opt.seed_search_mm) +
+                             " mm); pick a point inside the tooth or lower --iso"};
         }
         seed_id = std::size_t(near);
         rep.warn("seed " + fmt_point(seed) + " is below " + iso_text + " HU; moved " + fmt_mm(d) +
@@ -289,51 +340,129 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     for (int k = 0; k < cd[2]; ++k)
         for (int j = 0; j < cd[1]; ++j)
             for (int i = 0; i < cd[0]; ++i)
-                mask[crop.index(i, j, k)] = cells[vol.index(i + crop.lo[0], j + crop.lo[1], k + crop.lo[2])] == 2;
+                mask[crop.index(i, j, k)] =
+                    cells[vol.index(i + crop.lo[0], j + crop.lo[1], k + crop.lo[2])] == 2;
     cells.clear();
     cells.shrink_to_fit();
-    const std::array<int, 3> sl{int(seed_id % std::size_t(vol.dims[0])) - crop.lo[0],
-                                int((seed_id / std::size_t(vol.dims[0])) % std::size_t(vol.dims[1])) - crop.lo[1],
-                                int(seed_id / (std::size_t(vol.dims[0]) * std::size_t(vol.dims[1]))) - crop.lo[2]};
-    progress.report(0.2, "segment: opening");
+    const std::array<int, 3> sl{
+        int(seed_id % std::size_t(vol.dims[0])) - crop.lo[0],
+        int((seed_id / std::size_t(vol.dims[0])) % std::size_t(vol.dims[1])) - crop.lo[1],
+        int(seed_id / (std::size_t(vol.dims[0]) * std::size_t(vol.dims[1]))) - crop.lo[2]};
+    progress.report(0.2, "segment: core");
 
-    // Opening, then the opened component nearest the seed.
+    // Bone touches the tooth above iso_hu where the ligament is thinner than a voxel, but stays
+    // below the separation threshold (between cortical bone and dentin). The core: voxels of the
+    // component at or above it, connected to the seed: the tooth without its partial-volume rim.
+    const int sep = std::max(thr, threshold_of(opt.separation_hu));
+    const std::size_t component_voxels =
+        std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+    std::vector<std::uint8_t> core(crop.size(), 0);
+    for (int k = 0; k < cd[2]; ++k)
+        for (int j = 0; j < cd[1]; ++j)
+            for (int i = 0; i < cd[0]; ++i) {
+                const std::size_t c = crop.index(i, j, k);
+                core[c] = mask[c] && vol.at(i + crop.lo[0], j + crop.lo[1], k + crop.lo[2]) >= sep;
+            }
+    std::size_t start = crop.index(sl[0], sl[1], sl[2]);
+    if (sep > thr && !core[start]) {
+        // The seed (or the voxel it moved to) is in the rim or in the pulp.
+        double d = 0;
+        const std::ptrdiff_t near =
+            nearest_marked(core, cd, vol.spacing_mm, sl, opt.seed_search_mm, &d);
+        if (near >= 0) {
+            start = std::size_t(near);
+        } else {
+            rep.warn("no voxel reaches the separation threshold (" +
+                     std::to_string(int(std::lround(opt.separation_hu))) + " HU) within " +
+                     fmt_mm(opt.seed_search_mm) +
+                     " mm of the seed; segmenting at the iso value alone, so bone touching the "
+                     "tooth is cut off by the opening only");
+            core = mask;
+        }
+    }
+    // Bright voxels not connected to the seed's core (other teeth, noise in the bone): the rim
+    // never grows into them.
+    std::vector<std::uint8_t> foreign(crop.size(), 0);
+    flood(core, cd, start, 1, 2, nb);
+    for (std::size_t n = 0; n < core.size(); ++n) {
+        foreign[n] = core[n] == 1;
+        core[n] = core[n] == 2;
+    }
+    if (progress.cancelled()) return cancelled_error();
+
+    // The rim grows back: up to regrow_vox face-neighbour steps from the core into voxels of the
+    // component, never uphill. One face step from the core is rim, not bone: the ligament keeps
+    // bone farther than a voxel from anything bright enough for the core. Further steps can reach
+    // bone, but only uphill from the darker rim voxel between (mostly: noise and blur make that
+    // rule leaky, hence one step by default).
+    {
+        const Offsets nb6 = neighbourhood(6);
+        const std::size_t nx = std::size_t(cd[0]), nxy = nx * std::size_t(cd[1]);
+        const auto hu_at = [&](std::size_t id) {
+            return vol.at(int(id % nx) + crop.lo[0], int((id % nxy) / nx) + crop.lo[1],
+                          int(id / nxy) + crop.lo[2]);
+        };
+        std::vector<std::size_t> frontier, next;
+        for (std::size_t n = 0; n < core.size(); ++n)
+            if (core[n]) frontier.push_back(n);
+        for (int step = 0; step < opt.regrow_vox && !frontier.empty(); ++step) {
+            next.clear();
+            for (std::size_t id : frontier) {
+                const int k = int(id / nxy), j = int((id % nxy) / nx), i = int(id % nx);
+                const std::int16_t from = hu_at(id);
+                for (const auto& o : nb6) {
+                    const int a = i + o[0], b = j + o[1], c = k + o[2];
+                    if (a < 0 || b < 0 || c < 0 || a >= cd[0] || b >= cd[1] || c >= cd[2]) continue;
+                    const std::size_t n =
+                        std::size_t(a) + nx * std::size_t(b) + nxy * std::size_t(c);
+                    if (core[n] || !mask[n] || foreign[n] || hu_at(n) > from) continue;
+                    core[n] = 1;
+                    next.push_back(n);
+                }
+            }
+            frontier.swap(next);
+        }
+    }
+    mask.swap(core);
+    const std::size_t separated =
+        std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+    if (separated < component_voxels * 9 / 10)
+        rep.warn("the separation threshold cut off " +
+                 std::to_string(component_voxels - separated) + " of the " +
+                 std::to_string(component_voxels) + " voxels above " + iso_text +
+                 " HU connected to the seed (bone or other bright structures touching the tooth)");
+    if (progress.cancelled()) return cancelled_error();
+    progress.report(0.3, "segment: opening");
+
+    // Opening against thin bridges left (neighbouring teeth in contact, bone brighter than the
+    // separation threshold), then the opened component nearest the seed.
     if (opt.opening_radius_vox > 0) {
         const Offsets se = ball(opt.opening_radius_vox);
         std::vector<std::uint8_t> opened = morph(morph(mask, cd, se, true), cd, se, false);
         if (progress.cancelled()) return cancelled_error();
-        std::size_t start = crop.index(sl[0], sl[1], sl[2]);
         if (!opened[start]) {
-            const Eigen::Vector3d sp = vol.voxel_to_patient(sv);
-            double best = std::numeric_limits<double>::infinity();
-            bool found = false;
-            for (int k = 0; k < cd[2]; ++k)
-                for (int j = 0; j < cd[1]; ++j)
-                    for (int i = 0; i < cd[0]; ++i) {
-                        if (!opened[crop.index(i, j, k)]) continue;
-                        const double d = (vol.voxel_to_patient(Eigen::Vector3d(i + crop.lo[0], j + crop.lo[1],
-                                                                               k + crop.lo[2])) - sp).squaredNorm();
-                        if (d < best) {
-                            best = d;
-                            start = crop.index(i, j, k);
-                            found = true;
-                        }
-                    }
-            if (!found)
-                return Error{ErrorCode::InvalidInput,
-                             "nothing of the structure at the seed survives an opening of radius " +
-                                 std::to_string(opt.opening_radius_vox) +
-                                 " voxels (it is thinner than the opening); lower the opening radius"};
-            rep.warn("the seed voxel was removed by the opening; using the nearest remaining voxel, " +
-                     fmt_mm(std::sqrt(best)) + " mm away");
+            double d = 0;
+            const std::ptrdiff_t near = nearest_marked(opened, cd, vol.spacing_mm, sl,
+                                                       std::numeric_limits<double>::infinity(), &d);
+            if (near < 0)
+                return Error{
+                    ErrorCode::InvalidInput,
+                    "nothing of the structure at the seed survives an opening of radius " +
+                        std::to_string(opt.opening_radius_vox) +
+                        " voxels (it is thinner than the opening); lower the opening radius"};
+            start = std::size_t(near);
+            rep.warn(
+                "the seed voxel was removed by the opening; using the nearest remaining voxel, " +
+                fmt_mm(d) + " mm away");
         }
-        const std::size_t before = std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
         flood(opened, cd, start, 1, 2, nb);
         for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = opened[n] == 2;
-        const std::size_t after = std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
-        if (after < before * 9 / 10)
-            rep.warn("the opening removed " + std::to_string(before - after) + " of " + std::to_string(before) +
-                     " voxels connected to the seed (bridges to bone or neighbouring teeth, thin parts)");
+        const std::size_t after =
+            std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+        if (after < separated * 9 / 10)
+            rep.warn("the opening removed " + std::to_string(separated - after) + " of " +
+                     std::to_string(separated) +
+                     " voxels of the tooth (bridges to bone or neighbouring teeth, thin parts)");
     }
     if (progress.cancelled()) return cancelled_error();
 
@@ -347,8 +476,10 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
         for (int k = 0; k < cd[2]; ++k)
             for (int j = 0; j < cd[1]; ++j)
                 for (int i = 0; i < cd[0]; ++i) {
-                    const bool border = i == 0 || j == 0 || k == 0 || i == cd[0] - 1 || j == cd[1] - 1 || k == cd[2] - 1;
-                    if (border && bg[crop.index(i, j, k)] == 1) flood(bg, cd, crop.index(i, j, k), 1, 2, nb18);
+                    const bool border = i == 0 || j == 0 || k == 0 || i == cd[0] - 1 ||
+                                        j == cd[1] - 1 || k == cd[2] - 1;
+                    if (border && bg[crop.index(i, j, k)] == 1)
+                        flood(bg, cd, crop.index(i, j, k), 1, 2, nb18);
                 }
         std::size_t cavities = 0;
         for (std::size_t n = 0; n < mask.size(); ++n)
@@ -387,7 +518,8 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     for (int k = 0; k < sd[2]; ++k)
         for (int j = 0; j < sd[1]; ++j)
             for (int i = 0; i < sd[0]; ++i)
-                shell[sub.index(i, j, k)] = mask[crop.index(i + sub.lo[0], j + sub.lo[1], k + sub.lo[2])];
+                shell[sub.index(i, j, k)] =
+                    mask[crop.index(i + sub.lo[0], j + sub.lo[1], k + sub.lo[2])];
     for (int axis = 0; axis < 3; ++axis) {
         std::vector<std::uint8_t> next(shell.size(), 0);
         for (int k = 0; k < sd[2]; ++k)
@@ -406,8 +538,8 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     }
     VoxelGrid g = vol.grid();
     g.dims = sd;
-    g.origin_mm = vol.voxel_to_patient(Eigen::Vector3d(sub.lo[0] + crop.lo[0], sub.lo[1] + crop.lo[1],
-                                                       sub.lo[2] + crop.lo[2]));
+    g.origin_mm = vol.voxel_to_patient(
+        Eigen::Vector3d(sub.lo[0] + crop.lo[0], sub.lo[1] + crop.lo[1], sub.lo[2] + crop.lo[2]));
     auto work = make_volume(g, -1000);
     if (!work) return work.error();
     const std::int16_t below = std::int16_t(thr - 1);
@@ -416,12 +548,16 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
         for (int j = 0; j < sd[1]; ++j)
             for (int i = 0; i < sd[0]; ++i) {
                 const std::size_t ci = crop.index(i + sub.lo[0], j + sub.lo[1], k + sub.lo[2]);
-                const std::int16_t v = vol.at(i + sub.lo[0] + crop.lo[0], j + sub.lo[1] + crop.lo[1],
-                                              k + sub.lo[2] + crop.lo[2]);
+                const std::int16_t v =
+                    vol.at(i + sub.lo[0] + crop.lo[0], j + sub.lo[1] + crop.lo[1],
+                           k + sub.lo[2] + crop.lo[2]);
                 std::int16_t& w = work->at(i, j, k);
-                if (mask[ci]) w = filled[ci] ? std::max<std::int16_t>(v, std::int16_t(thr)) : v;
-                else if (shell[sub.index(i, j, k)]) w = std::min(v, below);
-                else w = air;
+                if (mask[ci])
+                    w = filled[ci] ? std::max<std::int16_t>(v, std::int16_t(thr)) : v;
+                else if (shell[sub.index(i, j, k)])
+                    w = std::min(v, below);
+                else
+                    w = air;
             }
     if (progress.cancelled()) return cancelled_error();
     progress.report(0.4, "segment: iso-surface");
@@ -429,10 +565,12 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     IsoSurfaceOptions iso_opt;
     iso_opt.close_at_border = true;
     iso_opt.threads = opt.threads;
-    auto soup = extract_iso_surface(*work, opt.iso_hu, iso_opt, progress.cancel ? Progress{{}, progress.cancel} : Progress{});
+    auto soup = extract_iso_surface(*work, opt.iso_hu, iso_opt,
+                                    progress.cancel ? Progress{{}, progress.cancel} : Progress{});
     if (!soup) return soup.error();
     if (soup->triangles.empty())
-        return Error{ErrorCode::SolverFailed, "segmentation produced no surface at " + iso_text + " HU"};
+        return Error{ErrorCode::SolverFailed,
+                     "segmentation produced no surface at " + iso_text + " HU"};
     Report build_report;
     auto built = build_trimesh(*soup, &build_report);
     if (!built) return built.error();
@@ -442,7 +580,8 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
 
     // Keep the largest component (and, with the pulp kept, the cavities inside it).
     const FaceComponents fc = face_components(mesh);
-    const std::size_t largest = std::size_t(std::max_element(fc.faces.begin(), fc.faces.end()) - fc.faces.begin());
+    const std::size_t largest =
+        std::size_t(std::max_element(fc.faces.begin(), fc.faces.end()) - fc.faces.begin());
     std::vector<char> keep(fc.faces.size(), 0);
     keep[largest] = 1;
     std::size_t kept_cavities = 0, dropped = 0;
@@ -461,9 +600,11 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
         mesh.garbage_collection();
         rep.warn("dropped " + std::to_string(dropped) + " small surface pieces besides the tooth");
     }
-    if (kept_cavities) rep.warn("kept " + std::to_string(kept_cavities) + " inner cavity surface(s) (pulp)");
+    if (kept_cavities)
+        rep.warn("kept " + std::to_string(kept_cavities) + " inner cavity surface(s) (pulp)");
     if (fc.volume[largest] <= 0)
-        return Error{ErrorCode::SolverFailed, "the tooth surface came out inside-out (negative volume)"};
+        return Error{ErrorCode::SolverFailed,
+                     "the tooth surface came out inside-out (negative volume)"};
     mesh.update_normals();
     if (progress.cancelled()) return cancelled_error();
 
@@ -491,7 +632,8 @@ Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu,
                                                const Progress& progress) {
     if (auto ok = validate_volume(vol); !ok) return ok.error();
     if (connectivity != 6 && connectivity != 26)
-        return Error{ErrorCode::InvalidInput, "connectivity must be 6 or 26, not " + std::to_string(connectivity)};
+        return Error{ErrorCode::InvalidInput,
+                     "connectivity must be 6 or 26, not " + std::to_string(connectivity)};
     if (!std::isfinite(iso_hu)) return Error{ErrorCode::InvalidInput, "iso value is not finite"};
     const int thr = threshold_of(iso_hu);
     std::vector<std::uint8_t> cells(vol.num_voxels());
@@ -505,7 +647,8 @@ Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu,
         if (comp.size() > best.size()) best.swap(comp);
     }
     if (best.empty())
-        return Error{ErrorCode::NotFound, "no voxel reaches " + std::to_string(int(std::lround(iso_hu))) +
+        return Error{ErrorCode::NotFound, "no voxel reaches " +
+                                              std::to_string(int(std::lround(iso_hu))) +
                                               " HU in the volume; lower --iso"};
     const std::size_t nx = std::size_t(vol.dims[0]), nxy = nx * std::size_t(vol.dims[1]);
     auto ijk = [&](std::size_t id) {
