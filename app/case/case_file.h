@@ -46,7 +46,7 @@ struct CaseParameters {
     MarginType margin_type = MarginType::Shoulder;
     double line_angle_radius_mm = 0.3;    ///< internal line-angle rounding, [0, 1.5]
     double margin_height_mm = 0.0;        ///< margin relative to the gingiva (+ supragingival), [-2, 2]
-    double iso_hu = 1200.0;               ///< tooth iso-surface, HU, [-1000, 4000]
+    double iso_hu = 1000.0;               ///< tooth iso-surface, HU, [-1000, 4000]
     int axis_layers = 10;                 ///< geodesic layers for the long axis, [3, 100]
 };
 

@@ -13,7 +13,7 @@ namespace crownprep::app {
 
 /// Bumped whenever the generator's output changes, so a cached sample from an older build is
 /// regenerated instead of silently reused (written to truth.json as "generator").
-inline constexpr int kSampleGeneratorVersion = 2;
+inline constexpr int kSampleGeneratorVersion = 3;
 
 /// Whether `dir` holds a complete sample case written by this generator version.
 bool is_current_sample(const std::filesystem::path& dir);

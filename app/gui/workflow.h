@@ -58,7 +58,7 @@ struct CbctState {
     bool volume_render = false;           ///< ray-marched volume in the 3-D view
     int volume_preset = 0;                ///< render::VolumePreset
     float volume_opacity = 1.0f;
-    double iso_hu = 1200.0;
+    double iso_hu = 1000.0;
     std::optional<Eigen::Vector3d> seed;                    ///< segmentation seed, CT patient mm
     std::array<unsigned, 3> textures{0, 0, 0};              ///< GL names, owned by the viewer
     std::array<int, 3> image_w{0, 0, 0}, image_h{0, 0, 0};  ///< pixels per pane

@@ -20,10 +20,10 @@ namespace crownprep::geo {
 
 struct SegmentationOptions {
     /// Threshold and iso-value (HU) of the surface: dentin/enamel above, PDL, soft tissue and pulp
-    /// below; cortical bone reaches it, hence separation_hu. On the sample phantom 1200 puts the
-    /// surface ~0.07 mm inside the true one (volume ~5 % small), 1000 within ~0.03 mm (see the
-    /// segmentation tests).
-    double iso_hu = 1200.0;
+    /// below; cortical bone reaches it, hence separation_hu. 1000 sits near the partial-volume
+    /// midpoint between dentin (~1700) and the ligament (~50): on the sample phantom the surface
+    /// is within ~0.03 mm of the true one (volume -1.3 %); 1200 puts it ~0.07 mm inside (-5 %).
+    double iso_hu = 1000.0;
     int connectivity = 6;  ///< 6 (faces) or 26 (faces, edges, corners) for the tooth component
     /// Radius (voxels) of the ball of the morphological opening (after the separation) that cuts
     /// thin bridges to neighbouring teeth or to bone brighter than separation_hu; 0: none.

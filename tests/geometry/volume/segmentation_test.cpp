@@ -48,10 +48,17 @@ double sphere_volume(double r) {
     return 4.0 / 3.0 * M_PI * r * r * r;
 }
 
+/// The analytic volumes above put the exact surface at 1200 HU: segment them there.
+SegmentationOptions analytic() {
+    SegmentationOptions o;
+    o.iso_hu = 1200.0;
+    return o;
+}
+
 TEST(SegmentTooth, SphereIsClosedWithTheRightVolume) {
     const Volume vol = sdf_volume([](const Eigen::Vector3d& p) { return p.norm() - 4.0; });
     Report rep;
-    auto m = segment_tooth(vol, Eigen::Vector3d(0.5, 0.2, -0.3), {}, {}, &rep);
+    auto m = segment_tooth(vol, Eigen::Vector3d(0.5, 0.2, -0.3), analytic(), {}, &rep);
     ASSERT_TRUE(m) << m.error().message;
     const MeshInfo info = analyze_mesh(*m);
     EXPECT_TRUE(info.closed);
@@ -73,14 +80,14 @@ TEST(SegmentTooth, OpeningSeparatesTwoSpheresJoinedByABridge) {
         return std::min({(p - a).norm() - 3.0, (p - b).norm() - 3.0, rod});
     };
     const Volume vol = sdf_volume(sdf, 64);
-    SegmentationOptions joined;  // one threshold, no opening
+    SegmentationOptions joined = analytic();  // one threshold, no opening
     joined.separation_hu = joined.iso_hu;
     joined.opening_radius_vox = 0;
     auto both = segment_tooth(vol, a, joined);
     ASSERT_TRUE(both) << both.error().message;
     EXPECT_GT(*analyze_mesh(*both).volume_mm3, 1.9 * sphere_volume(3.0));
 
-    SegmentationOptions cut;
+    SegmentationOptions cut = analytic();
     cut.opening_radius_vox = 2;
     Report rep;
     auto one = segment_tooth(vol, a, cut, {}, &rep);
@@ -95,25 +102,25 @@ TEST(SegmentTooth, OpeningSeparatesTwoSpheresJoinedByABridge) {
 
 TEST(SegmentTooth, SeedOffTheToothIsAClearError) {
     const Volume vol = sdf_volume([](const Eigen::Vector3d& p) { return p.norm() - 2.0; });
-    auto r = segment_tooth(vol, Eigen::Vector3d(5.5, 0, 0), {});
+    auto r = segment_tooth(vol, Eigen::Vector3d(5.5, 0, 0), analytic());
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, ErrorCode::InvalidInput);
     EXPECT_NE(r.error().message.find("is not on a tooth: nearest voxel above 1200 HU is 3.5"),
               std::string::npos)
         << r.error().message;
 
-    auto outside = segment_tooth(vol, Eigen::Vector3d(100, 0, 0), {});
+    auto outside = segment_tooth(vol, Eigen::Vector3d(100, 0, 0), analytic());
     ASSERT_FALSE(outside);
     EXPECT_EQ(outside.error().code, ErrorCode::InvalidInput);
 
     // Within seed_search_mm the seed snaps to the tooth, with a warning.
     Report rep;
-    auto near = segment_tooth(vol, Eigen::Vector3d(3.0, 0, 0), {}, {}, &rep);
+    auto near = segment_tooth(vol, Eigen::Vector3d(3.0, 0, 0), analytic(), {}, &rep);
     ASSERT_TRUE(near) << near.error().message;
     ASSERT_FALSE(rep.empty());
     EXPECT_NE(rep.warnings[0].find("moved"), std::string::npos);
 
-    SegmentationOptions bad;
+    SegmentationOptions bad = analytic();
     bad.connectivity = 7;
     EXPECT_EQ(segment_tooth(vol, Eigen::Vector3d::Zero(), bad).error().code,
               ErrorCode::InvalidInput);
@@ -124,14 +131,14 @@ TEST(SegmentTooth, PulpFilledOrKept) {
     auto sdf = [](const Eigen::Vector3d& p) { return std::max(p.norm() - 4.5, 2.0 - p.norm()); };
     const Volume vol = sdf_volume(sdf, 56);
     const Eigen::Vector3d seed(3.2, 0, 0);
-    auto filled = segment_tooth(vol, seed, {});
+    auto filled = segment_tooth(vol, seed, analytic());
     ASSERT_TRUE(filled) << filled.error().message;
     const MeshInfo f = analyze_mesh(*filled);
     EXPECT_TRUE(f.closed);
     EXPECT_EQ(f.components, 1u);
     EXPECT_NEAR(*f.volume_mm3, sphere_volume(4.5), 0.01 * sphere_volume(4.5));
 
-    SegmentationOptions keep;
+    SegmentationOptions keep = analytic();
     keep.fill_pulp = false;
     Report rep;
     auto kept = segment_tooth(vol, seed, keep, {}, &rep);
@@ -145,7 +152,7 @@ TEST(SegmentTooth, PulpFilledOrKept) {
 
 TEST(SegmentTooth, SmoothingAndDecimationOptions) {
     const Volume vol = sdf_volume([](const Eigen::Vector3d& p) { return p.norm() - 4.0; });
-    SegmentationOptions opt;
+    SegmentationOptions opt = analytic();
     opt.smooth_iterations = 5;
     opt.target_faces = 2000;
     auto m = segment_tooth(vol, Eigen::Vector3d::Zero(), opt);
@@ -252,11 +259,11 @@ TEST(SegmentTooth, SampleCbctMatchesTheTrueToothWithinAThirdOfAVoxel) {
         e.mean_mm, e.mean_to_truth, e.mean_from_truth, e.max_mm, 100.0 * e.volume_rel);
     for (const auto& w : rep.warnings) std::printf("[sample] warning: %s\n", w.c_str());
     EXPECT_LT(e.mean_mm, 0.25 / 3.0);
-    // At 1200 HU the surface sits ~0.07 mm inside the partial-volume midpoint (~900 HU between
-    // dentin 1700 and PDL 50), so the volume comes out ~5 % small. With one threshold lower isos
+    // The default 1000 HU sits near the partial-volume midpoint (~900 HU between dentin 1700 and
+    // PDL 50): the volume comes out ~1.4 % small (1200 HU: ~5 %). With one threshold such isos
     // merge with the 1400 HU cortical bone (see DISABLED_SampleIsoSweep); the separation
-    // threshold lets them be used (AppSampleCasesStaySeparateFromTheBone, iso 1000).
-    EXPECT_LT(std::abs(e.volume_rel), 0.06);
+    // threshold keeps them apart (AppSampleCasesStaySeparateFromTheBone).
+    EXPECT_LT(std::abs(e.volume_rel), 0.03);
 }
 
 // ---- The app's sample cases: several anatomies and orientations -----------------------------
