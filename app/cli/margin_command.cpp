@@ -1,4 +1,5 @@
-// crownprep margin: gingival margin by heuristic search through picked points, and the cut along it.
+// crownprep margin: gingival margin by heuristic search through picked points, and the cut along
+// it.
 
 #include <cstdio>
 #include <sstream>
@@ -32,19 +33,25 @@ int margin_command(const Args& args) {
         "usage: crownprep margin --mesh MESH --points \"x,y,z;x,y,z;...\" --out MARGIN.json\n"
         "                        [--crown CROWN.stl] [--rest REST.stl]\n"
         "  Traces the gingival margin through the picked points (at least 3, in order around the\n"
-        "  tooth, mm) by heuristic search along the concave crease, closes and smooths it, and writes\n"
-        "  MARGIN.json = {\"points\": [[x,y,z], ...]} (closed, ordered, ~0.15 mm apart, on the surface).\n"
-        "  --crown/--rest  also cut the mesh along the margin and write the crown (the part away from\n"
+        "  tooth, mm) by heuristic search along the concave crease, closes and smooths it, and "
+        "writes\n"
+        "  MARGIN.json = {\"points\": [[x,y,z], ...]} (closed, ordered, ~0.15 mm apart, on the "
+        "surface).\n"
+        "  --crown/--rest  also cut the mesh along the margin and write the crown (the part away "
+        "from\n"
         "                  the mesh boundary) and the rest.\n"
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, picks), 3 algorithm failure";
-    auto parsed = parse_args(args, {"--mesh", "--points", "--out", "--crown", "--rest"}, {"--help"});
+    auto parsed =
+        parse_args(args, {"--mesh", "--points", "--out", "--crown", "--rest"}, {"--help"});
     if (!parsed) return fail("margin", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(usage);
         return kExitOk;
     }
-    if (!parsed->get("--mesh") || !parsed->get("--points") || !parsed->get("--out") || !parsed->positional.empty())
-        return fail("margin", std::string("--mesh, --points and --out are required\n") + usage, kExitUsage);
+    if (!parsed->get("--mesh") || !parsed->get("--points") || !parsed->get("--out") ||
+        !parsed->positional.empty())
+        return fail("margin", std::string("--mesh, --points and --out are required\n") + usage,
+                    kExitUsage);
 
     std::vector<Eigen::Vector3d> picks;
     {
@@ -60,8 +67,9 @@ int margin_command(const Args& args) {
         }
     }
     if (picks.size() < 3)
-        return fail("margin", "--points gives " + std::to_string(picks.size()) +
-                                  " points; give at least 3 (\"x,y,z;x,y,z;x,y,z\")",
+        return fail("margin",
+                    "--points gives " + std::to_string(picks.size()) +
+                        " points; give at least 3 (\"x,y,z;x,y,z;x,y,z\")",
                     kExitUsage);
 
     auto mesh = geo::read_mesh(*parsed->get("--mesh"));

@@ -1,4 +1,5 @@
-// crownprep register: landmark alignment + ICP of a moving mesh (CT tooth) onto a fixed one (scan crown).
+// crownprep register: landmark alignment + ICP of a moving mesh (CT tooth) onto a fixed one (scan
+// crown).
 
 #include <nlohmann/json.hpp>
 
@@ -20,19 +21,24 @@ namespace crownprep::cli {
 namespace {
 
 const char* kUsage =
-    "usage: crownprep register --moving CT.stl --fixed SCANCROWN.stl --moving-points \"x,y,z;...\"\n"
+    "usage: crownprep register --moving CT.stl --fixed SCANCROWN.stl --moving-points "
+    "\"x,y,z;...\"\n"
     "                          --fixed-points \"x,y,z;...\" --out T.json [--aligned OUT.stl]\n"
     "                          [--point-to-point] [--trim F] [--max-distance MM]\n"
     "  Aligns MOVING onto FIXED: least-squares fit of the picked point pairs (>= 3, mm, in the\n"
-    "  same order on both), then ICP. T.json: {\"matrix\": 4x4 row-major moving->fixed, \"rms_mm\",\n"
-    "  \"iterations\", \"overlap\", \"converged\", \"landmark_rms_mm\", \"landmark_residuals_mm\"}.\n"
+    "  same order on both), then ICP. T.json: {\"matrix\": 4x4 row-major moving->fixed, "
+    "\"rms_mm\",\n"
+    "  \"iterations\", \"overlap\", \"converged\", \"landmark_rms_mm\", "
+    "\"landmark_residuals_mm\"}.\n"
     "  --aligned OUT.stl  also write MOVING transformed into the fixed frame\n"
     "  --point-to-point   point-to-point ICP instead of point-to-plane\n"
-    "  --trim F           keep the closest fraction F of pairs (default 1; e.g. 0.6 when MOVING has\n"
+    "  --trim F           keep the closest fraction F of pairs (default 1; e.g. 0.6 when MOVING "
+    "has\n"
     "                     much that FIXED lacks)\n"
     "  --max-distance MM  reject ICP pairs farther apart (default 2.5)";
 
-geo::Result<std::vector<Eigen::Vector3d>> parse_points(const std::string& text, const std::string& what) {
+geo::Result<std::vector<Eigen::Vector3d>> parse_points(const std::string& text,
+                                                       const std::string& what) {
     std::vector<Eigen::Vector3d> pts;
     std::stringstream ss(text);
     std::string item;
@@ -47,17 +53,20 @@ geo::Result<std::vector<Eigen::Vector3d>> parse_points(const std::string& text, 
     return pts;
 }
 
-geo::Result<double> parse_number(const std::string& text, const std::string& what, double lo, double hi) {
+geo::Result<double> parse_number(const std::string& text, const std::string& what, double lo,
+                                 double hi) {
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
     if (text.empty() || end != text.c_str() + text.size() || !(v >= lo && v <= hi))
         return geo::make_error(geo::ErrorCode::InvalidInput,
-                               what + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + text + "'");
+                               what + " must be a number in [" + std::to_string(lo) + ", " +
+                                   std::to_string(hi) + "], got '" + text + "'");
     return v;
 }
 
 int exit_code_for(geo::ErrorCode c) {
-    return c == geo::ErrorCode::Io || c == geo::ErrorCode::InvalidInput || c == geo::ErrorCode::Unsupported
+    return c == geo::ErrorCode::Io || c == geo::ErrorCode::InvalidInput ||
+                   c == geo::ErrorCode::Unsupported
                ? kExitBadInput
                : kExitFailure;
 }
@@ -65,8 +74,9 @@ int exit_code_for(geo::ErrorCode c) {
 }  // namespace
 
 int register_command(const Args& args) {
-    auto parsed = parse_args(args, {"--moving", "--fixed", "--moving-points", "--fixed-points", "--out", "--aligned",
-                                    "--trim", "--max-distance"},
+    auto parsed = parse_args(args,
+                             {"--moving", "--fixed", "--moving-points", "--fixed-points", "--out",
+                              "--aligned", "--trim", "--max-distance"},
                              {"--help", "--point-to-point"});
     if (!parsed) return fail("register", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
@@ -74,9 +84,12 @@ int register_command(const Args& args) {
         return kExitOk;
     }
     for (const char* req : {"--moving", "--fixed", "--moving-points", "--fixed-points", "--out"})
-        if (!parsed->get(req)) return fail("register", std::string("missing ") + req + "\n" + kUsage, kExitUsage);
+        if (!parsed->get(req))
+            return fail("register", std::string("missing ") + req + "\n" + kUsage, kExitUsage);
     if (!parsed->positional.empty())
-        return fail("register", "unexpected argument '" + parsed->positional.front() + "'\n" + kUsage, kExitUsage);
+        return fail("register",
+                    "unexpected argument '" + parsed->positional.front() + "'\n" + kUsage,
+                    kExitUsage);
 
     geo::IcpOptions icp;
     icp.exact_closest_point = true;  // CT and scan are tessellated differently
@@ -97,7 +110,8 @@ int register_command(const Args& args) {
     if (!fp) return fail("register", fp.error().message, kExitUsage);
 
     auto moving = geo::read_mesh(*parsed->get("--moving"));
-    if (!moving) return fail("register", moving.error().message, exit_code_for(moving.error().code));
+    if (!moving)
+        return fail("register", moving.error().message, exit_code_for(moving.error().code));
     auto fixed = geo::read_mesh(*parsed->get("--fixed"));
     if (!fixed) return fail("register", fixed.error().message, exit_code_for(fixed.error().code));
 
@@ -123,14 +137,18 @@ int register_command(const Args& args) {
     if (auto out = parsed->get("--aligned")) {
         geo::TriMesh aligned = *moving;
         for (auto v : aligned.vertices())
-            aligned.set_point(v, geo::to_point(r->moving_to_fixed * geo::to_eigen(aligned.point(v))));
+            aligned.set_point(v,
+                              geo::to_point(r->moving_to_fixed * geo::to_eigen(aligned.point(v))));
         aligned.update_normals();
-        if (auto w = geo::write_mesh(*out, aligned); !w) return fail("register", w.error().message, kExitBadInput);
+        if (auto w = geo::write_mesh(*out, aligned); !w)
+            return fail("register", w.error().message, kExitBadInput);
     }
     std::fputs(text.c_str(), stdout);
     if (!r->converged)
-        std::fprintf(stderr, "crownprep register: warning: ICP stopped at %d iterations without converging\n",
-                     r->iterations);
+        std::fprintf(
+            stderr,
+            "crownprep register: warning: ICP stopped at %d iterations without converging\n",
+            r->iterations);
     return kExitOk;
 }
 

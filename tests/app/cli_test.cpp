@@ -28,7 +28,8 @@ RunResult run_crownprep(const std::string& arguments) {
     if (!pipe) return r;
     std::array<char, 4096> buffer{};
     std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+        r.out.append(buffer.data(), n);
     const int status = ::pclose(pipe);
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
@@ -117,7 +118,8 @@ TEST(Cli, InfoOnADicomFolderSummarisesTheSeries) {
 }
 
 TEST(Cli, InfoOnASeriesWithAMissingSliceSaysSo) {
-    const fs::path series = crownprep::fixtures::shared_data("dicom2nifti_series/failing/sliceincrement/002");
+    const fs::path series =
+        crownprep::fixtures::shared_data("dicom2nifti_series/failing/sliceincrement/002");
     if (!fs::exists(series)) GTEST_SKIP() << "../shared/data absent: " << series;
     auto r = run_crownprep("info '" + series.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << r.out;
