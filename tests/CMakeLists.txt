@@ -23,6 +23,9 @@ file(GLOB_RECURSE APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_
 list(FILTER APP_TESTS EXCLUDE REGEX "_gl_test\\.cpp$")
 crownprep_add_test_exe(crownprep_app_tests app ${APP_TESTS} fixtures/fixtures.cpp)
 target_link_libraries(crownprep_app_tests PRIVATE crownprep_cli GTest::gtest_main nlohmann_json::nlohmann_json)
+# Sample-case outputs the CLI pipeline tests share across their processes (cli_pipeline_test.cpp).
+target_compile_definitions(crownprep_app_tests PRIVATE
+    CROWNPREP_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_cache")
 add_dependencies(crownprep_app_tests crownprep)
 
 if(CROWNPREP_BUILD_GUI)

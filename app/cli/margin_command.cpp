@@ -2,6 +2,7 @@
 // it.
 
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -79,24 +80,27 @@ int margin_command(const Args& args) {
     auto line = tracer->trace_closed(picks);
     if (!line) return fail("margin", line.error().message, exit_code_for(line.error()));
 
+    // Cut before writing anything, so that a failed cut leaves no margin file behind either.
+    std::optional<geo::CutResult> cut;
+    if (parsed->get("--crown") || parsed->get("--rest")) {
+        auto c = geo::cut_along_polyline(*mesh, line->points);
+        if (!c) return fail("margin", c.error().message, exit_code_for(c.error()));
+        cut = std::move(*c);
+    }
+
     nlohmann::json j;
     j["points"] = nlohmann::json::array();
     for (const auto& p : line->points) j["points"].push_back({p.x(), p.y(), p.z()});
     j["length_mm"] = line->length_mm;
     auto written = geo::write_text_atomically(*parsed->get("--out"), j.dump(1) + "\n");
     if (!written) return fail("margin", written.error().message, kExitBadInput);
-
-    if (parsed->get("--crown") || parsed->get("--rest")) {
-        auto cut = geo::cut_along_polyline(*mesh, line->points);
-        if (!cut) return fail("margin", cut.error().message, exit_code_for(cut.error()));
-        if (auto c = parsed->get("--crown")) {
-            auto w = geo::write_mesh(*c, cut->crown);
-            if (!w) return fail("margin", w.error().message, exit_code_for(w.error()));
-        }
-        if (auto r = parsed->get("--rest")) {
-            auto w = geo::write_mesh(*r, cut->rest);
-            if (!w) return fail("margin", w.error().message, exit_code_for(w.error()));
-        }
+    if (auto c = parsed->get("--crown")) {
+        auto w = geo::write_mesh(*c, cut->crown);
+        if (!w) return fail("margin", w.error().message, exit_code_for(w.error()));
+    }
+    if (auto r = parsed->get("--rest")) {
+        auto w = geo::write_mesh(*r, cut->rest);
+        if (!w) return fail("margin", w.error().message, exit_code_for(w.error()));
     }
     std::printf("{\"points\": %zu, \"length_mm\": %.4f}\n", line->points.size(), line->length_mm);
     return kExitOk;

@@ -15,6 +15,7 @@
 #include "geometry/io/mesh_io.h"
 #include "geometry/registration/align_icp.h"
 #include "geometry/registration/align_landmarks.h"
+#include "geometry/spatial/bvh.h"
 
 namespace crownprep::cli {
 
@@ -26,8 +27,8 @@ const char* kUsage =
     "                          --fixed-points \"x,y,z;...\" --out T.json [--aligned OUT.stl]\n"
     "                          [--point-to-point] [--trim F] [--max-distance MM]\n"
     "  Aligns MOVING onto FIXED: least-squares fit of the picked point pairs (>= 3, mm, in the\n"
-    "  same order on both), then ICP. T.json: {\"matrix\": 4x4 row-major moving->fixed, "
-    "\"rms_mm\",\n"
+    "  same order on both, each within 2 mm of its mesh), then ICP. T.json: {\"matrix\": 4x4 "
+    "row-major moving->fixed, \"rms_mm\",\n"
     "  \"iterations\", \"overlap\", \"converged\", \"landmark_rms_mm\", "
     "\"landmark_residuals_mm\"}.\n"
     "  --aligned OUT.stl  also write MOVING transformed into the fixed frame\n"
@@ -62,6 +63,29 @@ geo::Result<double> parse_number(const std::string& text, const std::string& wha
                                what + " must be a number in [" + std::to_string(lo) + ", " +
                                    std::to_string(hi) + "], got '" + text + "'");
     return v;
+}
+
+// Picks farther than this from their mesh are refused (as the margin and axis picks are): a point
+// in the air means another frame, other units or a typo, and the landmark fit would still "work".
+constexpr double kMaxPickDistanceMm = 2.0;
+
+geo::Result<void> check_on_surface(const std::vector<Eigen::Vector3d>& picks,
+                                   const geo::TriMesh& mesh, const std::string& what,
+                                   const std::string& file) {
+    const geo::TriangleBvh bvh(mesh);
+    for (std::size_t i = 0; i < picks.size(); ++i) {
+        const auto cp = bvh.closest_point(picks[i]);
+        if (!cp || cp->distance > kMaxPickDistanceMm) {
+            char text[256];
+            std::snprintf(text, sizeof text,
+                          "%s point %zu (%.3f, %.3f, %.3f) is %.2f mm from the surface of '%s' "
+                          "(at most %.0f mm); pick points on that mesh, in its frame",
+                          what.c_str(), i + 1, picks[i].x(), picks[i].y(), picks[i].z(),
+                          cp ? cp->distance : 0.0, file.c_str(), kMaxPickDistanceMm);
+            return geo::make_error(geo::ErrorCode::InvalidInput, text);
+        }
+    }
+    return {};
 }
 
 int exit_code_for(geo::ErrorCode c) {
@@ -114,6 +138,11 @@ int register_command(const Args& args) {
         return fail("register", moving.error().message, exit_code_for(moving.error().code));
     auto fixed = geo::read_mesh(*parsed->get("--fixed"));
     if (!fixed) return fail("register", fixed.error().message, exit_code_for(fixed.error().code));
+
+    if (auto ok = check_on_surface(*mp, *moving, "--moving-points", *parsed->get("--moving")); !ok)
+        return fail("register", ok.error().message, kExitBadInput);
+    if (auto ok = check_on_surface(*fp, *fixed, "--fixed-points", *parsed->get("--fixed")); !ok)
+        return fail("register", ok.error().message, kExitBadInput);
 
     geo::LandmarkReport lm;
     auto initial = geo::align_landmarks(*mp, *fp, &lm);

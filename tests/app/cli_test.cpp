@@ -3,39 +3,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
-#include <sys/wait.h>
 
+#include "app/run_crownprep.h"
 #include "fixtures/fixtures.h"
 #include "geometry/io/mesh_io.h"
 
 namespace fs = std::filesystem;
 using crownprep::fixtures::temp_dir;
 
-namespace {
-
-struct RunResult {
-    int exit_code = -1;
-    std::string out;  // stdout and stderr together
-};
-
-RunResult run_crownprep(const std::string& arguments) {
-    const std::string command = std::string("'") + CROWNPREP_BINARY + "' " + arguments + " 2>&1";
-    RunResult r;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer{};
-    std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-        r.out.append(buffer.data(), n);
-    const int status = ::pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-}  // namespace
+using crownprep::clitest::run_crownprep;
 
 TEST(Cli, HelpAndUnknownSubcommand) {
     auto help = run_crownprep("--help");
