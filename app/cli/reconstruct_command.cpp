@@ -19,13 +19,16 @@ namespace crownprep::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: crownprep reconstruct --dicom DIR --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth N]\n"
+    "usage: crownprep reconstruct --dicom DIR --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth "
+    "N]\n"
     "                             [--keep-pulp] [--faces N] [--opening R]\n"
     "  Segments one tooth from a CT/CBCT DICOM series and writes its closed surface (patient mm).\n"
     "  --dicom DIR    folder with the series (the one with most slices)\n"
     "  --out FILE     .stl .ply .obj .off .gltf .glb, written atomically\n"
-    "  --seed X,Y,Z   a point inside the tooth (patient mm); default: the largest component above --iso\n"
-    "  --iso HU       threshold and iso-value, default 1200 (dentin/enamel above, bone and pulp below)\n"
+    "  --seed X,Y,Z   a point inside the tooth (patient mm); default: the largest component above "
+    "--iso\n"
+    "  --iso HU       threshold and iso-value, default 1200 (dentin/enamel above, bone and pulp "
+    "below)\n"
     "  --smooth N     Taubin smoothing iterations (default 0)\n"
     "  --keep-pulp    keep the pulp cavity as an inner surface (default: filled)\n"
     "  --faces N      decimate to N faces (default: keep all)\n"
@@ -37,8 +40,10 @@ int code_for(const geo::Error& e) {
         case geo::ErrorCode::Io:
         case geo::ErrorCode::InvalidInput:
         case geo::ErrorCode::NotFound:
-        case geo::ErrorCode::Unsupported: return kExitBadInput;
-        default: return kExitFailure;
+        case geo::ErrorCode::Unsupported:
+            return kExitBadInput;
+        default:
+            return kExitFailure;
     }
 }
 
@@ -55,8 +60,9 @@ std::string json_escape(const std::string& s) {
 }  // namespace
 
 int reconstruct_command(const Args& args) {
-    auto parsed = parse_args(args, {"--dicom", "--out", "--seed", "--iso", "--smooth", "--faces", "--opening"},
-                             {"--help", "--keep-pulp"});
+    auto parsed = parse_args(
+        args, {"--dicom", "--out", "--seed", "--iso", "--smooth", "--faces", "--opening"},
+        {"--help", "--keep-pulp"});
     if (!parsed) return fail("reconstruct", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(kUsage);
@@ -109,26 +115,31 @@ int reconstruct_command(const Args& args) {
         if (!s) return fail("reconstruct", s.error().message, code_for(s.error()));
         seed = *s;
         auto_seed = true;
-        std::fprintf(stderr,
-                     "crownprep reconstruct: no --seed given; using the largest component above %.0f HU "
-                     "(seed %.2f,%.2f,%.2f mm)\n",
-                     opt.iso_hu, seed->x(), seed->y(), seed->z());
+        std::fprintf(
+            stderr,
+            "crownprep reconstruct: no --seed given; using the largest component above %.0f HU "
+            "(seed %.2f,%.2f,%.2f mm)\n",
+            opt.iso_hu, seed->x(), seed->y(), seed->z());
     }
     auto mesh = geo::segment_tooth(*volume, *seed, opt, {}, &report);
     if (!mesh) return fail("reconstruct", mesh.error().message, code_for(mesh.error()));
     if (auto w = geo::write_mesh(*parsed->get("--out"), *mesh); !w)
         return fail("reconstruct", w.error().message, code_for(w.error()));
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep reconstruct: warning: %s\n", w.c_str());
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& w : report.warnings)
+        std::fprintf(stderr, "crownprep reconstruct: warning: %s\n", w.c_str());
 
     const geo::MeshInfo info = geo::analyze_mesh(*mesh);
-    std::printf("{\n  \"out\": \"%s\",\n  \"faces\": %zu,\n  \"vertices\": %zu,\n  \"volume_mm3\": %.3f,\n"
-                "  \"closed\": %s,\n  \"iso_hu\": %.1f,\n  \"seed_mm\": [%.3f, %.3f, %.3f],\n"
-                "  \"seed_auto\": %s,\n  \"dims\": [%d, %d, %d],\n  \"warnings\": %zu,\n  \"seconds\": %.3f\n}\n",
-                json_escape(*parsed->get("--out")).c_str(), info.faces, info.vertices,
-                info.volume_mm3 ? *info.volume_mm3 : 0.0, info.closed ? "true" : "false", opt.iso_hu, seed->x(),
-                seed->y(), seed->z(), auto_seed ? "true" : "false", volume->dims[0], volume->dims[1],
-                volume->dims[2], report.warnings.size(), seconds);
+    std::printf(
+        "{\n  \"out\": \"%s\",\n  \"faces\": %zu,\n  \"vertices\": %zu,\n  \"volume_mm3\": %.3f,\n"
+        "  \"closed\": %s,\n  \"iso_hu\": %.1f,\n  \"seed_mm\": [%.3f, %.3f, %.3f],\n"
+        "  \"seed_auto\": %s,\n  \"dims\": [%d, %d, %d],\n  \"warnings\": %zu,\n  \"seconds\": "
+        "%.3f\n}\n",
+        json_escape(*parsed->get("--out")).c_str(), info.faces, info.vertices,
+        info.volume_mm3 ? *info.volume_mm3 : 0.0, info.closed ? "true" : "false", opt.iso_hu,
+        seed->x(), seed->y(), seed->z(), auto_seed ? "true" : "false", volume->dims[0],
+        volume->dims[1], volume->dims[2], report.warnings.size(), seconds);
     return kExitOk;
 }
 

@@ -57,21 +57,25 @@ Offsets ball(int r) {
 /// A box of voxels [lo, hi] (inclusive) of a bigger grid, with its own dense arrays.
 struct Box {
     std::array<int, 3> lo{}, hi{};
-    std::array<int, 3> dims() const { return {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1}; }
+    std::array<int, 3> dims() const {
+        return {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+    }
     std::size_t size() const {
         const auto d = dims();
         return std::size_t(d[0]) * std::size_t(d[1]) * std::size_t(d[2]);
     }
     std::size_t index(int i, int j, int k) const {  // local coordinates
         const auto d = dims();
-        return std::size_t(i) + std::size_t(d[0]) * (std::size_t(j) + std::size_t(d[1]) * std::size_t(k));
+        return std::size_t(i) +
+               std::size_t(d[0]) * (std::size_t(j) + std::size_t(d[1]) * std::size_t(k));
     }
 };
 
 /// Labels (value 1 → `label`) the component of `inside` voxels connected to `start` in a dense
 /// grid of `dims`; returns the voxels reached. Voxels must hold 1 to be visited.
-std::vector<std::size_t> flood(std::vector<std::uint8_t>& cells, const std::array<int, 3>& dims, std::size_t start,
-                               std::uint8_t from, std::uint8_t to, const Offsets& nb) {
+std::vector<std::size_t> flood(std::vector<std::uint8_t>& cells, const std::array<int, 3>& dims,
+                               std::size_t start, std::uint8_t from, std::uint8_t to,
+                               const Offsets& nb) {
     std::vector<std::size_t> out;
     if (cells[start] != from) return out;
     const std::size_t nx = std::size_t(dims[0]), nxy = nx * std::size_t(dims[1]);
@@ -93,8 +97,8 @@ std::vector<std::size_t> flood(std::vector<std::uint8_t>& cells, const std::arra
 }
 
 /// Erosion (all) or dilation (any) of a 0/1 grid by `se`; outside the grid counts as 0.
-std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& m, const std::array<int, 3>& d, const Offsets& se,
-                                bool erode) {
+std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& m, const std::array<int, 3>& d,
+                                const Offsets& se, bool erode) {
     std::vector<std::uint8_t> out(m.size(), 0);
     const std::size_t nx = std::size_t(d[0]), nxy = nx * std::size_t(d[1]);
     for (int k = 0; k < d[2]; ++k)
@@ -109,7 +113,8 @@ std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& m, const std::a
                 bool result = erode;
                 for (const auto& o : se) {
                     const int a = i + o[0], b = j + o[1], c = k + o[2];
-                    const bool in = a >= 0 && b >= 0 && c >= 0 && a < d[0] && b < d[1] && c < d[2] &&
+                    const bool in = a >= 0 && b >= 0 && c >= 0 && a < d[0] && b < d[1] &&
+                                    c < d[2] &&
                                     m[std::size_t(a) + nx * std::size_t(b) + nxy * std::size_t(c)];
                     if (erode && !in) {
                         result = false;
@@ -137,8 +142,8 @@ std::string fmt_mm(double v) {
 }
 
 /// The nearest voxel >= thr to `p` (continuous voxel coords) within `radius_mm`, or -1.
-std::ptrdiff_t nearest_above(const Volume& vol, const Eigen::Vector3d& p_mm, int thr, double radius_mm,
-                             double* distance_mm) {
+std::ptrdiff_t nearest_above(const Volume& vol, const Eigen::Vector3d& p_mm, int thr,
+                             double radius_mm, double* distance_mm) {
     const Eigen::Vector3d c = vol.patient_to_voxel(p_mm);
     std::array<int, 3> lo{}, hi{};
     for (int a = 0; a < 3; ++a) {
@@ -162,7 +167,9 @@ std::ptrdiff_t nearest_above(const Volume& vol, const Eigen::Vector3d& p_mm, int
     return best;
 }
 
-int threshold_of(double iso) { return int(std::clamp(std::ceil(iso), -32767.0, 32767.0)); }
+int threshold_of(double iso) {
+    return int(std::clamp(std::ceil(iso), -32767.0, 32767.0));
+}
 
 /// Signed volume (mm³) and face count of each edge-connected face component of `mesh`.
 struct FaceComponents {
@@ -206,10 +213,13 @@ FaceComponents face_components(const TriMesh& mesh) {
 }
 
 bool box_inside(const BoundingBox& inner, const BoundingBox& outer) {
-    return (inner.min.array() >= outer.min.array()).all() && (inner.max.array() <= outer.max.array()).all();
+    return (inner.min.array() >= outer.min.array()).all() &&
+           (inner.max.array() <= outer.max.array()).all();
 }
 
-Error cancelled_error() { return Error{ErrorCode::Cancelled, "segmentation cancelled"}; }
+Error cancelled_error() {
+    return Error{ErrorCode::Cancelled, "segmentation cancelled"};
+}
 
 }  // namespace
 
@@ -217,14 +227,16 @@ Error cancelled_error() { return Error{ErrorCode::Cancelled, "segmentation cance
 // [SECTION] segment_tooth
 // ---------------------------------------------------------------------------------------------
 
-Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, const SegmentationOptions& opt,
-                              const Progress& progress, Report* report) {
+Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed,
+                              const SegmentationOptions& opt, const Progress& progress,
+                              Report* report) {
     if (auto ok = validate_volume(vol); !ok) return ok.error();
     if (opt.connectivity != 6 && opt.connectivity != 26)
         return Error{ErrorCode::InvalidInput, "segmentation connectivity must be 6 or 26, not " +
                                                   std::to_string(opt.connectivity)};
     if (opt.opening_radius_vox < 0 || opt.opening_radius_vox > 8)
-        return Error{ErrorCode::InvalidInput, "opening radius " + std::to_string(opt.opening_radius_vox) +
+        return Error{ErrorCode::InvalidInput, "opening radius " +
+                                                  std::to_string(opt.opening_radius_vox) +
                                                   " voxels is out of range [0, 8]"};
     if (!std::isfinite(opt.iso_hu) || !seed.allFinite())
         return Error{ErrorCode::InvalidInput, "segmentation: iso value and seed must be finite"};
@@ -235,13 +247,14 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
 
     // Seed voxel.
     const Eigen::Vector3d sv = vol.patient_to_voxel(seed);
-    const std::array<int, 3> si{int(std::lround(sv.x())), int(std::lround(sv.y())), int(std::lround(sv.z()))};
+    const std::array<int, 3> si{int(std::lround(sv.x())), int(std::lround(sv.y())),
+                                int(std::lround(sv.z()))};
     if (!vol.contains(si[0], si[1], si[2]))
-        return Error{ErrorCode::InvalidInput, "seed " + fmt_point(seed) + " mm lies outside the volume (voxel " +
-                                                  std::to_string(si[0]) + ", " + std::to_string(si[1]) + ", " +
-                                                  std::to_string(si[2]) + " of " + std::to_string(vol.dims[0]) +
-                                                  "x" + std::to_string(vol.dims[1]) + "x" +
-                                                  std::to_string(vol.dims[2]) + ")"};
+        return Error{ErrorCode::InvalidInput,
+                     "seed " + fmt_point(seed) + " mm lies outside the volume (voxel " +
+                         std::to_string(si[0]) + ", " + std::to_string(si[1]) + ", " +
+                         std::to_string(si[2]) + " of " + std::to_string(vol.dims[0]) + "x" +
+                         std::to_string(vol.dims[1]) + "x" + std::to_string(vol.dims[2]) + ")"};
     std::size_t seed_id = vol.index(si[0], si[1], si[2]);
     if (vol.hu[seed_id] < thr) {
         double d = 0;
@@ -250,9 +263,11 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
             constexpr double kFar = 20.0;
             const std::ptrdiff_t far = nearest_above(vol, seed, thr, kFar, &d);
             return Error{ErrorCode::InvalidInput,
-                         "seed " + fmt_point(seed) + " is not on a tooth: nearest voxel above " + iso_text + " HU is " +
-                             (far < 0 ? "more than " + fmt_mm(kFar) : fmt_mm(d)) + " mm away (search radius " +
-                             fmt_mm(opt.seed_search_mm) + " mm); pick a point inside the tooth or lower --iso"};
+                         "seed " + fmt_point(seed) + " is not on a tooth: nearest voxel above " +
+                             iso_text + " HU is " +
+                             (far < 0 ? "more than " + fmt_mm(kFar) : fmt_mm(d)) +
+                             " mm away (search radius " + fmt_mm(opt.seed_search_mm) +
+                             " mm); pick a point inside the tooth or lower --iso"};
         }
         seed_id = std::size_t(near);
         rep.warn("seed " + fmt_point(seed) + " is below " + iso_text + " HU; moved " + fmt_mm(d) +
@@ -289,12 +304,14 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     for (int k = 0; k < cd[2]; ++k)
         for (int j = 0; j < cd[1]; ++j)
             for (int i = 0; i < cd[0]; ++i)
-                mask[crop.index(i, j, k)] = cells[vol.index(i + crop.lo[0], j + crop.lo[1], k + crop.lo[2])] == 2;
+                mask[crop.index(i, j, k)] =
+                    cells[vol.index(i + crop.lo[0], j + crop.lo[1], k + crop.lo[2])] == 2;
     cells.clear();
     cells.shrink_to_fit();
-    const std::array<int, 3> sl{int(seed_id % std::size_t(vol.dims[0])) - crop.lo[0],
-                                int((seed_id / std::size_t(vol.dims[0])) % std::size_t(vol.dims[1])) - crop.lo[1],
-                                int(seed_id / (std::size_t(vol.dims[0]) * std::size_t(vol.dims[1]))) - crop.lo[2]};
+    const std::array<int, 3> sl{
+        int(seed_id % std::size_t(vol.dims[0])) - crop.lo[0],
+        int((seed_id / std::size_t(vol.dims[0])) % std::size_t(vol.dims[1])) - crop.lo[1],
+        int(seed_id / (std::size_t(vol.dims[0]) * std::size_t(vol.dims[1]))) - crop.lo[2]};
     progress.report(0.2, "segment: opening");
 
     // Opening, then the opened component nearest the seed.
@@ -311,8 +328,10 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
                 for (int j = 0; j < cd[1]; ++j)
                     for (int i = 0; i < cd[0]; ++i) {
                         if (!opened[crop.index(i, j, k)]) continue;
-                        const double d = (vol.voxel_to_patient(Eigen::Vector3d(i + crop.lo[0], j + crop.lo[1],
-                                                                               k + crop.lo[2])) - sp).squaredNorm();
+                        const double d = (vol.voxel_to_patient(Eigen::Vector3d(
+                                              i + crop.lo[0], j + crop.lo[1], k + crop.lo[2])) -
+                                          sp)
+                                             .squaredNorm();
                         if (d < best) {
                             best = d;
                             start = crop.index(i, j, k);
@@ -320,20 +339,26 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
                         }
                     }
             if (!found)
-                return Error{ErrorCode::InvalidInput,
-                             "nothing of the structure at the seed survives an opening of radius " +
-                                 std::to_string(opt.opening_radius_vox) +
-                                 " voxels (it is thinner than the opening); lower the opening radius"};
-            rep.warn("the seed voxel was removed by the opening; using the nearest remaining voxel, " +
-                     fmt_mm(std::sqrt(best)) + " mm away");
+                return Error{
+                    ErrorCode::InvalidInput,
+                    "nothing of the structure at the seed survives an opening of radius " +
+                        std::to_string(opt.opening_radius_vox) +
+                        " voxels (it is thinner than the opening); lower the opening radius"};
+            rep.warn(
+                "the seed voxel was removed by the opening; using the nearest remaining voxel, " +
+                fmt_mm(std::sqrt(best)) + " mm away");
         }
-        const std::size_t before = std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+        const std::size_t before =
+            std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
         flood(opened, cd, start, 1, 2, nb);
         for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = opened[n] == 2;
-        const std::size_t after = std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+        const std::size_t after =
+            std::size_t(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
         if (after < before * 9 / 10)
-            rep.warn("the opening removed " + std::to_string(before - after) + " of " + std::to_string(before) +
-                     " voxels connected to the seed (bridges to bone or neighbouring teeth, thin parts)");
+            rep.warn("the opening removed " + std::to_string(before - after) + " of " +
+                     std::to_string(before) +
+                     " voxels connected to the seed (bridges to bone or neighbouring teeth, thin "
+                     "parts)");
     }
     if (progress.cancelled()) return cancelled_error();
 
@@ -347,8 +372,10 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
         for (int k = 0; k < cd[2]; ++k)
             for (int j = 0; j < cd[1]; ++j)
                 for (int i = 0; i < cd[0]; ++i) {
-                    const bool border = i == 0 || j == 0 || k == 0 || i == cd[0] - 1 || j == cd[1] - 1 || k == cd[2] - 1;
-                    if (border && bg[crop.index(i, j, k)] == 1) flood(bg, cd, crop.index(i, j, k), 1, 2, nb18);
+                    const bool border = i == 0 || j == 0 || k == 0 || i == cd[0] - 1 ||
+                                        j == cd[1] - 1 || k == cd[2] - 1;
+                    if (border && bg[crop.index(i, j, k)] == 1)
+                        flood(bg, cd, crop.index(i, j, k), 1, 2, nb18);
                 }
         std::size_t cavities = 0;
         for (std::size_t n = 0; n < mask.size(); ++n)
@@ -387,7 +414,8 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     for (int k = 0; k < sd[2]; ++k)
         for (int j = 0; j < sd[1]; ++j)
             for (int i = 0; i < sd[0]; ++i)
-                shell[sub.index(i, j, k)] = mask[crop.index(i + sub.lo[0], j + sub.lo[1], k + sub.lo[2])];
+                shell[sub.index(i, j, k)] =
+                    mask[crop.index(i + sub.lo[0], j + sub.lo[1], k + sub.lo[2])];
     for (int axis = 0; axis < 3; ++axis) {
         std::vector<std::uint8_t> next(shell.size(), 0);
         for (int k = 0; k < sd[2]; ++k)
@@ -406,8 +434,8 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     }
     VoxelGrid g = vol.grid();
     g.dims = sd;
-    g.origin_mm = vol.voxel_to_patient(Eigen::Vector3d(sub.lo[0] + crop.lo[0], sub.lo[1] + crop.lo[1],
-                                                       sub.lo[2] + crop.lo[2]));
+    g.origin_mm = vol.voxel_to_patient(
+        Eigen::Vector3d(sub.lo[0] + crop.lo[0], sub.lo[1] + crop.lo[1], sub.lo[2] + crop.lo[2]));
     auto work = make_volume(g, -1000);
     if (!work) return work.error();
     const std::int16_t below = std::int16_t(thr - 1);
@@ -416,12 +444,16 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
         for (int j = 0; j < sd[1]; ++j)
             for (int i = 0; i < sd[0]; ++i) {
                 const std::size_t ci = crop.index(i + sub.lo[0], j + sub.lo[1], k + sub.lo[2]);
-                const std::int16_t v = vol.at(i + sub.lo[0] + crop.lo[0], j + sub.lo[1] + crop.lo[1],
-                                              k + sub.lo[2] + crop.lo[2]);
+                const std::int16_t v =
+                    vol.at(i + sub.lo[0] + crop.lo[0], j + sub.lo[1] + crop.lo[1],
+                           k + sub.lo[2] + crop.lo[2]);
                 std::int16_t& w = work->at(i, j, k);
-                if (mask[ci]) w = filled[ci] ? std::max<std::int16_t>(v, std::int16_t(thr)) : v;
-                else if (shell[sub.index(i, j, k)]) w = std::min(v, below);
-                else w = air;
+                if (mask[ci])
+                    w = filled[ci] ? std::max<std::int16_t>(v, std::int16_t(thr)) : v;
+                else if (shell[sub.index(i, j, k)])
+                    w = std::min(v, below);
+                else
+                    w = air;
             }
     if (progress.cancelled()) return cancelled_error();
     progress.report(0.4, "segment: iso-surface");
@@ -429,10 +461,12 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
     IsoSurfaceOptions iso_opt;
     iso_opt.close_at_border = true;
     iso_opt.threads = opt.threads;
-    auto soup = extract_iso_surface(*work, opt.iso_hu, iso_opt, progress.cancel ? Progress{{}, progress.cancel} : Progress{});
+    auto soup = extract_iso_surface(*work, opt.iso_hu, iso_opt,
+                                    progress.cancel ? Progress{{}, progress.cancel} : Progress{});
     if (!soup) return soup.error();
     if (soup->triangles.empty())
-        return Error{ErrorCode::SolverFailed, "segmentation produced no surface at " + iso_text + " HU"};
+        return Error{ErrorCode::SolverFailed,
+                     "segmentation produced no surface at " + iso_text + " HU"};
     Report build_report;
     auto built = build_trimesh(*soup, &build_report);
     if (!built) return built.error();
@@ -442,7 +476,8 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
 
     // Keep the largest component (and, with the pulp kept, the cavities inside it).
     const FaceComponents fc = face_components(mesh);
-    const std::size_t largest = std::size_t(std::max_element(fc.faces.begin(), fc.faces.end()) - fc.faces.begin());
+    const std::size_t largest =
+        std::size_t(std::max_element(fc.faces.begin(), fc.faces.end()) - fc.faces.begin());
     std::vector<char> keep(fc.faces.size(), 0);
     keep[largest] = 1;
     std::size_t kept_cavities = 0, dropped = 0;
@@ -461,9 +496,11 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed, co
         mesh.garbage_collection();
         rep.warn("dropped " + std::to_string(dropped) + " small surface pieces besides the tooth");
     }
-    if (kept_cavities) rep.warn("kept " + std::to_string(kept_cavities) + " inner cavity surface(s) (pulp)");
+    if (kept_cavities)
+        rep.warn("kept " + std::to_string(kept_cavities) + " inner cavity surface(s) (pulp)");
     if (fc.volume[largest] <= 0)
-        return Error{ErrorCode::SolverFailed, "the tooth surface came out inside-out (negative volume)"};
+        return Error{ErrorCode::SolverFailed,
+                     "the tooth surface came out inside-out (negative volume)"};
     mesh.update_normals();
     if (progress.cancelled()) return cancelled_error();
 
@@ -491,7 +528,8 @@ Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu,
                                                const Progress& progress) {
     if (auto ok = validate_volume(vol); !ok) return ok.error();
     if (connectivity != 6 && connectivity != 26)
-        return Error{ErrorCode::InvalidInput, "connectivity must be 6 or 26, not " + std::to_string(connectivity)};
+        return Error{ErrorCode::InvalidInput,
+                     "connectivity must be 6 or 26, not " + std::to_string(connectivity)};
     if (!std::isfinite(iso_hu)) return Error{ErrorCode::InvalidInput, "iso value is not finite"};
     const int thr = threshold_of(iso_hu);
     std::vector<std::uint8_t> cells(vol.num_voxels());
@@ -505,7 +543,8 @@ Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu,
         if (comp.size() > best.size()) best.swap(comp);
     }
     if (best.empty())
-        return Error{ErrorCode::NotFound, "no voxel reaches " + std::to_string(int(std::lround(iso_hu))) +
+        return Error{ErrorCode::NotFound, "no voxel reaches " +
+                                              std::to_string(int(std::lround(iso_hu))) +
                                               " HU in the volume; lower --iso"};
     const std::size_t nx = std::size_t(vol.dims[0]), nxy = nx * std::size_t(vol.dims[1]);
     auto ijk = [&](std::size_t id) {

@@ -21,12 +21,14 @@ struct SegmentationOptions {
     /// surface where the sample phantom's partial-volume model puts the true boundary (see
     /// reconstruct tests); real CBCT bone can reach it, hence the opening.
     double iso_hu = 1200.0;
-    int connectivity = 6;          ///< 6 (faces) or 26 (faces, edges, corners) for the tooth component
+    int connectivity = 6;  ///< 6 (faces) or 26 (faces, edges, corners) for the tooth component
     /// Radius (voxels) of the ball of the morphological opening that cuts thin bridges to bone or
     /// to neighbouring teeth; 0: none. Features thinner than about 2·r+1 voxels are removed too.
     int opening_radius_vox = 1;
-    bool fill_pulp = true;         ///< fill enclosed cavities (the pulp); false keeps them as inner surfaces
-    double seed_search_mm = 3.0;   ///< a seed below the threshold moves to the nearest voxel above within this
+    bool fill_pulp =
+        true;  ///< fill enclosed cavities (the pulp); false keeps them as inner surfaces
+    double seed_search_mm =
+        3.0;  ///< a seed below the threshold moves to the nearest voxel above within this
     int smooth_iterations = 0;     ///< Taubin λ|μ iterations after extraction; 0: none
     std::size_t target_faces = 0;  ///< decimate to this many faces; 0: keep all
     int threads = 0;               ///< iso-surface threads (0: all cores)
@@ -46,8 +48,10 @@ struct SegmentationOptions {
 /// Errors: InvalidInput (invalid volume or options, seed outside the volume, "seed (x, y, z) is
 /// not on a tooth: nearest voxel above 1200 HU is N mm away", nothing left after the opening),
 /// SolverFailed (no closed surface came out), Cancelled.
-[[nodiscard]] Result<TriMesh> segment_tooth(const Volume& volume, const Eigen::Vector3d& seed_patient_mm,
-                                            const SegmentationOptions& options, const Progress& progress = {},
+[[nodiscard]] Result<TriMesh> segment_tooth(const Volume& volume,
+                                            const Eigen::Vector3d& seed_patient_mm,
+                                            const SegmentationOptions& options,
+                                            const Progress& progress = {},
                                             Report* report = nullptr);
 
 /// A seed for segment_tooth when the user gave none: the voxel nearest to the centroid of the

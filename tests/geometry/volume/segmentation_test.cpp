@@ -33,12 +33,15 @@ Volume sdf_volume(const std::function<double(const Eigen::Vector3d&)>& sdf, int 
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
                 const double d = sdf(g.voxel_to_patient(Eigen::Vector3d(i, j, k)));
-                v->at(i, j, k) = std::int16_t(std::lround(std::clamp(1200.0 - 2000.0 * d, 40.0, 1700.0)));
+                v->at(i, j, k) =
+                    std::int16_t(std::lround(std::clamp(1200.0 - 2000.0 * d, 40.0, 1700.0)));
             }
     return std::move(*v);
 }
 
-double sphere_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
+double sphere_volume(double r) {
+    return 4.0 / 3.0 * M_PI * r * r * r;
+}
 
 TEST(SegmentTooth, SphereIsClosedWithTheRightVolume) {
     const Volume vol = sdf_volume([](const Eigen::Vector3d& p) { return p.norm() - 4.0; });
@@ -52,7 +55,8 @@ TEST(SegmentTooth, SphereIsClosedWithTheRightVolume) {
     ASSERT_TRUE(info.volume_mm3);
     EXPECT_NEAR(*info.volume_mm3, sphere_volume(4.0), 0.01 * sphere_volume(4.0));
     double worst = 0;
-    for (auto v : m->vertices()) worst = std::max(worst, std::abs(to_eigen(m->point(v)).norm() - 4.0));
+    for (auto v : m->vertices())
+        worst = std::max(worst, std::abs(to_eigen(m->point(v)).norm() - 4.0));
     EXPECT_LT(worst, 0.02);
 }
 
@@ -88,7 +92,8 @@ TEST(SegmentTooth, SeedOffTheToothIsAClearError) {
     auto r = segment_tooth(vol, Eigen::Vector3d(5.5, 0, 0), {});
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, ErrorCode::InvalidInput);
-    EXPECT_NE(r.error().message.find("is not on a tooth: nearest voxel above 1200 HU is 3.5"), std::string::npos)
+    EXPECT_NE(r.error().message.find("is not on a tooth: nearest voxel above 1200 HU is 3.5"),
+              std::string::npos)
         << r.error().message;
 
     auto outside = segment_tooth(vol, Eigen::Vector3d(100, 0, 0), {});
@@ -104,7 +109,8 @@ TEST(SegmentTooth, SeedOffTheToothIsAClearError) {
 
     SegmentationOptions bad;
     bad.connectivity = 7;
-    EXPECT_EQ(segment_tooth(vol, Eigen::Vector3d::Zero(), bad).error().code, ErrorCode::InvalidInput);
+    EXPECT_EQ(segment_tooth(vol, Eigen::Vector3d::Zero(), bad).error().code,
+              ErrorCode::InvalidInput);
 }
 
 TEST(SegmentTooth, PulpFilledOrKept) {
@@ -147,7 +153,10 @@ TEST(SegmentTooth, SmoothingAndDecimationOptions) {
 TEST(LargestComponentSeed, PicksTheBiggerObject) {
     const Eigen::Vector3d a(-3.5, 0, 0), b(3.0, 0, 0);
     const Volume vol = sdf_volume(
-        [&](const Eigen::Vector3d& p) { return std::min((p - a).norm() - 1.5, (p - b).norm() - 2.5); }, 64);
+        [&](const Eigen::Vector3d& p) {
+            return std::min((p - a).norm() - 1.5, (p - b).norm() - 2.5);
+        },
+        64);
     auto s = largest_component_seed(vol, 1200.0);
     ASSERT_TRUE(s) << s.error().message;
     EXPECT_LT((*s - b).norm(), 0.3);
@@ -173,7 +182,8 @@ const SampleCase& sample_case() {
         EXPECT_TRUE(a) << a.error().message;
         s.anatomy = std::move(*a);
         s.scan_to_ct.translate(Eigen::Vector3d(12.0, -30.0, 55.0));
-        s.scan_to_ct.rotate(Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d(0.4, 1.0, -0.3).normalized()));
+        s.scan_to_ct.rotate(
+            Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d(0.4, 1.0, -0.3).normalized()));
         auto v = synthesize_cbct(s.anatomy, s.scan_to_ct);
         EXPECT_TRUE(v) << v.error().message;
         s.cbct = std::move(*v);
@@ -187,9 +197,9 @@ const SampleCase& sample_case() {
 }
 
 struct SurfaceError {
-    double mean_mm = 0, max_mm = 0;            ///< symmetric: both directions pooled / worst
+    double mean_mm = 0, max_mm = 0;  ///< symmetric: both directions pooled / worst
     double mean_to_truth = 0, mean_from_truth = 0;
-    double volume_rel = 0;                     ///< (reconstructed - true) / true
+    double volume_rel = 0;  ///< (reconstructed - true) / true
 };
 
 SurfaceError surface_error(const TriMesh& recon, const TriMesh& truth) {
@@ -220,16 +230,19 @@ TEST(SegmentTooth, SampleCbctMatchesTheTrueToothWithinAThirdOfAVoxel) {
     const auto t0 = std::chrono::steady_clock::now();
     Report rep;
     auto m = segment_tooth(s.cbct, s.seed_ct, {}, {}, &rep);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_TRUE(m) << m.error().message;
     const MeshInfo info = analyze_mesh(*m);
     EXPECT_TRUE(info.closed);
     EXPECT_EQ(info.components, 1u);
     const SurfaceError e = surface_error(*m, s.truth_ct);
-    std::printf("[sample] %dx%dx%d voxels %.2f mm, %zu faces, %.3f s: mean %.4f mm (to truth %.4f, from truth "
-                "%.4f), max %.3f mm, volume %+.2f %%\n",
-                s.cbct.dims[0], s.cbct.dims[1], s.cbct.dims[2], s.cbct.spacing_mm.x(), info.faces, secs, e.mean_mm,
-                e.mean_to_truth, e.mean_from_truth, e.max_mm, 100.0 * e.volume_rel);
+    std::printf(
+        "[sample] %dx%dx%d voxels %.2f mm, %zu faces, %.3f s: mean %.4f mm (to truth %.4f, from "
+        "truth "
+        "%.4f), max %.3f mm, volume %+.2f %%\n",
+        s.cbct.dims[0], s.cbct.dims[1], s.cbct.dims[2], s.cbct.spacing_mm.x(), info.faces, secs,
+        e.mean_mm, e.mean_to_truth, e.mean_from_truth, e.max_mm, 100.0 * e.volume_rel);
     for (const auto& w : rep.warnings) std::printf("[sample] warning: %s\n", w.c_str());
     EXPECT_LT(e.mean_mm, 0.25 / 3.0);
     // At 1200 HU the surface sits ~0.07 mm inside the partial-volume midpoint (~900 HU between
@@ -252,8 +265,11 @@ TEST(SegmentTooth, DISABLED_SampleIsoSweep) {
                 continue;
             }
             const SurfaceError e = surface_error(*m, s.truth_ct);
-            std::printf("[sweep] iso %.0f r %d: faces %zu mean %.4f (to %.4f from %.4f) max %.3f vol %+.2f %%\n", iso, r,
-                        m->n_faces(), e.mean_mm, e.mean_to_truth, e.mean_from_truth, e.max_mm, 100 * e.volume_rel);
+            std::printf(
+                "[sweep] iso %.0f r %d: faces %zu mean %.4f (to %.4f from %.4f) max %.3f vol %+.2f "
+                "%%\n",
+                iso, r, m->n_faces(), e.mean_mm, e.mean_to_truth, e.mean_from_truth, e.max_mm,
+                100 * e.volume_rel);
         }
     }
 }
