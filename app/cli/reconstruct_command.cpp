@@ -1,5 +1,6 @@
 // crownprep reconstruct: DICOM series -> segmented tooth surface (stage 3 of the pipeline).
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,8 +26,10 @@ constexpr const char* kUsage =
     "  Segments one tooth from a CT/CBCT DICOM series and writes its closed surface (patient mm).\n"
     "  --dicom DIR    folder with the series (the one with most slices)\n"
     "  --out FILE     .stl .ply .obj .off .gltf .glb, written atomically\n"
-    "  --seed X,Y,Z   a point inside the tooth (patient mm); default: the largest component above "
-    "--iso\n"
+    "  --seed X,Y,Z   a point inside the tooth (patient mm); default: in the largest component of\n"
+    "                 enamel (above --enamel), else the largest component above --iso\n"
+    "  --enamel HU    enamel threshold for the default seed, default 2000 (enamel ~2500-3000 HU,\n"
+    "                 dentin ~1700, cortical bone ~1000-1500)\n"
     "  --iso HU       threshold and iso-value, default 1200 (dentin/enamel above, bone and pulp "
     "below)\n"
     "  --smooth N     Taubin smoothing iterations (default 0)\n"
@@ -61,7 +64,8 @@ std::string json_escape(const std::string& s) {
 
 int reconstruct_command(const Args& args) {
     auto parsed = parse_args(
-        args, {"--dicom", "--out", "--seed", "--iso", "--smooth", "--faces", "--opening"},
+        args,
+        {"--dicom", "--out", "--seed", "--iso", "--enamel", "--smooth", "--faces", "--opening"},
         {"--help", "--keep-pulp"});
     if (!parsed) return fail("reconstruct", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
@@ -98,6 +102,14 @@ int reconstruct_command(const Args& args) {
         if (*v > 8) return fail("reconstruct", "--opening: at most 8 voxels", kExitUsage);
         opt.opening_radius_vox = int(*v);
     }
+    geo::AutoSeedOptions seed_options;
+    seed_options.connectivity = opt.connectivity;
+    if (auto s = parsed->get("--enamel")) {
+        char* end = nullptr;
+        seed_options.enamel_hu = std::strtod(s->c_str(), &end);
+        if (end == s->c_str() || *end != '\0' || !std::isfinite(seed_options.enamel_hu))
+            return fail("reconstruct", "--enamel: '" + *s + "' is not a number (HU)", kExitUsage);
+    }
     std::optional<Eigen::Vector3d> seed;
     if (auto s = parsed->get("--seed")) {
         auto xyz = parse_xyz(*s, "--seed");
@@ -110,16 +122,27 @@ int reconstruct_command(const Args& args) {
     auto volume = geo::read_dicom_series(*parsed->get("--dicom"), &report);
     if (!volume) return fail("reconstruct", volume.error().message, code_for(volume.error()));
     bool auto_seed = false;
+    const char* seed_from = "user";
     if (!seed) {
-        auto s = geo::largest_component_seed(*volume, opt.iso_hu, opt.connectivity);
+        auto s = geo::automatic_tooth_seed(*volume, opt.iso_hu, seed_options);
         if (!s) return fail("reconstruct", s.error().message, code_for(s.error()));
-        seed = *s;
+        seed = s->position_mm;
         auto_seed = true;
-        std::fprintf(
-            stderr,
-            "crownprep reconstruct: no --seed given; using the largest component above %.0f HU "
-            "(seed %.2f,%.2f,%.2f mm)\n",
-            opt.iso_hu, seed->x(), seed->y(), seed->z());
+        seed_from = s->from_enamel ? "enamel" : "iso";
+        if (s->from_enamel)
+            std::fprintf(
+                stderr,
+                "crownprep reconstruct: no --seed given; seeded in the largest enamel component "
+                "(>= %.0f HU, %.1f mm3) at %.2f,%.2f,%.2f mm\n",
+                s->threshold_hu, s->component_mm3, seed->x(), seed->y(), seed->z());
+        else
+            std::fprintf(
+                stderr,
+                "crownprep reconstruct: warning: no enamel in the volume (no component of %.0f mm3 "
+                ">= %.0f HU); seeded in the largest component above %.0f HU at %.2f,%.2f,%.2f mm, "
+                "which may be bone: check the result or pass --seed X,Y,Z\n",
+                seed_options.min_enamel_mm3, std::max(seed_options.enamel_hu, opt.iso_hu),
+                opt.iso_hu, seed->x(), seed->y(), seed->z());
     }
     auto mesh = geo::segment_tooth(*volume, *seed, opt, {}, &report);
     if (!mesh) return fail("reconstruct", mesh.error().message, code_for(mesh.error()));
@@ -134,11 +157,11 @@ int reconstruct_command(const Args& args) {
     std::printf(
         "{\n  \"out\": \"%s\",\n  \"faces\": %zu,\n  \"vertices\": %zu,\n  \"volume_mm3\": %.3f,\n"
         "  \"closed\": %s,\n  \"iso_hu\": %.1f,\n  \"seed_mm\": [%.3f, %.3f, %.3f],\n"
-        "  \"seed_auto\": %s,\n  \"dims\": [%d, %d, %d],\n  \"warnings\": %zu,\n  \"seconds\": "
-        "%.3f\n}\n",
+        "  \"seed_auto\": %s,\n  \"seed_from\": \"%s\",\n  \"dims\": [%d, %d, %d],\n  "
+        "\"warnings\": %zu,\n  \"seconds\": %.3f\n}\n",
         json_escape(*parsed->get("--out")).c_str(), info.faces, info.vertices,
         info.volume_mm3 ? *info.volume_mm3 : 0.0, info.closed ? "true" : "false", opt.iso_hu,
-        seed->x(), seed->y(), seed->z(), auto_seed ? "true" : "false", volume->dims[0],
+        seed->x(), seed->y(), seed->z(), auto_seed ? "true" : "false", seed_from, volume->dims[0],
         volume->dims[1], volume->dims[2], report.warnings.size(), seconds);
     return kExitOk;
 }

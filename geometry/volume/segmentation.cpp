@@ -2,7 +2,7 @@
 
 // [SECTION] voxel helpers: neighbourhoods, BFS, morphology
 // [SECTION] segment_tooth
-// [SECTION] largest_component_seed
+// [SECTION] largest_component_seed, automatic_tooth_seed
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -524,16 +524,13 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed,
 // [SECTION] largest_component_seed
 // ---------------------------------------------------------------------------------------------
 
-Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu, int connectivity,
-                                               const Progress& progress) {
-    if (auto ok = validate_volume(vol); !ok) return ok.error();
-    if (connectivity != 6 && connectivity != 26)
-        return Error{ErrorCode::InvalidInput,
-                     "connectivity must be 6 or 26, not " + std::to_string(connectivity)};
-    if (!std::isfinite(iso_hu)) return Error{ErrorCode::InvalidInput, "iso value is not finite"};
-    const int thr = threshold_of(iso_hu);
+namespace {
+
+/// The largest connected component of voxels >= `threshold` (voxel indices; empty when none).
+Result<std::vector<std::size_t>> largest_component(const Volume& vol, int threshold,
+                                                   int connectivity, const Progress& progress) {
     std::vector<std::uint8_t> cells(vol.num_voxels());
-    for (std::size_t n = 0; n < cells.size(); ++n) cells[n] = vol.hu[n] >= thr;
+    for (std::size_t n = 0; n < cells.size(); ++n) cells[n] = vol.hu[n] >= threshold;
     const Offsets nb = neighbourhood(connectivity);
     std::vector<std::size_t> best;
     for (std::size_t n = 0; n < cells.size(); ++n) {
@@ -542,20 +539,21 @@ Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu,
         std::vector<std::size_t> comp = flood(cells, vol.dims, n, 1, 2, nb);
         if (comp.size() > best.size()) best.swap(comp);
     }
-    if (best.empty())
-        return Error{ErrorCode::NotFound, "no voxel reaches " +
-                                              std::to_string(int(std::lround(iso_hu))) +
-                                              " HU in the volume; lower --iso"};
+    return best;
+}
+
+/// The voxel of `component` nearest to its centroid (mm), in patient mm.
+Eigen::Vector3d central_voxel(const Volume& vol, const std::vector<std::size_t>& component) {
     const std::size_t nx = std::size_t(vol.dims[0]), nxy = nx * std::size_t(vol.dims[1]);
     auto ijk = [&](std::size_t id) {
         return Eigen::Vector3d(double(id % nx), double((id % nxy) / nx), double(id / nxy));
     };
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t id : best) c += ijk(id);
-    c /= double(best.size());
-    std::size_t pick = best.front();
+    for (std::size_t id : component) c += ijk(id);
+    c /= double(component.size());
+    std::size_t pick = component.front();
     double dmin = std::numeric_limits<double>::infinity();
-    for (std::size_t id : best) {
+    for (std::size_t id : component) {
         const double d = vol.spacing_mm.cwiseProduct(ijk(id) - c).squaredNorm();
         if (d < dmin) {
             dmin = d;
@@ -563,6 +561,60 @@ Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu,
         }
     }
     return vol.voxel_to_patient(ijk(pick));
+}
+
+Result<void> check_seed_inputs(const Volume& vol, double iso_hu, int connectivity) {
+    if (auto ok = validate_volume(vol); !ok) return ok.error();
+    if (connectivity != 6 && connectivity != 26)
+        return Error{ErrorCode::InvalidInput,
+                     "connectivity must be 6 or 26, not " + std::to_string(connectivity)};
+    if (!std::isfinite(iso_hu)) return Error{ErrorCode::InvalidInput, "iso value is not finite"};
+    return {};
+}
+
+}  // namespace
+
+Result<Eigen::Vector3d> largest_component_seed(const Volume& vol, double iso_hu, int connectivity,
+                                               const Progress& progress) {
+    if (auto ok = check_seed_inputs(vol, iso_hu, connectivity); !ok) return ok.error();
+    auto best = largest_component(vol, threshold_of(iso_hu), connectivity, progress);
+    if (!best) return best.error();
+    if (best->empty())
+        return Error{ErrorCode::NotFound, "no voxel reaches " +
+                                              std::to_string(int(std::lround(iso_hu))) +
+                                              " HU in the volume; lower --iso"};
+    return central_voxel(vol, *best);
+}
+
+Result<AutoSeed> automatic_tooth_seed(const Volume& vol, double iso_hu,
+                                      const AutoSeedOptions& options, const Progress& progress) {
+    if (auto ok = check_seed_inputs(vol, iso_hu, options.connectivity); !ok) return ok.error();
+    if (!std::isfinite(options.enamel_hu) || !(options.min_enamel_mm3 >= 0.0))
+        return Error{ErrorCode::InvalidInput,
+                     "automatic seed: enamel_hu must be finite and min_enamel_mm3 >= 0"};
+    const double voxel_mm3 = vol.spacing_mm.prod();
+    // The seed must also be above the iso value, so the enamel threshold is never below it.
+    const double enamel_hu = std::max(options.enamel_hu, iso_hu);
+    auto enamel = largest_component(vol, threshold_of(enamel_hu), options.connectivity, progress);
+    if (!enamel) return enamel.error();
+    AutoSeed seed;
+    if (!enamel->empty() && double(enamel->size()) * voxel_mm3 >= options.min_enamel_mm3) {
+        seed.position_mm = central_voxel(vol, *enamel);
+        seed.from_enamel = true;
+        seed.threshold_hu = enamel_hu;
+        seed.component_mm3 = double(enamel->size()) * voxel_mm3;
+        return seed;
+    }
+    auto any = largest_component(vol, threshold_of(iso_hu), options.connectivity, progress);
+    if (!any) return any.error();
+    if (any->empty())
+        return Error{ErrorCode::NotFound, "no voxel reaches " +
+                                              std::to_string(int(std::lround(iso_hu))) +
+                                              " HU in the volume; lower --iso"};
+    seed.position_mm = central_voxel(vol, *any);
+    seed.threshold_hu = iso_hu;
+    seed.component_mm3 = double(any->size()) * voxel_mm3;
+    return seed;
 }
 
 }  // namespace crownprep::geo

@@ -62,4 +62,37 @@ struct SegmentationOptions {
                                                              int connectivity = 6,
                                                              const Progress& progress = {});
 
+/// Where automatic_tooth_seed looks for the tooth.
+struct AutoSeedOptions {
+    /// Enamel threshold (HU). CBCT enamel is ~2500-3000 HU, dentin ~1700, cortical bone
+    /// ~1000-1500: only enamel (and metal) reaches it, so its largest component is a crown, not the
+    /// bone, which is the largest component at the iso value when the jaw is in the field of view.
+    double enamel_hu = 2000.0;
+    /// A largest enamel component smaller than this (mm³) is noise or a speck, not a crown: the
+    /// seed falls back to the largest component above the iso value. A molar crown holds
+    /// ~100-200 mm³ of enamel.
+    double min_enamel_mm3 = 2.0;
+    int connectivity = 6;  ///< 6 or 26, for both components
+};
+
+/// An automatically chosen seed and how it was found.
+struct AutoSeed {
+    Eigen::Vector3d position_mm =
+        Eigen::Vector3d::Zero();  ///< patient mm, a voxel of the component
+    bool from_enamel = false;   ///< false: no enamel component, the largest one above the iso value
+    double threshold_hu = 0.0;  ///< the threshold of the component it came from
+    double component_mm3 = 0.0;  ///< that component's volume
+};
+
+/// A seed for segment_tooth when the user gave none that lands in a tooth rather than in the bone:
+/// the voxel nearest to the centroid of the largest connected component of voxels >= enamel_hu
+/// (raised to iso_hu if lower) that lies in the component; when that component is missing or
+/// smaller than min_enamel_mm3 (an uncalibrated scan, a tooth without enamel in the field of
+/// view), the same for the largest component >= iso_hu (from_enamel false: the caller should say
+/// so, it may be bone).
+/// Errors: InvalidInput (invalid volume or options), NotFound (no voxel >= iso_hu), Cancelled.
+[[nodiscard]] Result<AutoSeed> automatic_tooth_seed(const Volume& volume, double iso_hu,
+                                                    const AutoSeedOptions& options = {},
+                                                    const Progress& progress = {});
+
 }  // namespace crownprep::geo

@@ -325,6 +325,40 @@ class CliPipeline : public ::testing::Test {
     }
 };
 
+// ---- reconstruct ---------------------------------------------------------------------------
+
+TEST_F(CliPipeline, ReconstructWithoutASeedIsTheTooth) {
+    const fs::path dir =
+        cached("ct_auto", "reconstruct --dicom " + sh_quote((sample() / "cbct").string()) +
+                              " --out OUT/ct.stl");
+    ASSERT_FALSE(dir.empty());
+    const std::string log = read_text(dir / "ct_auto.log");
+    EXPECT_NE(log.find("seeded in the largest enamel component"), std::string::npos) << log;
+    EXPECT_NE(log.find("\"seed_from\": \"enamel\""), std::string::npos) << log;
+    auto recon = geo::read_mesh(dir / "ct.stl");
+    auto tooth = geo::read_mesh(sample() / "tooth_truth.stl");
+    ASSERT_TRUE(recon && tooth);
+    // The truth is in the scan frame, the CBCT in its own: compare in the CT frame.
+    const geo::TriMesh truth_ct = transformed(*tooth, truth().ct_to_scan.inverse());
+    const geo::MeshInfo info = geo::analyze_mesh(*recon);
+    ASSERT_TRUE(info.closed && info.volume_mm3);
+    const double true_volume = *geo::analyze_mesh(truth_ct).volume_mm3;
+    const geo::TriangleBvh to_truth(truth_ct), to_recon(*recon);
+    double sum = 0;
+    for (auto v : recon->vertices())
+        sum += to_truth.closest_point(geo::to_eigen(recon->point(v)))->distance;
+    for (auto v : truth_ct.vertices())
+        sum += to_recon.closest_point(geo::to_eigen(truth_ct.point(v)))->distance;
+    const double mean = sum / double(recon->n_vertices() + truth_ct.n_vertices());
+    std::printf(
+        "[ reconstruct ] no seed: %.1f mm3 (true tooth %.1f), mean surface distance %.4f mm\n",
+        *info.volume_mm3, true_volume, mean);
+    // Measured: 799 mm3 (-4.7 %, the 1200 HU iso-surface sits inside the partial-volume
+    // midpoint), 0.068 mm; the bone would be far off both.
+    EXPECT_NEAR(*info.volume_mm3, true_volume, 0.1 * true_volume);
+    EXPECT_LT(mean, 0.1);
+}
+
 // ---- register ------------------------------------------------------------------------------
 
 TEST_F(CliPipeline, RegisterRecoversTheCtToScanMotionFromPerturbedLandmarks) {

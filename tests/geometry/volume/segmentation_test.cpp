@@ -165,6 +165,90 @@ TEST(LargestComponentSeed, PicksTheBiggerObject) {
     EXPECT_EQ(none.error().code, ErrorCode::NotFound);
 }
 
+/// A small tooth beside a much bigger bone block (0.25 mm voxels, one-voxel partial-volume
+/// ramps): tooth = ball of radius 2.5 mm at (-4, 0, 0), dentin 1700 HU with a 2800 HU enamel cap
+/// (the part above z = 0.8 mm); bone = 1400 HU box x in [0.5, 7.5], |y|, |z| < 7 (1372 mm³, about
+/// 20 times the tooth); soft tissue 40 HU. `enamel` false: the tooth is all dentin.
+Volume tooth_beside_bone(bool enamel) {
+    VoxelGrid g;
+    g.dims = {64, 64, 64};
+    g.spacing_mm = Eigen::Vector3d::Constant(0.25);
+    g.origin_mm = Eigen::Vector3d::Constant(-0.25 * 63 / 2.0);
+    auto v = make_volume(g, 40);
+    EXPECT_TRUE(v);
+    const Eigen::Vector3d centre(-4.0, 0, 0);
+    auto ramp = [](double sdf_mm) { return std::clamp(0.5 - sdf_mm / 0.25, 0.0, 1.0); };
+    for (int k = 0; k < 64; ++k)
+        for (int j = 0; j < 64; ++j)
+            for (int i = 0; i < 64; ++i) {
+                const Eigen::Vector3d p = g.voxel_to_patient(Eigen::Vector3d(i, j, k));
+                const Eigen::Vector3d q =
+                    (p - Eigen::Vector3d(4.0, 0, 0)).cwiseAbs() - Eigen::Vector3d(3.5, 7, 7);
+                const double box = q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+                const double ball = (p - centre).norm() - 2.5;
+                const double inner = enamel && p.z() > 0.8 ? 2800.0 : 1700.0;
+                double hu = 40.0 + (1400.0 - 40.0) * ramp(box);
+                hu = hu + (inner - hu) * ramp(ball);
+                v->at(i, j, k) = std::int16_t(std::lround(hu));
+            }
+    return std::move(*v);
+}
+
+TEST(AutomaticToothSeed, PrefersTheEnamelOverABiggerBone) {
+    const Volume vol = tooth_beside_bone(true);
+    const Eigen::Vector3d centre(-4.0, 0, 0);
+    // The old default, the largest component above the iso value, lands in the bone.
+    auto old_seed = largest_component_seed(vol, 1200.0);
+    ASSERT_TRUE(old_seed) << old_seed.error().message;
+    EXPECT_GT(old_seed->x(), 0.0) << "the bone is the largest component at 1200 HU";
+
+    auto seed = automatic_tooth_seed(vol, 1200.0);
+    ASSERT_TRUE(seed) << seed.error().message;
+    EXPECT_TRUE(seed->from_enamel);
+    EXPECT_EQ(seed->threshold_hu, 2000.0);
+    EXPECT_LT((seed->position_mm - centre).norm(), 2.5);
+    const Eigen::Vector3d ijk = vol.patient_to_voxel(seed->position_mm);
+    EXPECT_GE(
+        vol.at(int(std::lround(ijk.x())), int(std::lround(ijk.y())), int(std::lround(ijk.z()))),
+        2000);
+    // The enamel cap: the part of the 2.5 mm ball above z = 0.8 (a spherical cap), +- a voxel
+    // shell.
+    const double h = 2.5 - 0.8, cap = M_PI * h * h * (3 * 2.5 - h) / 3.0;
+    EXPECT_NEAR(seed->component_mm3, cap, 0.35 * cap);
+
+    auto tooth = segment_tooth(vol, seed->position_mm, {});
+    ASSERT_TRUE(tooth) << tooth.error().message;
+    EXPECT_NEAR(*analyze_mesh(*tooth).volume_mm3, sphere_volume(2.5), 0.08 * sphere_volume(2.5));
+}
+
+TEST(AutomaticToothSeed, FallsBackToTheIsoComponentWithoutEnamel) {
+    const Volume vol = tooth_beside_bone(false);
+    auto seed = automatic_tooth_seed(vol, 1200.0);
+    ASSERT_TRUE(seed) << seed.error().message;
+    EXPECT_FALSE(seed->from_enamel);  // the caller warns: it may be bone, as here
+    EXPECT_EQ(seed->threshold_hu, 1200.0);
+    EXPECT_GT(seed->position_mm.x(), 0.0);
+    EXPECT_GT(seed->component_mm3, 1000.0);
+
+    // A speck of enamel-bright voxels (noise, a calcification) below min_enamel_mm3 is not a crown.
+    Volume speck = vol;
+    speck.at(50, 32, 32) = 2500;
+    auto s2 = automatic_tooth_seed(speck, 1200.0);
+    ASSERT_TRUE(s2);
+    EXPECT_FALSE(s2->from_enamel);
+
+    // An iso value above the enamel threshold raises it: the seed is always above the iso value.
+    auto high = automatic_tooth_seed(tooth_beside_bone(true), 2500.0);
+    ASSERT_TRUE(high) << high.error().message;
+    EXPECT_EQ(high->threshold_hu, 2500.0);
+
+    AutoSeedOptions bad;
+    bad.connectivity = 5;
+    EXPECT_EQ(automatic_tooth_seed(vol, 1200.0, bad).error().code, ErrorCode::InvalidInput);
+    EXPECT_EQ(automatic_tooth_seed(vol, std::nan(""), {}).error().code, ErrorCode::InvalidInput);
+    EXPECT_EQ(automatic_tooth_seed(vol, 3000.0).error().code, ErrorCode::NotFound);
+}
+
 // ---- The sample CBCT: reconstruction against the known tooth ----------------------------------
 
 struct SampleCase {
@@ -248,6 +332,41 @@ TEST(SegmentTooth, SampleCbctMatchesTheTrueToothWithinAThirdOfAVoxel) {
     // At 1200 HU the surface sits ~0.07 mm inside the partial-volume midpoint (~900 HU between
     // dentin 1700 and PDL 50), so the volume comes out ~5 % small; lower isos merge with the
     // 1400 HU cortical bone (see DISABLED_SampleIsoSweep).
+    EXPECT_LT(std::abs(e.volume_rel), 0.06);
+}
+
+// The sample tooth in thick bone: 2 mm cortical plates and a 0.3 mm ligament gap. At 1200 HU the
+// bone is a bigger component than the tooth (but not connected to it), so the old default seed,
+// the largest component above the iso value, segmented the bone; the enamel seed finds the tooth.
+TEST(AutomaticToothSeed, SampleToothInThickBoneIsFoundWithoutASeed) {
+    const SampleCase& s = sample_case();
+    CbctPhantomOptions thick;
+    thick.cortical_mm = 2.0;
+    thick.pdl_width_mm = 0.3;
+    auto cbct = synthesize_cbct(s.anatomy, s.scan_to_ct, thick);
+    ASSERT_TRUE(cbct) << cbct.error().message;
+    const double true_volume = *analyze_mesh(s.truth_ct).volume_mm3;
+
+    auto old_seed = largest_component_seed(*cbct, 1200.0);
+    ASSERT_TRUE(old_seed);
+    auto bone = segment_tooth(*cbct, *old_seed, {});
+    ASSERT_TRUE(bone) << bone.error().message;
+    const double bone_volume = *analyze_mesh(*bone).volume_mm3;
+
+    auto seed = automatic_tooth_seed(*cbct, 1200.0);
+    ASSERT_TRUE(seed) << seed.error().message;
+    EXPECT_TRUE(seed->from_enamel);
+    auto tooth = segment_tooth(*cbct, seed->position_mm, {});
+    ASSERT_TRUE(tooth) << tooth.error().message;
+    const SurfaceError e = surface_error(*tooth, s.truth_ct);
+    std::printf(
+        "[thick bone] old seed: %.1f mm3 (true tooth %.1f); enamel seed (%.1f mm3 of enamel): mean "
+        "%.4f "
+        "mm, max %.3f mm, volume %+.2f %%\n",
+        bone_volume, true_volume, seed->component_mm3, e.mean_mm, e.max_mm, 100.0 * e.volume_rel);
+    EXPECT_GT(std::abs(bone_volume - true_volume), 0.2 * true_volume)
+        << "the phantom no longer tests the case";
+    EXPECT_LT(e.mean_mm, 0.25 / 3.0);
     EXPECT_LT(std::abs(e.volume_rel), 0.06);
 }
 
