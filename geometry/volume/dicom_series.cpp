@@ -62,8 +62,8 @@ void quiet_gdcm() {
 }
 
 std::string trim(std::string s) {
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\0' || s.back() == '\t' || s.back() == '\r' ||
-                          s.back() == '\n'))
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\0' || s.back() == '\t' ||
+                          s.back() == '\r' || s.back() == '\n'))
         s.pop_back();
     std::size_t b = 0;
     while (b < s.size() && (s[b] == ' ' || s[b] == '\0')) ++b;
@@ -95,7 +95,9 @@ std::string fmt(double v) {
     std::snprintf(buf, sizeof buf, "%.3f", v);
     return buf;
 }
-std::string fmt(const Eigen::Vector3d& p) { return "(" + fmt(p.x()) + ", " + fmt(p.y()) + ", " + fmt(p.z()) + ")"; }
+std::string fmt(const Eigen::Vector3d& p) {
+    return "(" + fmt(p.x()) + ", " + fmt(p.y()) + ", " + fmt(p.z()) + ")";
+}
 
 /// Decimal string of at most 16 characters (DICOM DS), as precise as fits.
 std::string format_ds(double v) {
@@ -140,7 +142,8 @@ std::string fresh_uid() {
 // [SECTION] writing
 // =====================================================================================
 
-void put(gdcm::DataSet& ds, std::uint16_t group, std::uint16_t element, const gdcm::VR& vr, std::string value) {
+void put(gdcm::DataSet& ds, std::uint16_t group, std::uint16_t element, const gdcm::VR& vr,
+         std::string value) {
     if (value.size() % 2) value.push_back(vr == gdcm::VR::UI ? '\0' : ' ');
     gdcm::DataElement de(gdcm::Tag(group, element));
     de.SetVR(vr);
@@ -149,7 +152,8 @@ void put(gdcm::DataSet& ds, std::uint16_t group, std::uint16_t element, const gd
 }
 
 void put_us(gdcm::DataSet& ds, std::uint16_t group, std::uint16_t element, std::uint16_t value) {
-    const char bytes[2] = {char(value & 0xff), char(value >> 8)};  // little endian whatever the host
+    const char bytes[2] = {char(value & 0xff),
+                           char(value >> 8)};  // little endian whatever the host
     gdcm::DataElement de(gdcm::Tag(group, element));
     de.SetVR(gdcm::VR::US);
     de.SetByteValue(bytes, 2);
@@ -196,8 +200,8 @@ Result<void> write_slice(const fs::path& file, const Volume& v, int k, const Ser
     put(ds, 0x0020, 0x0032, gdcm::VR::DS,
         format_ds(ipp.x()) + "\\" + format_ds(ipp.y()) + "\\" + format_ds(ipp.z()));
     put(ds, 0x0020, 0x0037, gdcm::VR::DS,
-        format_ds(r.x()) + "\\" + format_ds(r.y()) + "\\" + format_ds(r.z()) + "\\" + format_ds(c.x()) + "\\" +
-            format_ds(c.y()) + "\\" + format_ds(c.z()));
+        format_ds(r.x()) + "\\" + format_ds(r.y()) + "\\" + format_ds(r.z()) + "\\" +
+            format_ds(c.x()) + "\\" + format_ds(c.y()) + "\\" + format_ds(c.z()));
     put(ds, 0x0020, 0x0052, gdcm::VR::UI, uids.frame_of_reference);
     put(ds, 0x0020, 0x1040, gdcm::VR::LO, "");
     put(ds, 0x0020, 0x1041, gdcm::VR::DS, format_ds(n.dot(ipp)));
@@ -205,7 +209,8 @@ Result<void> write_slice(const fs::path& file, const Volume& v, int k, const Ser
     put(ds, 0x0028, 0x0004, gdcm::VR::CS, "MONOCHROME2");
     put_us(ds, 0x0028, 0x0010, static_cast<std::uint16_t>(rows));
     put_us(ds, 0x0028, 0x0011, static_cast<std::uint16_t>(cols));
-    put(ds, 0x0028, 0x0030, gdcm::VR::DS, format_ds(v.spacing_mm.y()) + "\\" + format_ds(v.spacing_mm.x()));
+    put(ds, 0x0028, 0x0030, gdcm::VR::DS,
+        format_ds(v.spacing_mm.y()) + "\\" + format_ds(v.spacing_mm.x()));
     put_us(ds, 0x0028, 0x0100, 16);
     put_us(ds, 0x0028, 0x0101, 16);
     put_us(ds, 0x0028, 0x0102, 15);
@@ -231,7 +236,8 @@ Result<void> write_slice(const fs::path& file, const Volume& v, int k, const Ser
 
     f.GetHeader().SetDataSetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
     writer.SetFileName(file.c_str());
-    if (!writer.Write()) return Error{ErrorCode::Io, "cannot write DICOM file '" + file.string() + "' (disk full?)"};
+    if (!writer.Write())
+        return Error{ErrorCode::Io, "cannot write DICOM file '" + file.string() + "' (disk full?)"};
     return {};
 }
 
@@ -244,8 +250,8 @@ fs::path sibling(const fs::path& dir, const std::string& what) {
 
 }  // namespace
 
-Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume, const DicomWriteOptions& options,
-                                const Progress& progress) {
+Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume,
+                                const DicomWriteOptions& options, const Progress& progress) {
     quiet_gdcm();
     if (auto ok = validate_volume(volume); !ok) return ok;
     if (volume.dims[0] > 65535 || volume.dims[1] > 65535)
@@ -254,13 +260,15 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume, co
                                                   " pixels is larger than DICOM allows (65535)"};
     const Eigen::Vector3d r = volume.direction.col(0), c = volume.direction.col(1);
     if (std::abs(r.dot(c)) > 1e-4)
-        return Error{ErrorCode::InvalidInput,
-                     "direction columns 0 and 1 are not orthogonal (dot " + format_ds(r.dot(c)) +
-                         "): DICOM ImageOrientationPatient needs orthonormal row and column directions"};
+        return Error{
+            ErrorCode::InvalidInput,
+            "direction columns 0 and 1 are not orthogonal (dot " + format_ds(r.dot(c)) +
+                "): DICOM ImageOrientationPatient needs orthonormal row and column directions"};
     if (std::abs(r.cross(c).normalized().dot(volume.direction.col(2))) < 0.99)
-        return Error{ErrorCode::InvalidInput,
-                     "direction column 2 is not along the slice normal: a sheared stack cannot be written "
-                     "as a plain DICOM series; resample first"};
+        return Error{
+            ErrorCode::InvalidInput,
+            "direction column 2 is not along the slice normal: a sheared stack cannot be written "
+            "as a plain DICOM series; resample first"};
 
     fs::path dir = dir_in.lexically_normal();
     if (!dir.has_filename()) dir = dir.parent_path();
@@ -268,15 +276,17 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume, co
     const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
     std::error_code ec;
     if (!fs::is_directory(parent, ec))
-        return Error{ErrorCode::Io, "cannot write DICOM series '" + dir.string() + "': folder '" + parent.string() +
-                                        "' does not exist"};
+        return Error{ErrorCode::Io, "cannot write DICOM series '" + dir.string() + "': folder '" +
+                                        parent.string() + "' does not exist"};
     const bool exists = fs::exists(dir, ec);
     if (exists) {
         if (!fs::is_directory(dir, ec))
-            return Error{ErrorCode::InvalidInput, "'" + dir.string() + "' exists and is not a folder"};
+            return Error{ErrorCode::InvalidInput,
+                         "'" + dir.string() + "' exists and is not a folder"};
         if (!fs::is_empty(dir, ec) && !options.overwrite)
-            return Error{ErrorCode::InvalidInput, "folder '" + dir.string() +
-                                                      "' exists and is not empty; choose another or allow overwrite"};
+            return Error{ErrorCode::InvalidInput,
+                         "folder '" + dir.string() +
+                             "' exists and is not empty; choose another or allow overwrite"};
     }
 
     SeriesUids uids;
@@ -289,7 +299,9 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume, co
 
     const fs::path tmp = sibling(dir, "tmp");
     fs::create_directory(tmp, ec);
-    if (ec) return Error{ErrorCode::Io, "cannot create temporary folder '" + tmp.string() + "': " + ec.message()};
+    if (ec)
+        return Error{ErrorCode::Io,
+                     "cannot create temporary folder '" + tmp.string() + "': " + ec.message()};
     auto fail = [&](Error e) -> Result<void> {
         std::error_code ignore;
         fs::remove_all(tmp, ignore);
@@ -299,15 +311,18 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume, co
     const int nz = volume.dims[2];
     const int width = std::max(4, int(std::to_string(nz).size()));
     for (int k = 0; k < nz; ++k) {
-        if (progress.cancelled()) return fail(Error{ErrorCode::Cancelled, "DICOM export cancelled"});
+        if (progress.cancelled())
+            return fail(Error{ErrorCode::Cancelled, "DICOM export cancelled"});
         char name[64];
         std::snprintf(name, sizeof name, "slice_%0*d.dcm", std::min(width, 12), k + 1);
-        const std::string sop = seeded ? derived_uid(options.uid_seed, 4, std::uint64_t(k)) : fresh_uid();
+        const std::string sop =
+            seeded ? derived_uid(options.uid_seed, 4, std::uint64_t(k)) : fresh_uid();
         Result<void> ok;
         try {
             ok = write_slice(tmp / name, volume, k, uids, sop, options);
         } catch (const std::exception& e) {
-            ok = Error{ErrorCode::Io, std::string("GDCM failed writing '") + name + "': " + e.what()};
+            ok = Error{ErrorCode::Io,
+                       std::string("GDCM failed writing '") + name + "': " + e.what()};
         }
         if (!ok) return fail(ok.error());
         progress.report(double(k + 1) / nz, "writing DICOM");
@@ -316,20 +331,23 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume, co
 
     if (!exists) {
         fs::rename(tmp, dir, ec);
-        if (ec) return fail(Error{ErrorCode::Io, "cannot rename '" + tmp.string() + "' to '" + dir.string() +
-                                                     "': " + ec.message()});
+        if (ec)
+            return fail(Error{ErrorCode::Io, "cannot rename '" + tmp.string() + "' to '" +
+                                                 dir.string() + "': " + ec.message()});
         return {};
     }
     // Replace: move the old folder aside, move the new one in, then delete the old one.
     const fs::path old = sibling(dir, "old");
     fs::rename(dir, old, ec);
-    if (ec) return fail(Error{ErrorCode::Io, "cannot move old '" + dir.string() + "' aside: " + ec.message()});
+    if (ec)
+        return fail(
+            Error{ErrorCode::Io, "cannot move old '" + dir.string() + "' aside: " + ec.message()});
     fs::rename(tmp, dir, ec);
     if (ec) {
         std::error_code ec2;
         fs::rename(old, dir, ec2);  // put the old one back
-        return fail(Error{ErrorCode::Io, "cannot rename '" + tmp.string() + "' to '" + dir.string() +
-                                             "': " + ec.message()});
+        return fail(Error{ErrorCode::Io, "cannot rename '" + tmp.string() + "' to '" +
+                                             dir.string() + "': " + ec.message()});
     }
     fs::remove_all(old, ec);
     return {};
@@ -349,8 +367,9 @@ struct FileHeader {
     std::optional<std::array<double, 6>> iop;
     std::optional<Eigen::Vector2d> pixel_spacing;  ///< (row spacing, column spacing)
     std::optional<double> slice_thickness, spacing_between;
-    std::vector<std::optional<Eigen::Vector3d>> frame_positions;  ///< per frame (enhanced multi-frame)
-    std::uintmax_t file_size = 0;     ///< 0 when unknown
+    std::vector<std::optional<Eigen::Vector3d>>
+        frame_positions;           ///< per frame (enhanced multi-frame)
+    std::uintmax_t file_size = 0;  ///< 0 when unknown
 };
 
 std::string raw_string(const gdcm::DataSet& ds, const gdcm::Tag& tag) {
@@ -431,22 +450,28 @@ std::optional<FileHeader> read_header(const fs::path& path, bool& is_image) {
     if (auto nf = number1(str(0x0028, 0x0008))) h.frames = (*nf >= 1 && *nf < 1e7) ? int(*nf) : -1;
     h.ipp = vec3(str(0x0020, 0x0032));
     h.iop = numbers_n<6>(str(0x0020, 0x0037));
-    if (auto ps = numbers_n<2>(str(0x0028, 0x0030))) h.pixel_spacing = Eigen::Vector2d((*ps)[0], (*ps)[1]);
-    else if (auto ips = numbers_n<2>(str(0x0018, 0x1164))) h.pixel_spacing = Eigen::Vector2d((*ips)[0], (*ips)[1]);
+    if (auto ps = numbers_n<2>(str(0x0028, 0x0030)))
+        h.pixel_spacing = Eigen::Vector2d((*ps)[0], (*ps)[1]);
+    else if (auto ips = numbers_n<2>(str(0x0018, 0x1164)))
+        h.pixel_spacing = Eigen::Vector2d((*ips)[0], (*ips)[1]);
     h.slice_thickness = number1(str(0x0018, 0x0050));
     h.spacing_between = number1(str(0x0018, 0x0088));
 
     // Enhanced multi-frame: shared and per-frame functional groups.
     const gdcm::Tag kShared(0x5200, 0x9229), kPerFrame(0x5200, 0x9230);
-    const gdcm::Tag kPlanePos(0x0020, 0x9113), kPlaneOri(0x0020, 0x9116), kPixelMeasures(0x0028, 0x9110);
+    const gdcm::Tag kPlanePos(0x0020, 0x9113), kPlaneOri(0x0020, 0x9116),
+        kPixelMeasures(0x0028, 0x9110);
     auto apply_groups = [&](const gdcm::DataSet& group) {
         if (FirstItem ori = first_item(group, kPlaneOri))
-            if (auto iop = numbers_n<6>(raw_string(*ori.ds, gdcm::Tag(0x0020, 0x0037)))) h.iop = iop;
+            if (auto iop = numbers_n<6>(raw_string(*ori.ds, gdcm::Tag(0x0020, 0x0037))))
+                h.iop = iop;
         if (FirstItem pm = first_item(group, kPixelMeasures)) {
             if (auto ps = numbers_n<2>(raw_string(*pm.ds, gdcm::Tag(0x0028, 0x0030))))
                 h.pixel_spacing = Eigen::Vector2d((*ps)[0], (*ps)[1]);
-            if (auto st = number1(raw_string(*pm.ds, gdcm::Tag(0x0018, 0x0050)))) h.slice_thickness = st;
-            if (auto sb = number1(raw_string(*pm.ds, gdcm::Tag(0x0018, 0x0088)))) h.spacing_between = sb;
+            if (auto st = number1(raw_string(*pm.ds, gdcm::Tag(0x0018, 0x0050))))
+                h.slice_thickness = st;
+            if (auto sb = number1(raw_string(*pm.ds, gdcm::Tag(0x0018, 0x0088))))
+                h.spacing_between = sb;
         }
     };
     if (FirstItem shared = first_item(ds, kShared)) apply_groups(*shared.ds);
@@ -458,29 +483,35 @@ std::optional<FileHeader> read_header(const fs::path& path, bool& is_image) {
             for (int f = 0; f < h.frames; ++f) {
                 const gdcm::DataSet& item = sq->GetItem(std::size_t(f) + 1).GetNestedDataSet();
                 if (FirstItem pos = first_item(item, kPlanePos))
-                    h.frame_positions[std::size_t(f)] = vec3(raw_string(*pos.ds, gdcm::Tag(0x0020, 0x0032)));
+                    h.frame_positions[std::size_t(f)] =
+                        vec3(raw_string(*pos.ds, gdcm::Tag(0x0020, 0x0032)));
             }
         }
     }
     return h;
 }
 
-std::string name_of(const fs::path& p) { return "'" + p.filename().string() + "'"; }
+std::string name_of(const fs::path& p) {
+    return "'" + p.filename().string() + "'";
+}
 
 struct ScanResult {
     DicomFolderScan scan;
     std::map<std::string, std::vector<FileHeader>> by_series;
 };
 
-Result<ScanResult> scan_folder(const fs::path& dir, const DicomReadOptions& options, const Progress& progress) {
+Result<ScanResult> scan_folder(const fs::path& dir, const DicomReadOptions& options,
+                               const Progress& progress) {
     quiet_gdcm();
     std::error_code ec;
     if (!fs::is_directory(dir, ec))
-        return Error{ErrorCode::Io, "'" + dir.string() + "' is not a folder (pass the folder holding the series)"};
+        return Error{ErrorCode::Io,
+                     "'" + dir.string() + "' is not a folder (pass the folder holding the series)"};
     std::vector<fs::path> files;
     auto collect = [&](auto&& it) -> Result<void> {
         for (std::remove_reference_t<decltype(it)> end; it != end; it.increment(ec)) {
-            if (ec) return Error{ErrorCode::Io, "cannot list '" + dir.string() + "': " + ec.message()};
+            if (ec)
+                return Error{ErrorCode::Io, "cannot list '" + dir.string() + "': " + ec.message()};
             std::error_code ec2;
             if (it->is_regular_file(ec2)) files.push_back(it->path());
         }
@@ -509,9 +540,12 @@ Result<ScanResult> scan_folder(const fs::path& dir, const DicomReadOptions& opti
         } catch (...) {
             h.reset();
         }
-        if (!h) out.scan.not_dicom.push_back(files[n]);
-        else if (!is_image) out.scan.not_image.push_back(files[n]);
-        else out.by_series[h->series_uid].push_back(std::move(*h));
+        if (!h)
+            out.scan.not_dicom.push_back(files[n]);
+        else if (!is_image)
+            out.scan.not_image.push_back(files[n]);
+        else
+            out.by_series[h->series_uid].push_back(std::move(*h));
         progress.report(0.3 * double(n + 1) / double(files.size()), "scanning DICOM headers");
     }
     for (const auto& [uid, list] : out.by_series) {
@@ -538,82 +572,96 @@ struct FrameRef {
     std::size_t file = 0;  ///< index into the series' header list
     int frame = 0;         ///< frame inside that file
     Eigen::Vector3d position = Eigen::Vector3d::Zero();
-    double d = 0;          ///< position · normal
+    double d = 0;  ///< position · normal
 };
 
 struct SeriesLayout {
-    Volume geometry;                 ///< dims, spacing, origin, direction (no samples)
-    std::vector<FrameRef> frames;    ///< in k order
+    Volume geometry;               ///< dims, spacing, origin, direction (no samples)
+    std::vector<FrameRef> frames;  ///< in k order
 };
 
-Result<SeriesLayout> layout_series(const std::vector<FileHeader>& files, const DicomReadOptions& options,
-                                   Report& report) {
+Result<SeriesLayout> layout_series(const std::vector<FileHeader>& files,
+                                   const DicomReadOptions& options, Report& report) {
     const FileHeader& first = files.front();
     std::size_t total_frames = 0;
     for (const auto& h : files) {
         if (h.frames < 1)
-            return Error{ErrorCode::InvalidInput, name_of(h.path) + ": NumberOfFrames is not a sane positive number"};
+            return Error{ErrorCode::InvalidInput,
+                         name_of(h.path) + ": NumberOfFrames is not a sane positive number"};
         if (h.rows != first.rows || h.cols != first.cols)
-            return Error{ErrorCode::InvalidInput, "slices differ in size: " + name_of(first.path) + " is " +
-                                                      std::to_string(first.cols) + "x" + std::to_string(first.rows) +
-                                                      ", " + name_of(h.path) + " is " + std::to_string(h.cols) + "x" +
-                                                      std::to_string(h.rows)};
+            return Error{ErrorCode::InvalidInput,
+                         "slices differ in size: " + name_of(first.path) + " is " +
+                             std::to_string(first.cols) + "x" + std::to_string(first.rows) + ", " +
+                             name_of(h.path) + " is " + std::to_string(h.cols) + "x" +
+                             std::to_string(h.rows)};
         total_frames += std::size_t(h.frames);
     }
     if (files.size() > 1)
         for (const auto& h : files)
             if (h.frames > 1)
-                return Error{ErrorCode::Unsupported, "series mixes a multi-frame file (" + name_of(h.path) +
+                return Error{ErrorCode::Unsupported, "series mixes a multi-frame file (" +
+                                                         name_of(h.path) +
                                                          ") with other files; load it on its own"};
     const std::size_t voxels = std::size_t(first.rows) * std::size_t(first.cols) * total_frames;
     if (voxels > options.max_voxels)
-        return Error{ErrorCode::InvalidInput, "series of " + std::to_string(first.cols) + "x" +
-                                                  std::to_string(first.rows) + "x" + std::to_string(total_frames) +
-                                                  " voxels exceeds the limit of " +
-                                                  std::to_string(options.max_voxels)};
+        return Error{ErrorCode::InvalidInput,
+                     "series of " + std::to_string(first.cols) + "x" + std::to_string(first.rows) +
+                         "x" + std::to_string(total_frames) + " voxels exceeds the limit of " +
+                         std::to_string(options.max_voxels)};
 
     // Orientation and pixel spacing: the same in every file.
     std::array<double, 6> iop{1, 0, 0, 0, 1, 0};
-    if (first.iop) iop = *first.iop;
-    else report.warn(name_of(first.path) + ": no ImageOrientationPatient; assuming axial (identity)");
+    if (first.iop)
+        iop = *first.iop;
+    else
+        report.warn(name_of(first.path) +
+                    ": no ImageOrientationPatient; assuming axial (identity)");
     Eigen::Vector2d ps(1, 1);
-    if (first.pixel_spacing) ps = *first.pixel_spacing;
-    else report.warn(name_of(first.path) + ": no PixelSpacing; assuming 1 mm pixels");
+    if (first.pixel_spacing)
+        ps = *first.pixel_spacing;
+    else
+        report.warn(name_of(first.path) + ": no PixelSpacing; assuming 1 mm pixels");
     if (!(ps.x() > 0) || !(ps.y() > 0))
-        return Error{ErrorCode::InvalidInput, name_of(first.path) + ": PixelSpacing " + fmt(ps.x()) + "\\" +
-                                                  fmt(ps.y()) + " is not positive"};
+        return Error{ErrorCode::InvalidInput, name_of(first.path) + ": PixelSpacing " +
+                                                  fmt(ps.x()) + "\\" + fmt(ps.y()) +
+                                                  " is not positive"};
     for (const auto& h : files) {
         if (h.iop.has_value() != first.iop.has_value())
-            return Error{ErrorCode::InvalidInput, name_of(h.path) + " and " + name_of(first.path) +
-                                                      " disagree on ImageOrientationPatient (one lacks it)"};
+            return Error{ErrorCode::InvalidInput,
+                         name_of(h.path) + " and " + name_of(first.path) +
+                             " disagree on ImageOrientationPatient (one lacks it)"};
         if (h.iop)
             for (int t = 0; t < 6; ++t)
                 if (std::abs((*h.iop)[t] - iop[t]) > 1e-4)
                     return Error{ErrorCode::InvalidInput,
                                  "slices have different orientations: " + name_of(h.path) + " vs " +
-                                     name_of(first.path) + " (ImageOrientationPatient differs); one series "
+                                     name_of(first.path) +
+                                     " (ImageOrientationPatient differs); one series "
                                      "must have one orientation"};
         const Eigen::Vector2d hps = h.pixel_spacing.value_or(Eigen::Vector2d(1, 1));
         if ((hps - ps).cwiseAbs().maxCoeff() > 1e-4 * std::max(1.0, ps.maxCoeff()))
-            return Error{ErrorCode::InvalidInput, "slices have different pixel spacings: " + name_of(h.path) +
-                                                      " has " + fmt(hps.x()) + "\\" + fmt(hps.y()) + ", " +
-                                                      name_of(first.path) + " has " + fmt(ps.x()) + "\\" +
-                                                      fmt(ps.y())};
+            return Error{ErrorCode::InvalidInput,
+                         "slices have different pixel spacings: " + name_of(h.path) + " has " +
+                             fmt(hps.x()) + "\\" + fmt(hps.y()) + ", " + name_of(first.path) +
+                             " has " + fmt(ps.x()) + "\\" + fmt(ps.y())};
     }
     Eigen::Vector3d row(iop[0], iop[1], iop[2]), col(iop[3], iop[4], iop[5]);
     if (row.norm() < 1e-3 || col.norm() < 1e-3)
-        return Error{ErrorCode::InvalidInput, name_of(first.path) + ": ImageOrientationPatient has a zero vector"};
+        return Error{ErrorCode::InvalidInput,
+                     name_of(first.path) + ": ImageOrientationPatient has a zero vector"};
     row.normalize();
     col.normalize();
     if (std::abs(row.dot(col)) > 1e-3)
-        return Error{ErrorCode::InvalidInput, name_of(first.path) +
-                                                  ": ImageOrientationPatient row and column are not orthogonal"};
+        return Error{
+            ErrorCode::InvalidInput,
+            name_of(first.path) + ": ImageOrientationPatient row and column are not orthogonal"};
     const Eigen::Vector3d normal = row.cross(col).normalized();
 
     SeriesLayout out;
     Volume& g = out.geometry;
     g.dims = {first.cols, first.rows, int(total_frames)};
-    g.spacing_mm = Eigen::Vector3d(ps.y(), ps.x(), 1.0);  // PixelSpacing = row spacing \ column spacing
+    g.spacing_mm =
+        Eigen::Vector3d(ps.y(), ps.x(), 1.0);  // PixelSpacing = row spacing \ column spacing
     g.direction.col(0) = row;
     g.direction.col(1) = col;
     g.direction.col(2) = normal;
@@ -627,10 +675,14 @@ Result<SeriesLayout> layout_series(const std::vector<FileHeader>& files, const D
             ref.file = fi;
             ref.frame = f;
             std::optional<Eigen::Vector3d> p;
-            if (h.frames > 1 && !h.frame_positions.empty()) p = h.frame_positions[std::size_t(f)];
-            else if (h.frames == 1) p = h.ipp;
-            if (p) ref.position = *p;
-            else all_positions = false;
+            if (h.frames > 1 && !h.frame_positions.empty())
+                p = h.frame_positions[std::size_t(f)];
+            else if (h.frames == 1)
+                p = h.ipp;
+            if (p)
+                ref.position = *p;
+            else
+                all_positions = false;
             out.frames.push_back(ref);
         }
     }
@@ -643,27 +695,32 @@ Result<SeriesLayout> layout_series(const std::vector<FileHeader>& files, const D
         if (files.size() > 1) {
             for (const auto& h : files)
                 if (!h.ipp)
-                    return Error{ErrorCode::InvalidInput, name_of(h.path) +
-                                                              ": no ImagePositionPatient, so the slices cannot be "
-                                                              "ordered"};
+                    return Error{ErrorCode::InvalidInput,
+                                 name_of(h.path) +
+                                     ": no ImagePositionPatient, so the slices cannot be "
+                                     "ordered"};
         }
         // One file (single or simple multi-frame): stack frames along the normal from its position.
         Eigen::Vector3d origin = first.ipp.value_or(Eigen::Vector3d::Zero());
-        if (!first.ipp) report.warn(name_of(first.path) + ": no ImagePositionPatient; placing the volume at 0");
+        if (!first.ipp)
+            report.warn(name_of(first.path) + ": no ImagePositionPatient; placing the volume at 0");
         double step = slice_step;
         if (!(step > 0)) {
             step = 1.0;
             if (total_frames > 1)
-                report.warn(name_of(first.path) + ": no SpacingBetweenSlices or SliceThickness; assuming 1 mm");
+                report.warn(name_of(first.path) +
+                            ": no SpacingBetweenSlices or SliceThickness; assuming 1 mm");
         }
-        for (std::size_t t = 0; t < out.frames.size(); ++t) out.frames[t].position = origin + double(t) * step * normal;
+        for (std::size_t t = 0; t < out.frames.size(); ++t)
+            out.frames[t].position = origin + double(t) * step * normal;
         g.origin_mm = origin;
         g.spacing_mm.z() = step;
         return out;
     }
 
     for (auto& f : out.frames) f.d = normal.dot(f.position);
-    std::stable_sort(out.frames.begin(), out.frames.end(), [](const FrameRef& a, const FrameRef& b) { return a.d < b.d; });
+    std::stable_sort(out.frames.begin(), out.frames.end(),
+                     [](const FrameRef& a, const FrameRef& b) { return a.d < b.d; });
     auto where = [&](const FrameRef& f) {
         std::string s = name_of(files[f.file].path);
         if (files[f.file].frames > 1) s += " frame " + std::to_string(f.frame + 1);
@@ -673,38 +730,44 @@ Result<SeriesLayout> layout_series(const std::vector<FileHeader>& files, const D
     const std::size_t n = out.frames.size();
     if (n == 1) {
         g.spacing_mm.z() = slice_step > 0 ? slice_step : 1.0;
-        if (!(slice_step > 0)) report.warn(name_of(first.path) + ": single slice without thickness; assuming 1 mm");
+        if (!(slice_step > 0))
+            report.warn(name_of(first.path) + ": single slice without thickness; assuming 1 mm");
         return out;
     }
     for (std::size_t t = 1; t < n; ++t)
         if (out.frames[t].d - out.frames[t - 1].d < 1e-3)
             return Error{ErrorCode::InvalidInput,
-                         "duplicated slice position: " + where(out.frames[t - 1]) + " and " + where(out.frames[t]) +
+                         "duplicated slice position: " + where(out.frames[t - 1]) + " and " +
+                             where(out.frames[t]) +
                              " lie on the same plane (two acquisitions in one series? pick one)"};
     // Compare every step with the median step, so one gap is reported where it is.
     std::vector<double> steps;
     for (std::size_t t = 1; t < n; ++t) steps.push_back(out.frames[t].d - out.frames[t - 1].d);
     std::vector<double> sorted_steps = steps;
-    std::nth_element(sorted_steps.begin(), sorted_steps.begin() + std::ptrdiff_t(sorted_steps.size() / 2),
+    std::nth_element(sorted_steps.begin(),
+                     sorted_steps.begin() + std::ptrdiff_t(sorted_steps.size() / 2),
                      sorted_steps.end());
     const double usual = sorted_steps[sorted_steps.size() / 2];
     for (std::size_t t = 1; t < n; ++t) {
         const double step = steps[t - 1];
         if (std::abs(step - usual) > options.max_spacing_deviation * usual + 1e-4)
             return Error{ErrorCode::InvalidInput,
-                         "non-uniform slice spacing: from " + where(out.frames[t - 1]) + " to " + where(out.frames[t]) +
-                             " the step is " + fmt(step) + " mm, the usual step is " + fmt(usual) + " mm (" +
+                         "non-uniform slice spacing: from " + where(out.frames[t - 1]) + " to " +
+                             where(out.frames[t]) + " the step is " + fmt(step) +
+                             " mm, the usual step is " + fmt(usual) + " mm (" +
                              (step > 1.5 * usual ? "missing slice?" : "uneven acquisition?") + ")"};
     }
     const double mean = (out.frames.back().d - out.frames.front().d) / double(n - 1);
     // The stack must run along the normal: a sideways drift means gantry tilt (a sheared volume).
-    const Eigen::Vector3d stepv = (out.frames.back().position - out.frames.front().position) / double(n - 1);
+    const Eigen::Vector3d stepv =
+        (out.frames.back().position - out.frames.front().position) / double(n - 1);
     const Eigen::Vector3d lateral = stepv - normal.dot(stepv) * normal;
     if (lateral.norm() > 1e-3 * mean + 1e-4) {
         const double deg = std::atan2(lateral.norm(), normal.dot(stepv)) * 180.0 / M_PI;
-        return Error{ErrorCode::Unsupported, "slice positions drift sideways by " + fmt(deg) +
-                                                 " degrees from the slice normal (gantry tilt / sheared "
-                                                 "stack): resampling is not supported yet"};
+        return Error{ErrorCode::Unsupported,
+                     "slice positions drift sideways by " + fmt(deg) +
+                         " degrees from the slice normal (gantry tilt / sheared "
+                         "stack): resampling is not supported yet"};
     }
     for (std::size_t t = 0; t < n; ++t) {
         const Eigen::Vector3d expect = out.frames.front().position + double(t) * stepv;
@@ -726,7 +789,8 @@ Result<SeriesLayout> layout_series(const std::vector<FileHeader>& files, const D
 std::optional<std::uintmax_t> encoded_length(const gdcm::File& file) {
     const gdcm::FileMetaInformation& meta = file.GetHeader();
     const gdcm::TransferSyntax& ts = meta.GetDataSetTransferSyntax();
-    if (ts == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian || ts.IsEncapsulated()) return std::nullopt;
+    if (ts == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian || ts.IsEncapsulated())
+        return std::nullopt;
     std::uintmax_t total = meta.GetPreamble().IsEmpty() ? 0 : 132;
     for (const gdcm::DataElement& de : meta.GetDES()) {
         if (de.GetVL().IsUndefined()) return std::nullopt;
@@ -742,62 +806,79 @@ std::optional<std::uintmax_t> encoded_length(const gdcm::File& file) {
 }
 
 /// Decodes one file into its frames' k slots of `hu`.
-Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame, Volume& v, std::size_t& clamped) {
+Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame, Volume& v,
+                         std::size_t& clamped) {
     gdcm::ImageReader reader;
     reader.SetFileName(h.path.c_str());
     if (!reader.Read())
-        return Error{ErrorCode::InvalidInput, name_of(h.path) + ": GDCM cannot read the image (corrupt file or "
-                                                                "unsupported transfer syntax)"};
+        return Error{ErrorCode::InvalidInput, name_of(h.path) +
+                                                  ": GDCM cannot read the image (corrupt file or "
+                                                  "unsupported transfer syntax)"};
     const gdcm::Image& img = reader.GetImage();
     const unsigned nd = img.GetNumberOfDimensions();
     const unsigned cols = img.GetDimension(0), rows = img.GetDimension(1);
     const unsigned frames = nd >= 3 ? img.GetDimension(2) : 1;
     if (int(cols) != h.cols || int(rows) != h.rows || int(frames) != h.frames)
-        return Error{ErrorCode::InvalidInput, name_of(h.path) + ": decoded image is " + std::to_string(cols) + "x" +
-                                                  std::to_string(rows) + "x" + std::to_string(frames) +
-                                                  ", the header says " + std::to_string(h.cols) + "x" +
-                                                  std::to_string(h.rows) + "x" + std::to_string(h.frames)};
+        return Error{ErrorCode::InvalidInput,
+                     name_of(h.path) + ": decoded image is " + std::to_string(cols) + "x" +
+                         std::to_string(rows) + "x" + std::to_string(frames) +
+                         ", the header says " + std::to_string(h.cols) + "x" +
+                         std::to_string(h.rows) + "x" + std::to_string(h.frames)};
     const gdcm::PixelFormat& pf = img.GetPixelFormat();
     if (pf.GetSamplesPerPixel() != 1)
-        return Error{ErrorCode::Unsupported, name_of(h.path) + ": " + std::to_string(pf.GetSamplesPerPixel()) +
+        return Error{ErrorCode::Unsupported, name_of(h.path) + ": " +
+                                                 std::to_string(pf.GetSamplesPerPixel()) +
                                                  " samples per pixel (colour); CT needs one"};
     const auto st = pf.GetScalarType();
     int bytes = 0;
     switch (st) {
-        case gdcm::PixelFormat::UINT8: case gdcm::PixelFormat::INT8: bytes = 1; break;
-        case gdcm::PixelFormat::UINT16: case gdcm::PixelFormat::INT16: bytes = 2; break;
-        case gdcm::PixelFormat::UINT32: case gdcm::PixelFormat::INT32: bytes = 4; break;
+        case gdcm::PixelFormat::UINT8:
+        case gdcm::PixelFormat::INT8:
+            bytes = 1;
+            break;
+        case gdcm::PixelFormat::UINT16:
+        case gdcm::PixelFormat::INT16:
+            bytes = 2;
+            break;
+        case gdcm::PixelFormat::UINT32:
+        case gdcm::PixelFormat::INT32:
+            bytes = 4;
+            break;
         default:
-            return Error{ErrorCode::Unsupported, name_of(h.path) + ": pixel type " + pf.GetScalarTypeAsString() +
+            return Error{ErrorCode::Unsupported, name_of(h.path) + ": pixel type " +
+                                                     pf.GetScalarTypeAsString() +
                                                      " is not supported"};
     }
     const std::size_t plane = std::size_t(cols) * rows;
     const std::size_t expected = plane * frames * std::size_t(bytes);
     if (img.GetBufferLength() != expected)
         return Error{ErrorCode::InvalidInput, name_of(h.path) + ": pixel buffer of " +
-                                                  std::to_string(img.GetBufferLength()) + " bytes, expected " +
-                                                  std::to_string(expected)};
+                                                  std::to_string(img.GetBufferLength()) +
+                                                  " bytes, expected " + std::to_string(expected)};
     const gdcm::DataElement& pixel_de = img.GetDataElement();
     if (pixel_de.IsEmpty())
         return Error{ErrorCode::InvalidInput, name_of(h.path) + ": no pixel data"};
-    if (const gdcm::ByteValue* bv = pixel_de.GetByteValue(); bv && !img.GetTransferSyntax().IsEncapsulated())
+    if (const gdcm::ByteValue* bv = pixel_de.GetByteValue();
+        bv && !img.GetTransferSyntax().IsEncapsulated())
         if (bv->GetLength() < expected)
-            return Error{ErrorCode::InvalidInput, name_of(h.path) + ": pixel data holds " +
-                                                      std::to_string(bv->GetLength()) + " bytes, " +
-                                                      std::to_string(expected) + " needed (truncated file?)"};
+            return Error{ErrorCode::InvalidInput,
+                         name_of(h.path) + ": pixel data holds " + std::to_string(bv->GetLength()) +
+                             " bytes, " + std::to_string(expected) + " needed (truncated file?)"};
     // GDCM zero-fills native pixel data that the file cuts short ("Incomplete Pixel Data", only a
     // trace message): compare the encoded length of what was read with the file size instead.
-    if (auto need = encoded_length(reader.GetFile()); need && h.file_size > 0 && *need > h.file_size)
-        return Error{ErrorCode::InvalidInput, name_of(h.path) + ": the file ends " +
-                                                  std::to_string(*need - h.file_size) +
-                                                  " bytes before the end of its pixel data (truncated file?)"};
+    if (auto need = encoded_length(reader.GetFile());
+        need && h.file_size > 0 && *need > h.file_size)
+        return Error{ErrorCode::InvalidInput,
+                     name_of(h.path) + ": the file ends " + std::to_string(*need - h.file_size) +
+                         " bytes before the end of its pixel data (truncated file?)"};
     std::vector<char> buf(expected);
     if (!img.GetBuffer(buf.data()))
-        return Error{ErrorCode::InvalidInput, name_of(h.path) +
-                                                  ": pixel data cannot be decoded (truncated or corrupt?)"};
+        return Error{ErrorCode::InvalidInput,
+                     name_of(h.path) + ": pixel data cannot be decoded (truncated or corrupt?)"};
     const double slope = img.GetSlope(), intercept = img.GetIntercept();
     if (!std::isfinite(slope) || !std::isfinite(intercept) || slope == 0)
-        return Error{ErrorCode::InvalidInput, name_of(h.path) + ": RescaleSlope/Intercept not usable"};
+        return Error{ErrorCode::InvalidInput,
+                     name_of(h.path) + ": RescaleSlope/Intercept not usable"};
     const int bits_stored = pf.GetBitsStored();
     const bool is_signed = pf.GetPixelRepresentation() == 1;
     const int cell_bits = bytes * 8;
@@ -809,20 +890,51 @@ Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame
         for (std::size_t t = 0; t < plane; ++t) {
             std::int64_t raw = 0;
             switch (st) {
-                case gdcm::PixelFormat::UINT8: raw = reinterpret_cast<const std::uint8_t*>(src)[t]; break;
-                case gdcm::PixelFormat::INT8: raw = reinterpret_cast<const std::int8_t*>(src)[t]; break;
-                case gdcm::PixelFormat::UINT16: { std::uint16_t x; std::memcpy(&x, src + 2 * t, 2); raw = x; break; }
-                case gdcm::PixelFormat::INT16: { std::int16_t x; std::memcpy(&x, src + 2 * t, 2); raw = x; break; }
-                case gdcm::PixelFormat::UINT32: { std::uint32_t x; std::memcpy(&x, src + 4 * t, 4); raw = x; break; }
-                default: { std::int32_t x; std::memcpy(&x, src + 4 * t, 4); raw = x; break; }
+                case gdcm::PixelFormat::UINT8:
+                    raw = reinterpret_cast<const std::uint8_t*>(src)[t];
+                    break;
+                case gdcm::PixelFormat::INT8:
+                    raw = reinterpret_cast<const std::int8_t*>(src)[t];
+                    break;
+                case gdcm::PixelFormat::UINT16: {
+                    std::uint16_t x;
+                    std::memcpy(&x, src + 2 * t, 2);
+                    raw = x;
+                    break;
+                }
+                case gdcm::PixelFormat::INT16: {
+                    std::int16_t x;
+                    std::memcpy(&x, src + 2 * t, 2);
+                    raw = x;
+                    break;
+                }
+                case gdcm::PixelFormat::UINT32: {
+                    std::uint32_t x;
+                    std::memcpy(&x, src + 4 * t, 4);
+                    raw = x;
+                    break;
+                }
+                default: {
+                    std::int32_t x;
+                    std::memcpy(&x, src + 4 * t, 4);
+                    raw = x;
+                    break;
+                }
             }
             if (mask_bits) {
                 raw &= mask;
-                if (is_signed && (raw >> (bits_stored - 1)) & 1) raw -= (std::int64_t(1) << bits_stored);
+                if (is_signed && (raw >> (bits_stored - 1)) & 1)
+                    raw -= (std::int64_t(1) << bits_stored);
             }
             double value = std::round(double(raw) * slope + intercept);
-            if (value < -32768.0) { value = -32768.0; ++clamped; }
-            if (value > 32767.0) { value = 32767.0; ++clamped; }
+            if (value < -32768.0) {
+                value = -32768.0;
+                ++clamped;
+            }
+            if (value > 32767.0) {
+                value = 32767.0;
+                ++clamped;
+            }
             dst[t] = static_cast<std::int16_t>(value);
         }
     }
@@ -837,33 +949,37 @@ Result<DicomFolderScan> scan_dicom_folder(const fs::path& dir, const DicomReadOp
     return std::move(scanned->scan);
 }
 
-Result<Volume> read_dicom_series(const fs::path& dir, Report* report_out, const DicomReadOptions& options,
-                                 const Progress& progress) {
+Result<Volume> read_dicom_series(const fs::path& dir, Report* report_out,
+                                 const DicomReadOptions& options, const Progress& progress) {
     Report local;
     Report& report = report_out ? *report_out : local;
     auto scanned = scan_folder(dir, options, progress);
     if (!scanned) return scanned.error();
     ScanResult& sr = *scanned;
     if (!sr.scan.not_dicom.empty())
-        report.warn("skipped " + std::to_string(sr.scan.not_dicom.size()) + " file(s) that are not DICOM (first: " +
-                    name_of(sr.scan.not_dicom.front()) + ")");
+        report.warn("skipped " + std::to_string(sr.scan.not_dicom.size()) +
+                    " file(s) that are not DICOM (first: " + name_of(sr.scan.not_dicom.front()) +
+                    ")");
     if (!sr.scan.not_image.empty())
-        report.warn("skipped " + std::to_string(sr.scan.not_image.size()) +
-                    " DICOM file(s) without an image (first: " + name_of(sr.scan.not_image.front()) + ")");
+        report.warn(
+            "skipped " + std::to_string(sr.scan.not_image.size()) +
+            " DICOM file(s) without an image (first: " + name_of(sr.scan.not_image.front()) + ")");
     if (sr.scan.series.empty())
-        return Error{ErrorCode::NotFound, "no DICOM image series in '" + dir.string() + "' (" +
-                                              std::to_string(sr.scan.not_dicom.size()) + " non-DICOM files, " +
-                                              std::to_string(sr.scan.not_image.size()) + " non-image DICOM files)"};
+        return Error{ErrorCode::NotFound,
+                     "no DICOM image series in '" + dir.string() + "' (" +
+                         std::to_string(sr.scan.not_dicom.size()) + " non-DICOM files, " +
+                         std::to_string(sr.scan.not_image.size()) + " non-image DICOM files)"};
     std::string uid = sr.scan.series.front().series_uid;
     if (!options.series_uid.empty()) {
         if (!sr.by_series.count(options.series_uid))
-            return Error{ErrorCode::NotFound, "series '" + options.series_uid + "' is not in '" + dir.string() +
-                                                  "' (it holds " + std::to_string(sr.scan.series.size()) +
-                                                  " series)"};
+            return Error{ErrorCode::NotFound,
+                         "series '" + options.series_uid + "' is not in '" + dir.string() +
+                             "' (it holds " + std::to_string(sr.scan.series.size()) + " series)"};
         uid = options.series_uid;
     }
     if (sr.scan.series.size() > 1)
-        report.warn("folder holds " + std::to_string(sr.scan.series.size()) + " series; loaded '" + uid + "'");
+        report.warn("folder holds " + std::to_string(sr.scan.series.size()) + " series; loaded '" +
+                    uid + "'");
     const std::vector<FileHeader>& files = sr.by_series[uid];
 
     auto layout = layout_series(files, options, report);
@@ -873,7 +989,8 @@ Result<Volume> read_dicom_series(const fs::path& dir, Report* report_out, const 
     v.hu.assign(v.num_voxels(), 0);
 
     std::vector<std::vector<int>> k_of(files.size());
-    for (std::size_t fi = 0; fi < files.size(); ++fi) k_of[fi].assign(std::size_t(files[fi].frames), 0);
+    for (std::size_t fi = 0; fi < files.size(); ++fi)
+        k_of[fi].assign(std::size_t(files[fi].frames), 0);
     for (std::size_t k = 0; k < layout->frames.size(); ++k)
         k_of[layout->frames[k].file][std::size_t(layout->frames[k].frame)] = int(k);
     std::size_t clamped = 0;
@@ -883,9 +1000,11 @@ Result<Volume> read_dicom_series(const fs::path& dir, Report* report_out, const 
         try {
             ok = decode_file(files[fi], k_of[fi], v, clamped);
         } catch (const std::exception& e) {
-            ok = Error{ErrorCode::InvalidInput, name_of(files[fi].path) + ": GDCM failed: " + e.what()};
+            ok = Error{ErrorCode::InvalidInput,
+                       name_of(files[fi].path) + ": GDCM failed: " + e.what()};
         } catch (...) {
-            ok = Error{ErrorCode::InvalidInput, name_of(files[fi].path) + ": GDCM failed while decoding"};
+            ok = Error{ErrorCode::InvalidInput,
+                       name_of(files[fi].path) + ": GDCM failed while decoding"};
         }
         if (!ok) return ok.error();
         progress.report(0.3 + 0.7 * double(fi + 1) / double(files.size()), "decoding DICOM");

@@ -1,7 +1,7 @@
 #pragma once
 // Reading and writing CT volumes as DICOM series (GDCM). One file per slice on write (CT Image
-// Storage, Explicit VR Little Endian); on read, any image series GDCM can decode, one file per slice
-// or one multi-frame file.
+// Storage, Explicit VR Little Endian); on read, any image series GDCM can decode, one file per
+// slice or one multi-frame file.
 //
 // Storage choice on write: signed 16-bit pixels (PixelRepresentation 1, BitsStored 16) holding HU
 // directly, RescaleSlope 1, RescaleIntercept 0, RescaleType HU. So write → read is bit-exact.
@@ -33,23 +33,24 @@ struct DicomWriteOptions {
     bool overwrite = false;
 };
 
-/// Writes `volume` as slice_0001.dcm … slice_NNNN.dcm (one per k) into the folder `dir`, atomically:
-/// everything goes to a temporary sibling folder first, which is then renamed onto `dir`. On any
-/// failure (or cancel) neither the temporary folder nor a partial `dir` is left, and an existing
-/// `dir` is untouched. ImagePositionPatient of slice k = voxel_to_patient(0, 0, k);
+/// Writes `volume` as slice_0001.dcm … slice_NNNN.dcm (one per k) into the folder `dir`,
+/// atomically: everything goes to a temporary sibling folder first, which is then renamed onto
+/// `dir`. On any failure (or cancel) neither the temporary folder nor a partial `dir` is left, and
+/// an existing `dir` is untouched. ImagePositionPatient of slice k = voxel_to_patient(0, 0, k);
 /// ImageOrientationPatient = direction columns 0 (row) and 1 (column); PixelSpacing = spacing
 /// (j \ i, DICOM's row-spacing-first order); SliceThickness = spacing k.
 /// \pre direction columns 0 and 1 orthonormal (DICOM IOP); column 2 a unit vector (normally their
 /// cross product; a left-handed volume reads back with k reversed, same patient geometry).
 /// Errors: InvalidInput (bad volume, non-orthonormal direction, `dir` exists and is not empty while
 /// !overwrite, `dir` is a file), Io (parent folder missing, write or rename failed), Cancelled.
-[[nodiscard]] Result<void> write_dicom_series(const std::filesystem::path& dir, const Volume& volume,
+[[nodiscard]] Result<void> write_dicom_series(const std::filesystem::path& dir,
+                                              const Volume& volume,
                                               const DicomWriteOptions& options = {},
                                               const Progress& progress = {});
 
 struct DicomReadOptions {
-    std::string series_uid;        ///< SeriesInstanceUID to load; empty: the series with most slices
-    bool recursive = false;        ///< also scan sub-folders
+    std::string series_uid;  ///< SeriesInstanceUID to load; empty: the series with most slices
+    bool recursive = false;  ///< also scan sub-folders
     std::size_t max_voxels = std::size_t{1} << 30;  ///< refuse larger volumes (2 GiB of int16)
     /// Largest allowed deviation of one slice step from the mean step, relative to the mean. A
     /// missing slice (a step twice the others) or uneven steps exceed it: InvalidInput.
@@ -62,15 +63,16 @@ struct DicomSeriesSummary {
     std::string modality;
     std::string description;
     std::size_t num_files = 0;
-    std::size_t num_frames = 0;   ///< slices: files × NumberOfFrames
-    int rows = 0, columns = 0;    ///< of the first file
+    std::size_t num_frames = 0;  ///< slices: files × NumberOfFrames
+    int rows = 0, columns = 0;   ///< of the first file
 };
 
 /// What a folder holds, before any pixel is decoded.
 struct DicomFolderScan {
-    std::vector<DicomSeriesSummary> series;             ///< most frames first
-    std::vector<std::filesystem::path> not_dicom;       ///< files GDCM could not parse
-    std::vector<std::filesystem::path> not_image;       ///< DICOM files without pixel data (RT plan, SR, …)
+    std::vector<DicomSeriesSummary> series;        ///< most frames first
+    std::vector<std::filesystem::path> not_dicom;  ///< files GDCM could not parse
+    std::vector<std::filesystem::path>
+        not_image;  ///< DICOM files without pixel data (RT plan, SR, …)
 };
 
 /// Lists the image series in `dir` (headers only; fast). Errors: Io (not a folder, unreadable).
@@ -79,18 +81,19 @@ struct DicomFolderScan {
 
 /// Loads one series of `dir` into a Volume of HU (stored value × RescaleSlope + RescaleIntercept,
 /// rounded and clamped to int16). Slices are ordered by the projection of ImagePositionPatient on
-/// the slice normal (row × column of ImageOrientationPatient), never by file name or InstanceNumber;
-/// direction = (row, column, normal), spacing k = the (uniform) step between positions. A single
-/// slice gets spacing k from SpacingBetweenSlices or SliceThickness. A multi-frame file uses its
-/// per-frame positions (Enhanced CT functional groups) when present, else its first position and
-/// SpacingBetweenSlices/SliceThickness. Non-DICOM files and DICOM files without pixels are skipped
-/// and counted in `report`; so are other series in the folder.
-/// Errors: Io (folder unreadable), NotFound (no image series, `series_uid` absent), InvalidInput
+/// the slice normal (row × column of ImageOrientationPatient), never by file name or
+/// InstanceNumber; direction = (row, column, normal), spacing k = the (uniform) step between
+/// positions. A single slice gets spacing k from SpacingBetweenSlices or SliceThickness. A
+/// multi-frame file uses its per-frame positions (Enhanced CT functional groups) when present, else
+/// its first position and SpacingBetweenSlices/SliceThickness. Non-DICOM files and DICOM files
+/// without pixels are skipped and counted in `report`; so are other series in the folder. Errors:
+/// Io (folder unreadable), NotFound (no image series, `series_uid` absent), InvalidInput
 /// (duplicated positions, non-uniform or missing slices, mixed sizes/orientations/pixel spacing,
 /// missing positions, truncated or undecodable pixel data — naming the file —, more than
 /// max_voxels), Unsupported (colour images, gantry tilt / sheared stacks, float pixels, mixed
 /// multi-frame and single-frame files), Cancelled.
-[[nodiscard]] Result<Volume> read_dicom_series(const std::filesystem::path& dir, Report* report = nullptr,
+[[nodiscard]] Result<Volume> read_dicom_series(const std::filesystem::path& dir,
+                                               Report* report = nullptr,
                                                const DicomReadOptions& options = {},
                                                const Progress& progress = {});
 
