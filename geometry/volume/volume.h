@@ -23,10 +23,12 @@ inline constexpr std::size_t kMaxVolumeVoxels = std::size_t{1} << 31;
 /// `origin_mm + direction * (spacing_mm ∘ (i, j, k))`. Per-voxel arrays are stored with i fastest,
 /// then j, then k (DICOM: i = column, j = row, k = slice).
 struct VoxelGrid {
-    std::array<int, 3> dims{0, 0, 0};                          ///< voxels along i, j, k
-    Eigen::Vector3d spacing_mm = Eigen::Vector3d::Ones();      ///< voxel pitch along i, j, k (mm)
-    Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();       ///< patient position of voxel (0,0,0)'s centre
-    Eigen::Matrix3d direction = Eigen::Matrix3d::Identity();   ///< columns: patient unit directions of i, j, k
+    std::array<int, 3> dims{0, 0, 0};                      ///< voxels along i, j, k
+    Eigen::Vector3d spacing_mm = Eigen::Vector3d::Ones();  ///< voxel pitch along i, j, k (mm)
+    Eigen::Vector3d origin_mm =
+        Eigen::Vector3d::Zero();  ///< patient position of voxel (0,0,0)'s centre
+    Eigen::Matrix3d direction =
+        Eigen::Matrix3d::Identity();  ///< columns: patient unit directions of i, j, k
 
     std::size_t num_voxels() const {
         return dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0
@@ -35,7 +37,8 @@ struct VoxelGrid {
     }
     /// Linear index of voxel (i, j, k). \pre contains(i, j, k).
     std::size_t index(int i, int j, int k) const {
-        return std::size_t(i) + std::size_t(dims[0]) * (std::size_t(j) + std::size_t(dims[1]) * std::size_t(k));
+        return std::size_t(i) +
+               std::size_t(dims[0]) * (std::size_t(j) + std::size_t(dims[1]) * std::size_t(k));
     }
     bool contains(int i, int j, int k) const {
         return i >= 0 && j >= 0 && k >= 0 && i < dims[0] && j < dims[1] && k < dims[2];
@@ -57,16 +60,19 @@ struct VoxelGrid {
 /// Checks a grid: dims > 0 and their product ≤ `max_voxels`, spacing finite and > 0, origin
 /// finite, direction finite with unit-length (±1e-3) columns and |det| > 0.1 (not degenerate).
 /// Errors: InvalidInput (naming the offending field and value).
-[[nodiscard]] Result<void> validate_grid(const VoxelGrid& grid, std::size_t max_voxels = kMaxVolumeVoxels);
+[[nodiscard]] Result<void> validate_grid(const VoxelGrid& grid,
+                                         std::size_t max_voxels = kMaxVolumeVoxels);
 
 /// A CT volume in Hounsfield units (int16), i fastest, then j, then k.
 struct Volume {
-    std::array<int, 3> dims{0, 0, 0};                          ///< voxels along i, j, k
-    Eigen::Vector3d spacing_mm = Eigen::Vector3d::Ones();      ///< voxel pitch along i, j, k (mm)
-    Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();       ///< patient coords of voxel (0,0,0)'s centre
-    Eigen::Matrix3d direction = Eigen::Matrix3d::Identity();   ///< columns: patient unit directions of i, j, k
-                                                               ///< (DICOM: IOP row, IOP column, slice step)
-    std::vector<std::int16_t> hu;                              ///< dims[0]·dims[1]·dims[2] values
+    std::array<int, 3> dims{0, 0, 0};                      ///< voxels along i, j, k
+    Eigen::Vector3d spacing_mm = Eigen::Vector3d::Ones();  ///< voxel pitch along i, j, k (mm)
+    Eigen::Vector3d origin_mm =
+        Eigen::Vector3d::Zero();  ///< patient coords of voxel (0,0,0)'s centre
+    Eigen::Matrix3d direction =
+        Eigen::Matrix3d::Identity();  ///< columns: patient unit directions of i, j, k
+                                      ///< (DICOM: IOP row, IOP column, slice step)
+    std::vector<std::int16_t> hu;     ///< dims[0]·dims[1]·dims[2] values
 
     /// The geometry without the samples.
     VoxelGrid grid() const { return VoxelGrid{dims, spacing_mm, origin_mm, direction}; }
@@ -76,8 +82,12 @@ struct Volume {
     /// \pre contains(i, j, k) and hu.size() == num_voxels().
     std::int16_t at(int i, int j, int k) const { return hu[index(i, j, k)]; }
     std::int16_t& at(int i, int j, int k) { return hu[index(i, j, k)]; }
-    Eigen::Vector3d voxel_to_patient(const Eigen::Vector3d& ijk) const { return grid().voxel_to_patient(ijk); }
-    Eigen::Vector3d patient_to_voxel(const Eigen::Vector3d& p) const { return grid().patient_to_voxel(p); }
+    Eigen::Vector3d voxel_to_patient(const Eigen::Vector3d& ijk) const {
+        return grid().voxel_to_patient(ijk);
+    }
+    Eigen::Vector3d patient_to_voxel(const Eigen::Vector3d& p) const {
+        return grid().patient_to_voxel(p);
+    }
 
     /// Trilinear interpolation of HU at patient position `p` (mm). Grid neighbours outside the
     /// volume count as `outside_hu`, so the value fades to it within one voxel of the border.
@@ -91,6 +101,7 @@ struct Volume {
                                          std::size_t max_voxels = kMaxVolumeVoxels);
 
 /// validate_grid plus hu.size() == dims product. Errors: InvalidInput.
-[[nodiscard]] Result<void> validate_volume(const Volume& volume, std::size_t max_voxels = kMaxVolumeVoxels);
+[[nodiscard]] Result<void> validate_volume(const Volume& volume,
+                                           std::size_t max_voxels = kMaxVolumeVoxels);
 
 }  // namespace crownprep::geo

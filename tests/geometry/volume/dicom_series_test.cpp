@@ -17,7 +17,8 @@ using namespace crownprep::fixtures;
 
 namespace {
 
-geo::Volume test_volume(const Eigen::Matrix3d& direction = Eigen::Matrix3d::Identity(), std::array<int, 3> dims = {7, 5, 6}) {
+geo::Volume test_volume(const Eigen::Matrix3d& direction = Eigen::Matrix3d::Identity(),
+                        std::array<int, 3> dims = {7, 5, 6}) {
     geo::VoxelGrid g;
     g.dims = dims;
     g.spacing_mm = Eigen::Vector3d(0.3, 0.45, 0.8);
@@ -74,7 +75,8 @@ TEST(DicomSeries, RoundTripIdentityIsExact) {
 
 TEST(DicomSeries, RoundTripRotatedDirection) {
     const auto tmp = temp_dir("dicom_rot");
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5236, Eigen::Vector3d(1, -2, 3).normalized()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(0.5236, Eigen::Vector3d(1, -2, 3).normalized()).toRotationMatrix();
     const geo::Volume v = test_volume(R);
     ASSERT_TRUE(geo::write_dicom_series(tmp / "s", v));
     auto r = geo::read_dicom_series(tmp / "s");
@@ -95,7 +97,8 @@ TEST(DicomSeries, SeededUidsGiveIdenticalFiles) {
     ASSERT_TRUE(geo::write_dicom_series(tmp / "c", v, o));
     const auto fa = files_in(tmp / "a"), fb = files_in(tmp / "b"), fc = files_in(tmp / "c");
     ASSERT_EQ(fa.size(), fb.size());
-    for (std::size_t t = 0; t < fa.size(); ++t) EXPECT_EQ(read_all(fa[t]), read_all(fb[t])) << fa[t];
+    for (std::size_t t = 0; t < fa.size(); ++t)
+        EXPECT_EQ(read_all(fa[t]), read_all(fb[t])) << fa[t];
     EXPECT_NE(read_all(fa[0]), read_all(fc[0]));
     auto scan = geo::scan_dicom_folder(tmp / "a");
     ASSERT_TRUE(scan);
@@ -157,7 +160,8 @@ TEST(DicomSeries, NonDicomFileIsSkippedAndCounted) {
     ASSERT_TRUE(r) << r.error().message;
     expect_same(v, *r);
     ASSERT_EQ(report.warnings.size(), 1u);
-    EXPECT_NE(report.warnings[0].find("2 file(s) that are not DICOM"), std::string::npos) << report.warnings[0];
+    EXPECT_NE(report.warnings[0].find("2 file(s) that are not DICOM"), std::string::npos)
+        << report.warnings[0];
     auto scan = geo::scan_dicom_folder(tmp / "s");
     ASSERT_TRUE(scan);
     EXPECT_EQ(scan->not_dicom.size(), 2u);
@@ -281,7 +285,8 @@ std::vector<fs::path> all_files(const fs::path& root) {
 
 TEST(DicomSeriesSharedData, HostileFilesNeverCrash) {
     const fs::path root = shared_data("");
-    if (!fs::exists(root / "pydicom_testfiles")) GTEST_SKIP() << "shared data not present: " << root;
+    if (!fs::exists(root / "pydicom_testfiles"))
+        GTEST_SKIP() << "shared data not present: " << root;
     const auto tmp = temp_dir("dicom_hostile");
     int n = 0;
     for (const char* sub : {"pydicom_testfiles", "dicom2nifti_series/failing", "dicom_numpy"}) {
@@ -289,23 +294,30 @@ TEST(DicomSeriesSharedData, HostileFilesNeverCrash) {
         std::vector<fs::path> dirs{root / sub};
         for (auto& e : fs::recursive_directory_iterator(root / sub))
             if (e.is_directory()) dirs.push_back(e.path());
-        for (const auto& d : dirs) std::cout << "  [dir]  " << fs::relative(d, root).string() << ": " << outcome(d) << "\n";
+        for (const auto& d : dirs)
+            std::cout << "  [dir]  " << fs::relative(d, root).string() << ": " << outcome(d)
+                      << "\n";
         // Every file on its own.
         for (const auto& f : all_files(root / sub)) {
             const fs::path one = tmp / std::to_string(n++);
             fs::create_directories(one);
             fs::copy_file(f, one / f.filename());
-            std::cout << "  [file] " << fs::relative(f, root).string() << ": " << outcome(one) << "\n";
+            std::cout << "  [file] " << fs::relative(f, root).string() << ": " << outcome(one)
+                      << "\n";
         }
     }
 }
 
 TEST(DicomSeriesSharedData, KnownBadSeriesAreRejected) {
     const fs::path root = shared_data("");
-    if (!fs::exists(root / "dicom2nifti_series")) GTEST_SKIP() << "shared data not present: " << root;
-    for (const char* sub : {"dicom2nifti_series/failing/sliceincrement/001", "dicom2nifti_series/failing/sliceincrement/002",
-                            "dicom2nifti_series/failing/notavolume/001", "dicom2nifti_series/failing/gantrytilting/001",
-                            "dicom2nifti_series/failing/sliceorientation/001", "dicom_numpy/dupe-positions_extracted"}) {
+    if (!fs::exists(root / "dicom2nifti_series"))
+        GTEST_SKIP() << "shared data not present: " << root;
+    for (const char* sub : {"dicom2nifti_series/failing/sliceincrement/001",
+                            "dicom2nifti_series/failing/sliceincrement/002",
+                            "dicom2nifti_series/failing/notavolume/001",
+                            "dicom2nifti_series/failing/gantrytilting/001",
+                            "dicom2nifti_series/failing/sliceorientation/001",
+                            "dicom_numpy/dupe-positions_extracted"}) {
         auto r = geo::read_dicom_series(root / sub);
         EXPECT_FALSE(r) << sub;
         if (!r) {
@@ -324,7 +336,8 @@ TEST(DicomSeriesSharedData, SingleSliceAndEnhancedMultiFrame) {
     ASSERT_TRUE(ct) << ct.error().message;
     EXPECT_EQ(ct->dims, (std::array<int, 3>{128, 128, 1}));
     fs::create_directories(tmp / "mf");
-    fs::copy_file(root / "from_pydicom-data" / "eCT_Supplemental.dcm", tmp / "mf" / "eCT_Supplemental.dcm");
+    fs::copy_file(root / "from_pydicom-data" / "eCT_Supplemental.dcm",
+                  tmp / "mf" / "eCT_Supplemental.dcm");
     auto mf = geo::read_dicom_series(tmp / "mf");
     ASSERT_TRUE(mf) << mf.error().message;
     EXPECT_EQ(mf->dims, (std::array<int, 3>{512, 512, 2}));
