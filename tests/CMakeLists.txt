@@ -60,4 +60,6 @@ if(CROWNPREP_BUILD_BENCHMARKS)
         endif()
         crownprep_set_warnings(${bench_name})
     endforeach()
+    # The DICOM benchmark times GDCM's plain gdcm::ImageReader loop beside our reader.
+    target_link_libraries(dicom_read_bench PRIVATE gdcmMSFF)
 endif()

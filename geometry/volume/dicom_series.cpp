@@ -37,6 +37,8 @@
 #include <mutex>
 #include <optional>
 #include <system_error>
+#include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -355,6 +357,36 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume,
 
 namespace {
 
+/// Worker threads for `options.threads` (0: all hardware threads) and `n` work items.
+int worker_count(int requested, std::size_t n) {
+    const int hw = int(std::max(1u, std::thread::hardware_concurrency()));
+    const int t = requested > 0 ? requested : hw;
+    return int(std::clamp<std::size_t>(std::size_t(t), 1, std::max<std::size_t>(n, 1)));
+}
+
+/// Runs `work(i, worker)` for i in [0, n) on `threads` threads (the calling thread is worker 0),
+/// handing out the indices in increasing order. `work` returns false for a failure at i; indices
+/// above the lowest failure so far are then skipped, but every index below it still runs, so the
+/// lowest failing index (returned; n when none failed) does not depend on the thread count.
+template <class Work>
+std::size_t run_in_order(std::size_t n, int threads, Work&& work) {
+    std::atomic<std::size_t> next{0}, first_failure{n};
+    auto loop = [&](int worker) {
+        for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+            if (i > first_failure.load()) continue;
+            if (work(i, worker)) continue;
+            std::size_t seen = first_failure.load();
+            while (i < seen && !first_failure.compare_exchange_weak(seen, i)) {
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(loop, t);
+    loop(0);
+    for (auto& th : pool) th.join();
+    return first_failure.load();
+}
+
 // =====================================================================================
 // [SECTION] header scan
 // =====================================================================================
@@ -424,7 +456,10 @@ std::optional<FileHeader> read_header(const fs::path& path, bool& is_image) {
     is_image = false;
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
-    if (!reader.ReadUpToTag(gdcm::Tag(0x7FE0, 0x0010))) return std::nullopt;
+    // Up to the pixel data, without reading its value (GDCM otherwise reads it whole: the scan
+    // then costs as much as decoding).
+    const gdcm::Tag pixel_data(0x7FE0, 0x0010);
+    if (!reader.ReadUpToTag(pixel_data, {pixel_data})) return std::nullopt;
     const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
     if (ds.IsEmpty()) return std::nullopt;
     gdcm::StringFilter sf;
@@ -530,23 +565,37 @@ Result<ScanResult> scan_folder(const fs::path& dir, const DicomReadOptions& opti
     if (!listed) return listed.error();
     std::sort(files.begin(), files.end());
 
+    // Headers are read in parallel into per-file slots, then sorted out in file order.
+    struct Slot {
+        std::optional<FileHeader> header;
+        bool is_image = false;
+    };
+    std::vector<Slot> slots(files.size());
+    std::atomic<std::size_t> done{0};
+    const int threads = worker_count(options.threads, files.size());
+    const std::size_t stopped_at =
+        run_in_order(files.size(), threads, [&](std::size_t n, int worker) {
+            if (progress.cancelled()) return false;
+            try {
+                slots[n].header = read_header(files[n], slots[n].is_image);
+            } catch (...) {
+                slots[n].header.reset();
+            }
+            const std::size_t finished = done.fetch_add(1) + 1;
+            if (worker == 0)
+                progress.report(0.3 * double(finished) / double(files.size()),
+                                "scanning DICOM headers");
+            return true;
+        });
+    if (stopped_at < files.size()) return Error{ErrorCode::Cancelled, "DICOM import cancelled"};
     ScanResult out;
     for (std::size_t n = 0; n < files.size(); ++n) {
-        if (progress.cancelled()) return Error{ErrorCode::Cancelled, "DICOM import cancelled"};
-        bool is_image = false;
-        std::optional<FileHeader> h;
-        try {
-            h = read_header(files[n], is_image);
-        } catch (...) {
-            h.reset();
-        }
-        if (!h)
+        if (!slots[n].header)
             out.scan.not_dicom.push_back(files[n]);
-        else if (!is_image)
+        else if (!slots[n].is_image)
             out.scan.not_image.push_back(files[n]);
         else
-            out.by_series[h->series_uid].push_back(std::move(*h));
-        progress.report(0.3 * double(n + 1) / double(files.size()), "scanning DICOM headers");
+            out.by_series[slots[n].header->series_uid].push_back(std::move(*slots[n].header));
     }
     for (const auto& [uid, list] : out.by_series) {
         DicomSeriesSummary s;
@@ -805,9 +854,73 @@ std::optional<std::uintmax_t> encoded_length(const gdcm::File& file) {
     return total;
 }
 
-/// Decodes one file into its frames' k slots of `hu`.
+/// Stored pixel value -> HU: masked to BitsStored (sign-extended when signed), then
+/// round(raw * slope + intercept), clamped to int16.
+struct PixelToHu {
+    int bits_stored = 0;  ///< 0: no masking (BitsStored fills the cell)
+    bool is_signed = false;
+    double slope = 1.0, intercept = 0.0;
+    /// Slope and intercept are (small) integers: exact integer arithmetic, no rounding needed.
+    bool integral = false;
+    std::int64_t islope = 1, iintercept = 0;
+
+    PixelToHu(int bits, bool sign, double s, double i)
+        : bits_stored(bits), is_signed(sign), slope(s), intercept(i) {
+        integral = s == std::trunc(s) && i == std::trunc(i) && std::abs(s) <= 65536.0 &&
+                   std::abs(i) <= 1e9;
+        if (integral) {
+            islope = std::int64_t(s);
+            iintercept = std::int64_t(i);
+        }
+    }
+    std::int16_t operator()(std::int64_t raw, std::size_t& clamped) const {
+        if (bits_stored > 0) {
+            raw &= (std::int64_t(1) << bits_stored) - 1;
+            if (is_signed && (raw >> (bits_stored - 1)) & 1) raw -= std::int64_t(1) << bits_stored;
+        }
+        double value = integral ? double(raw * islope + iintercept)
+                                : std::round(double(raw) * slope + intercept);
+        if (value < -32768.0) {
+            value = -32768.0;
+            ++clamped;
+        }
+        if (value > 32767.0) {
+            value = 32767.0;
+            ++clamped;
+        }
+        return static_cast<std::int16_t>(value);
+    }
+};
+
+/// Converts `n` stored values of type `Stored` at `src` into HU at `dst`. `src` may be `dst`
+/// itself when Stored is 16 bits wide (each value is read before its slot is written).
+template <class Stored>
+void convert_to_hu(const char* src, std::int16_t* dst, std::size_t n, const PixelToHu& c,
+                   std::size_t& clamped) {
+    if (c.bits_stored == 0 && c.integral) {  // the usual CT case: a tight integer loop
+        std::size_t out_of_range = 0;
+        for (std::size_t t = 0; t < n; ++t) {
+            Stored x;
+            std::memcpy(&x, src + sizeof(Stored) * t, sizeof(Stored));
+            const std::int64_t value = std::int64_t(x) * c.islope + c.iintercept;
+            const std::int64_t kept = std::clamp<std::int64_t>(value, -32768, 32767);
+            out_of_range += kept != value;
+            dst[t] = static_cast<std::int16_t>(kept);
+        }
+        clamped += out_of_range;
+        return;
+    }
+    for (std::size_t t = 0; t < n; ++t) {
+        Stored x;
+        std::memcpy(&x, src + sizeof(Stored) * t, sizeof(Stored));
+        dst[t] = c(std::int64_t(x), clamped);
+    }
+}
+
+/// Decodes one file into its frames' k slots of `hu`. `scratch` is the calling worker's buffer,
+/// reused from file to file (8- and 32-bit pixels, or frames that are not consecutive slices).
 Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame, Volume& v,
-                         std::size_t& clamped) {
+                         std::size_t& clamped, std::vector<char>& scratch) {
     gdcm::ImageReader reader;
     reader.SetFileName(h.path.c_str());
     if (!reader.Read())
@@ -871,8 +984,20 @@ Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame
         return Error{ErrorCode::InvalidInput,
                      name_of(h.path) + ": the file ends " + std::to_string(*need - h.file_size) +
                          " bytes before the end of its pixel data (truncated file?)"};
-    std::vector<char> buf(expected);
-    if (!img.GetBuffer(buf.data()))
+    // 16-bit pixels of consecutive slices decode straight into the volume (converted in place
+    // when they are not HU already); others go through the worker's scratch buffer.
+    bool consecutive = true;
+    for (unsigned f = 1; f < frames; ++f)
+        consecutive = consecutive && k_of_frame[f] == k_of_frame[0] + int(f);
+    const bool in_place = bytes == 2 && consecutive;
+    char* decoded = nullptr;
+    if (in_place) {
+        decoded = reinterpret_cast<char*>(v.hu.data() + plane * std::size_t(k_of_frame[0]));
+    } else {
+        if (scratch.size() < expected) scratch.resize(expected);
+        decoded = scratch.data();
+    }
+    if (!img.GetBuffer(decoded))
         return Error{ErrorCode::InvalidInput,
                      name_of(h.path) + ": pixel data cannot be decoded (truncated or corrupt?)"};
     const double slope = img.GetSlope(), intercept = img.GetIntercept();
@@ -880,62 +1005,34 @@ Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame
         return Error{ErrorCode::InvalidInput,
                      name_of(h.path) + ": RescaleSlope/Intercept not usable"};
     const int bits_stored = pf.GetBitsStored();
-    const bool is_signed = pf.GetPixelRepresentation() == 1;
-    const int cell_bits = bytes * 8;
-    const bool mask_bits = bits_stored > 0 && bits_stored < cell_bits;
-    const std::int64_t mask = mask_bits ? (std::int64_t(1) << bits_stored) - 1 : -1;
+    const bool mask_bits = bits_stored > 0 && bits_stored < bytes * 8;
+    const PixelToHu to_hu(mask_bits ? bits_stored : 0, pf.GetPixelRepresentation() == 1, slope,
+                          intercept);
+    if (in_place && st == gdcm::PixelFormat::INT16 && !mask_bits && slope == 1.0 &&
+        intercept == 0.0)
+        return {};  // stored values are HU (what our writer and most CBCT exporters write)
     for (unsigned f = 0; f < frames; ++f) {
         std::int16_t* dst = v.hu.data() + plane * std::size_t(k_of_frame[f]);
-        const char* src = buf.data() + plane * f * std::size_t(bytes);
-        for (std::size_t t = 0; t < plane; ++t) {
-            std::int64_t raw = 0;
-            switch (st) {
-                case gdcm::PixelFormat::UINT8:
-                    raw = reinterpret_cast<const std::uint8_t*>(src)[t];
-                    break;
-                case gdcm::PixelFormat::INT8:
-                    raw = reinterpret_cast<const std::int8_t*>(src)[t];
-                    break;
-                case gdcm::PixelFormat::UINT16: {
-                    std::uint16_t x;
-                    std::memcpy(&x, src + 2 * t, 2);
-                    raw = x;
-                    break;
-                }
-                case gdcm::PixelFormat::INT16: {
-                    std::int16_t x;
-                    std::memcpy(&x, src + 2 * t, 2);
-                    raw = x;
-                    break;
-                }
-                case gdcm::PixelFormat::UINT32: {
-                    std::uint32_t x;
-                    std::memcpy(&x, src + 4 * t, 4);
-                    raw = x;
-                    break;
-                }
-                default: {
-                    std::int32_t x;
-                    std::memcpy(&x, src + 4 * t, 4);
-                    raw = x;
-                    break;
-                }
-            }
-            if (mask_bits) {
-                raw &= mask;
-                if (is_signed && (raw >> (bits_stored - 1)) & 1)
-                    raw -= (std::int64_t(1) << bits_stored);
-            }
-            double value = std::round(double(raw) * slope + intercept);
-            if (value < -32768.0) {
-                value = -32768.0;
-                ++clamped;
-            }
-            if (value > 32767.0) {
-                value = 32767.0;
-                ++clamped;
-            }
-            dst[t] = static_cast<std::int16_t>(value);
+        const char* src = decoded + plane * f * std::size_t(bytes);
+        switch (st) {
+            case gdcm::PixelFormat::UINT8:
+                convert_to_hu<std::uint8_t>(src, dst, plane, to_hu, clamped);
+                break;
+            case gdcm::PixelFormat::INT8:
+                convert_to_hu<std::int8_t>(src, dst, plane, to_hu, clamped);
+                break;
+            case gdcm::PixelFormat::UINT16:
+                convert_to_hu<std::uint16_t>(src, dst, plane, to_hu, clamped);
+                break;
+            case gdcm::PixelFormat::INT16:
+                convert_to_hu<std::int16_t>(src, dst, plane, to_hu, clamped);
+                break;
+            case gdcm::PixelFormat::UINT32:
+                convert_to_hu<std::uint32_t>(src, dst, plane, to_hu, clamped);
+                break;
+            default:
+                convert_to_hu<std::int32_t>(src, dst, plane, to_hu, clamped);
+                break;
         }
     }
     return {};
@@ -993,12 +1090,22 @@ Result<Volume> read_dicom_series(const fs::path& dir, Report* report_out,
         k_of[fi].assign(std::size_t(files[fi].frames), 0);
     for (std::size_t k = 0; k < layout->frames.size(); ++k)
         k_of[layout->frames[k].file][std::size_t(layout->frames[k].frame)] = int(k);
-    std::size_t clamped = 0;
-    for (std::size_t fi = 0; fi < files.size(); ++fi) {
-        if (progress.cancelled()) return Error{ErrorCode::Cancelled, "DICOM import cancelled"};
+    // Files decode in parallel into disjoint slices; a failure reports the first bad file in
+    // file order, whatever the thread count.
+    const int threads = worker_count(options.threads, files.size());
+    std::vector<std::vector<char>> scratch(std::size_t(threads), std::vector<char>{});
+    std::vector<std::size_t> clamped_by(std::size_t(threads), 0);
+    std::vector<std::optional<Error>> failure(files.size());
+    std::atomic<std::size_t> done{0};
+    const std::size_t failed = run_in_order(files.size(), threads, [&](std::size_t fi, int worker) {
+        if (progress.cancelled()) {
+            failure[fi] = Error{ErrorCode::Cancelled, "DICOM import cancelled"};
+            return false;
+        }
         Result<void> ok;
         try {
-            ok = decode_file(files[fi], k_of[fi], v, clamped);
+            ok = decode_file(files[fi], k_of[fi], v, clamped_by[std::size_t(worker)],
+                             scratch[std::size_t(worker)]);
         } catch (const std::exception& e) {
             ok = Error{ErrorCode::InvalidInput,
                        name_of(files[fi].path) + ": GDCM failed: " + e.what()};
@@ -1006,9 +1113,18 @@ Result<Volume> read_dicom_series(const fs::path& dir, Report* report_out,
             ok = Error{ErrorCode::InvalidInput,
                        name_of(files[fi].path) + ": GDCM failed while decoding"};
         }
-        if (!ok) return ok.error();
-        progress.report(0.3 + 0.7 * double(fi + 1) / double(files.size()), "decoding DICOM");
-    }
+        if (!ok) {
+            failure[fi] = ok.error();
+            return false;
+        }
+        const std::size_t finished = done.fetch_add(1) + 1;
+        if (worker == 0)
+            progress.report(0.3 + 0.7 * double(finished) / double(files.size()), "decoding DICOM");
+        return true;
+    });
+    if (failed < files.size()) return *failure[failed];
+    std::size_t clamped = 0;
+    for (std::size_t c : clamped_by) clamped += c;
     if (clamped)
         report.warn(std::to_string(clamped) + " voxel(s) outside the int16 HU range were clamped");
     return v;

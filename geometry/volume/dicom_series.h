@@ -55,6 +55,9 @@ struct DicomReadOptions {
     /// Largest allowed deviation of one slice step from the mean step, relative to the mean. A
     /// missing slice (a step twice the others) or uneven steps exceed it: InvalidInput.
     double max_spacing_deviation = 0.01;
+    /// Threads that read headers and decode slices (0: all hardware threads, 1: the calling
+    /// thread only). The result does not depend on it.
+    int threads = 0;
 };
 
 /// One series found in a folder.

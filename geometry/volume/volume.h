@@ -13,6 +13,7 @@
 
 #include "geometry/core/mesh.h"
 #include "geometry/core/result.h"
+#include "geometry/volume/voxel_buffer.h"
 
 namespace crownprep::geo {
 
@@ -72,7 +73,7 @@ struct Volume {
     Eigen::Matrix3d direction =
         Eigen::Matrix3d::Identity();  ///< columns: patient unit directions of i, j, k
                                       ///< (DICOM: IOP row, IOP column, slice step)
-    std::vector<std::int16_t> hu;     ///< dims[0]·dims[1]·dims[2] values
+    VoxelBuffer hu;                   ///< dims[0]·dims[1]·dims[2] values
 
     /// The geometry without the samples.
     VoxelGrid grid() const { return VoxelGrid{dims, spacing_mm, origin_mm, direction}; }

@@ -221,6 +221,34 @@ TEST(DicomSeries, VoxelLimitIsEnforced) {
     EXPECT_NE(r.error().message.find("exceeds"), std::string::npos);
 }
 
+TEST(DicomSeries, ThreadCountChangesNeitherTheVolumeNorTheError) {
+    const auto tmp = temp_dir("dicom_threads");
+    const geo::Volume v = test_volume(Eigen::Matrix3d::Identity(), {9, 7, 24});
+    ASSERT_TRUE(geo::write_dicom_series(tmp / "s", v));
+    for (int threads : {1, 2, 5, 0}) {
+        geo::DicomReadOptions o;
+        o.threads = threads;
+        auto r = geo::read_dicom_series(tmp / "s", nullptr, o);
+        ASSERT_TRUE(r) << "threads " << threads << ": " << r.error().message;
+        expect_same(v, *r);
+    }
+    // Two slices cut short: every thread count names the first of them in file order.
+    for (const char* name : {"slice_0009.dcm", "slice_0017.dcm"}) {
+        const fs::path f = tmp / "s" / name;
+        fs::resize_file(f, fs::file_size(f) - 40);
+    }
+    for (int threads : {1, 2, 5}) {
+        geo::DicomReadOptions o;
+        o.threads = threads;
+        auto r = geo::read_dicom_series(tmp / "s", nullptr, o);
+        ASSERT_FALSE(r) << "threads " << threads;
+        EXPECT_NE(r.error().message.find("slice_0009.dcm"), std::string::npos)
+            << threads << ": " << r.error().message;
+        EXPECT_NE(r.error().message.find("truncated"), std::string::npos)
+            << threads << ": " << r.error().message;
+    }
+}
+
 TEST(DicomSeries, TimingOneMillionVoxels) {
     const auto tmp = temp_dir("dicom_timing");
     const geo::Volume v = test_volume(Eigen::Matrix3d::Identity(), {100, 100, 100});
