@@ -18,11 +18,11 @@ namespace crownprep::geo {
 
 struct IcpTarget::Impl {
     KdTree tree;
-    std::vector<Eigen::Vector3d> normals;          // per fixed point (may be empty)
-    std::optional<TriangleBvh> bvh;                // when exact closest points were asked for
-    std::vector<Eigen::Vector3d> triangle_normals; // per BVH triangle
-    std::vector<char> boundary_vertex;             // per fixed point (empty for a cloud)
-    std::vector<char> boundary_triangle;           // per BVH triangle
+    std::vector<Eigen::Vector3d> normals;           // per fixed point (may be empty)
+    std::optional<TriangleBvh> bvh;                 // when exact closest points were asked for
+    std::vector<Eigen::Vector3d> triangle_normals;  // per BVH triangle
+    std::vector<char> boundary_vertex;              // per fixed point (empty for a cloud)
+    std::vector<char> boundary_triangle;            // per BVH triangle
 };
 
 IcpTarget::IcpTarget() : impl_(std::make_unique<Impl>()) {}
@@ -36,7 +36,8 @@ namespace {
 // writes only its own slot, so the result is independent of the thread count.
 template <class Body>
 void parallel_for(std::size_t n, int threads, const Body& body) {
-    unsigned hw = threads > 0 ? static_cast<unsigned>(threads) : std::max(1u, std::thread::hardware_concurrency());
+    unsigned hw = threads > 0 ? static_cast<unsigned>(threads)
+                              : std::max(1u, std::thread::hardware_concurrency());
     hw = std::min<unsigned>(hw, 16);
     if (n < 4096 || hw <= 1) {
         body(std::size_t{0}, n);
@@ -54,22 +55,28 @@ void parallel_for(std::size_t n, int threads, const Body& body) {
 
 bool all_finite(const std::vector<Eigen::Vector3d>& v, std::size_t* bad) {
     for (std::size_t i = 0; i < v.size(); ++i)
-        if (!v[i].allFinite()) { *bad = i; return false; }
+        if (!v[i].allFinite()) {
+            *bad = i;
+            return false;
+        }
     return true;
 }
 
 // The rigid motion x -> R(ω)(x - c) + c + t, with R(ω) the exact rotation by |ω| about ω/|ω|.
-Eigen::Isometry3d step_transform(const Eigen::Vector3d& omega, const Eigen::Vector3d& t, const Eigen::Vector3d& c) {
+Eigen::Isometry3d step_transform(const Eigen::Vector3d& omega, const Eigen::Vector3d& t,
+                                 const Eigen::Vector3d& c) {
     const double angle = omega.norm();
-    const Eigen::Matrix3d R = angle > 0.0 ? Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix()
-                                          : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d R = angle > 0.0
+                                  ? Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix()
+                                  : Eigen::Matrix3d::Identity();
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = R;
     T.translation() = c + t - R * c;
     return T;
 }
 
-// Removes accumulated round-off from a composed rotation (nearest rotation via polar decomposition).
+// Removes accumulated round-off from a composed rotation (nearest rotation via polar
+// decomposition).
 void reorthonormalise(Eigen::Isometry3d& T) {
     Eigen::Quaterniond q(T.linear());
     q.normalize();
@@ -79,13 +86,17 @@ void reorthonormalise(Eigen::Isometry3d& T) {
 }  // namespace
 
 Result<IcpTarget> IcpTarget::create(const TriMesh& fixed, bool exact_closest_point) {
-    if (fixed.n_vertices() == 0) return make_error(ErrorCode::InvalidInput, "fixed mesh is empty; load the fixed surface first");
+    if (fixed.n_vertices() == 0)
+        return make_error(ErrorCode::InvalidInput,
+                          "fixed mesh is empty; load the fixed surface first");
     MeshArrays a = handle_indexed_arrays(fixed);
     std::size_t bad = 0;
     if (!all_finite(a.positions, &bad))
-        return make_error(ErrorCode::InvalidInput, "fixed mesh vertex " + std::to_string(bad) + " is not finite");
+        return make_error(ErrorCode::InvalidInput,
+                          "fixed mesh vertex " + std::to_string(bad) + " is not finite");
     if (exact_closest_point && a.triangles.empty())
-        return make_error(ErrorCode::InvalidInput, "fixed mesh has no faces; exact closest points need triangles");
+        return make_error(ErrorCode::InvalidInput,
+                          "fixed mesh has no faces; exact closest points need triangles");
     IcpTarget target;
     target.impl_->normals = area_weighted_vertex_normals(a.positions, a.triangles);
     auto& bv = target.impl_->boundary_vertex;
@@ -94,21 +105,25 @@ Result<IcpTarget> IcpTarget::create(const TriMesh& fixed, bool exact_closest_poi
         if (fixed.is_boundary(v)) bv[static_cast<std::size_t>(v.idx())] = 1;
     if (exact_closest_point) {
         target.impl_->triangle_normals = triangle_normals(a.positions, a.triangles);
-        for (const auto& t : a.triangles) target.impl_->boundary_triangle.push_back(bv[t[0]] || bv[t[1]] || bv[t[2]]);
+        for (const auto& t : a.triangles)
+            target.impl_->boundary_triangle.push_back(bv[t[0]] || bv[t[1]] || bv[t[2]]);
         target.impl_->bvh.emplace(a);
     }
     target.impl_->tree = KdTree(std::move(a.positions));
     return target;
 }
 
-Result<IcpTarget> IcpTarget::create(std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals) {
+Result<IcpTarget> IcpTarget::create(std::vector<Eigen::Vector3d> points,
+                                    std::vector<Eigen::Vector3d> normals) {
     if (points.empty()) return make_error(ErrorCode::InvalidInput, "fixed point cloud is empty");
     if (!normals.empty() && normals.size() != points.size())
-        return make_error(ErrorCode::InvalidInput, "fixed cloud has " + std::to_string(points.size()) + " points but " +
-                                                       std::to_string(normals.size()) + " normals");
+        return make_error(ErrorCode::InvalidInput,
+                          "fixed cloud has " + std::to_string(points.size()) + " points but " +
+                              std::to_string(normals.size()) + " normals");
     std::size_t bad = 0;
     if (!all_finite(points, &bad) || !all_finite(normals, &bad))
-        return make_error(ErrorCode::InvalidInput, "fixed point or normal " + std::to_string(bad) + " is not finite");
+        return make_error(ErrorCode::InvalidInput,
+                          "fixed point or normal " + std::to_string(bad) + " is not finite");
     IcpTarget target;
     target.impl_->normals = std::move(normals);
     target.impl_->tree = KdTree(std::move(points));
@@ -116,16 +131,20 @@ Result<IcpTarget> IcpTarget::create(std::vector<Eigen::Vector3d> points, std::ve
 }
 
 Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_points,
-                                   const std::vector<Eigen::Vector3d>& moving_normals, const Eigen::Isometry3d& initial,
-                                   const IcpOptions& opt, const Progress& progress) const {
+                                   const std::vector<Eigen::Vector3d>& moving_normals,
+                                   const Eigen::Isometry3d& initial, const IcpOptions& opt,
+                                   const Progress& progress) const {
     // ---- checks -----------------------------------------------------------------------------
-    if (moving_points.empty()) return make_error(ErrorCode::InvalidInput, "moving surface has no points");
+    if (moving_points.empty())
+        return make_error(ErrorCode::InvalidInput, "moving surface has no points");
     if (!moving_normals.empty() && moving_normals.size() != moving_points.size())
-        return make_error(ErrorCode::InvalidInput, "moving has " + std::to_string(moving_points.size()) +
-                                                       " points but " + std::to_string(moving_normals.size()) + " normals");
+        return make_error(ErrorCode::InvalidInput,
+                          "moving has " + std::to_string(moving_points.size()) + " points but " +
+                              std::to_string(moving_normals.size()) + " normals");
     std::size_t bad = 0;
     if (!all_finite(moving_points, &bad))
-        return make_error(ErrorCode::InvalidInput, "moving point " + std::to_string(bad) + " is not finite");
+        return make_error(ErrorCode::InvalidInput,
+                          "moving point " + std::to_string(bad) + " is not finite");
     if (!initial.matrix().allFinite())
         return make_error(ErrorCode::InvalidInput, "initial transform is not finite");
     if (opt.max_iterations < 1 || opt.sample_stride < 1 || !(opt.max_pair_distance_mm > 0.0) ||
@@ -135,13 +154,16 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
                           "max_pair_distance_mm > 0, 0 < trim_fraction <= 1, adaptive_sigma >= 0");
     const bool plane = opt.metric == IcpMetric::PointToPlane;
     if (opt.exact_closest_point && !impl_->bvh)
-        return make_error(ErrorCode::InvalidInput, "exact_closest_point needs a target built from a mesh with it");
+        return make_error(ErrorCode::InvalidInput,
+                          "exact_closest_point needs a target built from a mesh with it");
     if (plane && !opt.exact_closest_point && impl_->normals.empty())
-        return make_error(ErrorCode::InvalidInput, "point-to-plane ICP needs fixed normals; use point-to-point");
+        return make_error(ErrorCode::InvalidInput,
+                          "point-to-plane ICP needs fixed normals; use point-to-point");
 
     // ---- deterministic subsample ----------------------------------------------------------------
     std::vector<Eigen::Vector3d> src, src_n;
-    for (std::size_t i = 0; i < moving_points.size(); i += static_cast<std::size_t>(opt.sample_stride)) {
+    for (std::size_t i = 0; i < moving_points.size();
+         i += static_cast<std::size_t>(opt.sample_stride)) {
         src.push_back(moving_points[i]);
         if (!moving_normals.empty()) src_n.push_back(moving_normals[i]);
     }
@@ -154,7 +176,8 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
     std::vector<Eigen::Vector3d> p(m), q(m), qn(m);
     std::vector<double> d2(m);
     std::vector<char> ok(m), ok_flipped(m);
-    double normal_sign = 1.0;  // -1 when the two meshes are oriented oppositely (decided at iteration 1)
+    double normal_sign =
+        1.0;  // -1 when the two meshes are oriented oppositely (decided at iteration 1)
     std::vector<std::uint32_t> accepted;
     accepted.reserve(m);
     std::vector<std::pair<double, std::uint32_t>> keyed;
@@ -186,7 +209,8 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
                 } else {
                     const KdNeighbor nb = impl_->tree.nearest(p[i]);
                     q[i] = impl_->tree.points()[nb.index];
-                    qn[i] = impl_->normals.empty() ? Eigen::Vector3d::Zero() : impl_->normals[nb.index];
+                    qn[i] =
+                        impl_->normals.empty() ? Eigen::Vector3d::Zero() : impl_->normals[nb.index];
                     d2[i] = nb.distance_sq;
                     on_boundary = reject_boundary && impl_->boundary_vertex[nb.index];
                 }
@@ -213,32 +237,40 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
         accepted.clear();
         double ss = 0.0;
         for (std::size_t i = 0; i < m; ++i)
-            if (ok[i]) { accepted.push_back(static_cast<std::uint32_t>(i)); ss += d2[i]; }
+            if (ok[i]) {
+                accepted.push_back(static_cast<std::uint32_t>(i));
+                ss += d2[i];
+            }
         if (opt.adaptive_sigma > 0.0 && !accepted.empty()) {
             const double rms = std::sqrt(ss / static_cast<double>(accepted.size()));
             const double lim2 = std::pow(opt.adaptive_sigma * rms, 2);
             std::size_t k = 0;
-            for (auto i : accepted) if (d2[i] <= lim2) accepted[k++] = i;
+            for (auto i : accepted)
+                if (d2[i] <= lim2) accepted[k++] = i;
             accepted.resize(k);
         }
         if (opt.trim_fraction < 1.0 && !accepted.empty()) {
             const auto keep = std::max<std::size_t>(
-                1, static_cast<std::size_t>(std::llround(opt.trim_fraction * static_cast<double>(accepted.size()))));
+                1, static_cast<std::size_t>(
+                       std::llround(opt.trim_fraction * static_cast<double>(accepted.size()))));
             if (keep < accepted.size()) {
                 keyed.clear();
                 for (auto i : accepted) keyed.emplace_back(d2[i], i);
-                std::nth_element(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(keep), keyed.end());
+                std::nth_element(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(keep),
+                                 keyed.end());
                 keyed.resize(keep);
-                std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+                std::sort(keyed.begin(), keyed.end(),
+                          [](const auto& a, const auto& b) { return a.second < b.second; });
                 accepted.clear();
                 for (const auto& kv : keyed) accepted.push_back(kv.second);
             }
         }
         if (accepted.size() < 6)
-            return make_error(ErrorCode::SolverFailed,
-                              "ICP found only " + std::to_string(accepted.size()) + " point pairs within " +
-                                  std::to_string(opt.max_pair_distance_mm) +
-                                  " mm; improve the initial alignment (landmarks) or raise max_pair_distance_mm");
+            return make_error(
+                ErrorCode::SolverFailed,
+                "ICP found only " + std::to_string(accepted.size()) + " point pairs within " +
+                    std::to_string(opt.max_pair_distance_mm) +
+                    " mm; improve the initial alignment (landmarks) or raise max_pair_distance_mm");
         ss = 0.0;
         for (auto i : accepted) ss += d2[i];
         const double rms = std::sqrt(ss / static_cast<double>(accepted.size()));
@@ -268,13 +300,17 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
             Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
             const Eigen::Matrix<double, 6, 1> x = ldlt.solve(rhs);
             if (ldlt.info() != Eigen::Success || !x.allFinite())
-                return make_error(ErrorCode::SolverFailed, "ICP point-to-plane step failed (degenerate pairs)");
+                return make_error(ErrorCode::SolverFailed,
+                                  "ICP point-to-plane step failed (degenerate pairs)");
             step = step_transform(x.head<3>(), x.tail<3>(), c);
         } else {
             std::vector<Eigen::Vector3d> a, b;
             a.reserve(accepted.size());
             b.reserve(accepted.size());
-            for (auto i : accepted) { a.push_back(p[i]); b.push_back(q[i]); }
+            for (auto i : accepted) {
+                a.push_back(p[i]);
+                b.push_back(q[i]);
+            }
             step = fit_rigid_transform(a, b);
         }
         T = step * T;
@@ -287,9 +323,11 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
         const double step_rot = rotation_angle_between(Eigen::Isometry3d::Identity(), step);
         // translation of the step at the pairs' centroid: |step(c) - c|
         const double step_trans = (step * c - c).norm();
-        const bool small_step = step_rot < opt.tolerance_rotation_rad && step_trans < opt.tolerance_translation_mm;
-        const bool flat_rms = accepted.size() == prev_pairs &&
-                              std::abs(prev_rms - rms) <= opt.tolerance_relative_rms * std::max(rms, 1e-12);
+        const bool small_step =
+            step_rot < opt.tolerance_rotation_rad && step_trans < opt.tolerance_translation_mm;
+        const bool flat_rms =
+            accepted.size() == prev_pairs &&
+            std::abs(prev_rms - rms) <= opt.tolerance_relative_rms * std::max(rms, 1e-12);
         if (small_step || flat_rms) {
             res.converged = true;
             break;
@@ -301,9 +339,11 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
     return res;
 }
 
-Result<IcpResult> align_icp(const TriMesh& moving, const TriMesh& fixed, const Eigen::Isometry3d& initial,
-                            const IcpOptions& options, const Progress& progress) {
-    if (moving.n_vertices() == 0) return make_error(ErrorCode::InvalidInput, "moving mesh is empty; load it first");
+Result<IcpResult> align_icp(const TriMesh& moving, const TriMesh& fixed,
+                            const Eigen::Isometry3d& initial, const IcpOptions& options,
+                            const Progress& progress) {
+    if (moving.n_vertices() == 0)
+        return make_error(ErrorCode::InvalidInput, "moving mesh is empty; load it first");
     auto target = IcpTarget::create(fixed, options.exact_closest_point);
     if (!target) return target.error();
     const MeshArrays a = handle_indexed_arrays(moving);

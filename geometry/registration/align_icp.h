@@ -17,7 +17,8 @@
 namespace crownprep::geo {
 
 enum class IcpMetric {
-    PointToPlane,  ///< minimise the distance along the fixed surface's normal (fast, exact on smooth surfaces)
+    PointToPlane,  ///< minimise the distance along the fixed surface's normal (fast, exact on
+                   ///< smooth surfaces)
     PointToPoint,  ///< minimise the Euclidean pair distance (closed-form Kabsch step)
 };
 
@@ -64,23 +65,25 @@ struct IcpOptions {
 };
 
 struct IcpResult {
-    Eigen::Isometry3d moving_to_fixed = Eigen::Isometry3d::Identity();  ///< maps moving into fixed, mm
-    double rms_mm = 0.0;       ///< RMS pair distance at the start of the last iteration, mm
-    int iterations = 0;        ///< steps taken
-    double overlap = 0.0;      ///< accepted pairs / sampled moving points, at the last iteration
-    std::size_t pairs = 0;     ///< accepted pairs at the last iteration
-    std::size_t samples = 0;   ///< moving points used
-    bool converged = false;    ///< false: stopped at max_iterations
+    Eigen::Isometry3d moving_to_fixed =
+        Eigen::Isometry3d::Identity();  ///< maps moving into fixed, mm
+    double rms_mm = 0.0;      ///< RMS pair distance at the start of the last iteration, mm
+    int iterations = 0;       ///< steps taken
+    double overlap = 0.0;     ///< accepted pairs / sampled moving points, at the last iteration
+    std::size_t pairs = 0;    ///< accepted pairs at the last iteration
+    std::size_t samples = 0;  ///< moving points used
+    bool converged = false;   ///< false: stopped at max_iterations
     std::vector<Eigen::Isometry3d> history;  ///< initial, then after each iteration (if recorded)
 };
 
 /// Precomputed fixed side of ICP (kd-tree over the fixed vertices, their normals, and a BVH when
 /// exact closest points are asked for): build once, align many moving shapes or restart often.
 class IcpTarget {
-public:
+  public:
     /// From a mesh: vertices + area-weighted vertex normals (+ a BVH if `exact_closest_point`).
     /// Errors: InvalidInput (no vertices, non-finite coordinates).
-    [[nodiscard]] static Result<IcpTarget> create(const TriMesh& fixed, bool exact_closest_point = false);
+    [[nodiscard]] static Result<IcpTarget> create(const TriMesh& fixed,
+                                                  bool exact_closest_point = false);
     /// From a point cloud: #P points (mm) and #P unit normals (normals may be empty only for
     /// point-to-point). Errors: InvalidInput (empty, size mismatch, non-finite).
     [[nodiscard]] static Result<IcpTarget> create(std::vector<Eigen::Vector3d> points,
@@ -93,14 +96,15 @@ public:
     /// 6 pairs survive rejection: start closer, raise max_pair_distance_mm), Cancelled.
     [[nodiscard]] Result<IcpResult> align(const std::vector<Eigen::Vector3d>& moving_points,
                                           const std::vector<Eigen::Vector3d>& moving_normals,
-                                          const Eigen::Isometry3d& initial, const IcpOptions& options = {},
+                                          const Eigen::Isometry3d& initial,
+                                          const IcpOptions& options = {},
                                           const Progress& progress = {}) const;
 
     IcpTarget(IcpTarget&&) noexcept;
     IcpTarget& operator=(IcpTarget&&) noexcept;
     ~IcpTarget();
 
-private:
+  private:
     IcpTarget();
     struct Impl;
     std::unique_ptr<Impl> impl_;
@@ -112,7 +116,8 @@ private:
 /// \param fixed  the surface to match, mm
 /// Errors: as IcpTarget::create and IcpTarget::align.
 [[nodiscard]] Result<IcpResult> align_icp(const TriMesh& moving, const TriMesh& fixed,
-                                          const Eigen::Isometry3d& initial, const IcpOptions& options = {},
+                                          const Eigen::Isometry3d& initial,
+                                          const IcpOptions& options = {},
                                           const Progress& progress = {});
 
 }  // namespace crownprep::geo

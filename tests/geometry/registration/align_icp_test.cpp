@@ -21,7 +21,8 @@ Pair make_pair(bool top_half_only) {
     const geo::TriMesh shape = ts::bumpy_sphere(4, 5.0);
     p.truth = ts::peer_motion(Vector3d(0.2, -0.1, 0.3));
     p.moving = ts::transformed(shape, p.truth.inverse());
-    p.fixed = top_half_only ? ts::keep_faces(shape, [](const Vector3d& x) { return x.z() > 0.0; }) : shape;
+    p.fixed = top_half_only ? ts::keep_faces(shape, [](const Vector3d& x) { return x.z() > 0.0; })
+                            : shape;
     return p;
 }
 
@@ -33,8 +34,10 @@ TEST(AlignIcp, PointToPlaneRecoversKnownMotion) {
     ASSERT_TRUE(r) << r.error().message;
     const double rot = ts::rotation_error_deg(r->moving_to_fixed, p.truth);
     const double tr = ts::translation_error_mm(r->moving_to_fixed, p.truth);
-    std::printf("[ icp p2plane ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap %.3f\n",
-                r->iterations, r->rms_mm, rot, tr, r->overlap);
+    std::printf(
+        "[ icp p2plane ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap "
+        "%.3f\n",
+        r->iterations, r->rms_mm, rot, tr, r->overlap);
     EXPECT_LT(rot, 0.01);
     EXPECT_LT(tr, 0.001);
     EXPECT_TRUE(r->converged);
@@ -57,8 +60,8 @@ TEST(AlignIcp, PointToPointRecoversKnownMotion) {
     ASSERT_TRUE(r) << r.error().message;
     const double rot = ts::rotation_error_deg(r->moving_to_fixed, p.truth);
     const double tr = ts::translation_error_mm(r->moving_to_fixed, p.truth);
-    std::printf("[ icp p2point ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm\n", r->iterations,
-                r->rms_mm, rot, tr);
+    std::printf("[ icp p2point ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm\n",
+                r->iterations, r->rms_mm, rot, tr);
     EXPECT_LT(rot, 0.01);
     EXPECT_LT(tr, 0.001);
 }
@@ -82,8 +85,10 @@ TEST(AlignIcp, TrimmingHandlesPartialOverlap) {
     ASSERT_TRUE(r) << r.error().message;
     const double rot = ts::rotation_error_deg(r->moving_to_fixed, p.truth);
     const double tr = ts::translation_error_mm(r->moving_to_fixed, p.truth);
-    std::printf("[ icp trimmed ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap %.3f\n",
-                r->iterations, r->rms_mm, rot, tr, r->overlap);
+    std::printf(
+        "[ icp trimmed ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap "
+        "%.3f\n",
+        r->iterations, r->rms_mm, rot, tr, r->overlap);
     EXPECT_LT(rot, 0.01);
     EXPECT_LT(tr, 0.001);
     EXPECT_LT(r->overlap, 0.5);
@@ -103,7 +108,8 @@ TEST(AlignIcp, DeterministicAndThreadIndependent) {
     EXPECT_EQ(a->moving_to_fixed.matrix(), c->moving_to_fixed.matrix());
     EXPECT_EQ(a->iterations, b->iterations);
     ASSERT_EQ(a->history.size(), b->history.size());
-    for (std::size_t i = 0; i < a->history.size(); ++i) EXPECT_EQ(a->history[i].matrix(), b->history[i].matrix());
+    for (std::size_t i = 0; i < a->history.size(); ++i)
+        EXPECT_EQ(a->history[i].matrix(), b->history[i].matrix());
 }
 
 TEST(AlignIcp, CallbackSeesEveryIteration) {
@@ -137,7 +143,8 @@ TEST(AlignIcp, BadInput) {
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, geo::ErrorCode::SolverFailed);
     // one triangle: no crash
-    r = geo::align_icp(crownprep::fixtures::tetrahedron(), crownprep::fixtures::tetrahedron(), Isometry3d::Identity());
+    r = geo::align_icp(crownprep::fixtures::tetrahedron(), crownprep::fixtures::tetrahedron(),
+                       Isometry3d::Identity());
     EXPECT_FALSE(r);
 }
 

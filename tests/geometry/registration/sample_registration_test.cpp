@@ -21,10 +21,10 @@ namespace {
 
 struct SampleCase {
     geo::MolarAnatomy anatomy;
-    geo::TriMesh scan_crown;     // scan faces on the tooth (gingiva and neighbours removed)
-    Isometry3d scan_to_ct;       // the truth: CT frame = scan_to_ct · scan frame
-    geo::TriMesh ct_exact;       // the true tooth in the CT frame
-    geo::TriMesh ct_coarse;      // ... smoothly perturbed by up to 0.1 mm along its normals
+    geo::TriMesh scan_crown;  // scan faces on the tooth (gingiva and neighbours removed)
+    Isometry3d scan_to_ct;    // the truth: CT frame = scan_to_ct · scan frame
+    geo::TriMesh ct_exact;    // the true tooth in the CT frame
+    geo::TriMesh ct_coarse;   // ... smoothly perturbed by up to 0.1 mm along its normals
     std::vector<Vector3d> ct_picks, scan_picks;
 };
 
@@ -54,7 +54,10 @@ const SampleCase& sample() {
             std::array<std::uint32_t, 3> nt{};
             for (std::size_t k = 0; k < 3; ++k) {
                 int& r = remap[t[k]];
-                if (r < 0) { r = static_cast<int>(crown.positions.size()); crown.positions.push_back(sa.positions[t[k]]); }
+                if (r < 0) {
+                    r = static_cast<int>(crown.positions.size());
+                    crown.positions.push_back(sa.positions[t[k]]);
+                }
                 nt[k] = static_cast<std::uint32_t>(r);
             }
             crown.triangles.push_back(nt);
@@ -65,7 +68,8 @@ const SampleCase& sample() {
         s.scan_crown.update_normals();
 
         s.scan_to_ct = Isometry3d::Identity();
-        s.scan_to_ct.linear() = Eigen::AngleAxisd(0.6, Vector3d(0.2, 1.0, -0.3).normalized()).toRotationMatrix();
+        s.scan_to_ct.linear() =
+            Eigen::AngleAxisd(0.6, Vector3d(0.2, 1.0, -0.3).normalized()).toRotationMatrix();
         s.scan_to_ct.translation() = Vector3d(41.5, -17.25, 88.0);
         s.ct_exact = ts::transformed(s.anatomy.tooth, s.scan_to_ct);
         // "CT" error: a smooth field of up to 0.1 mm along the normals (wavelengths of 4-8 mm)
@@ -74,18 +78,23 @@ const SampleCase& sample() {
         for (auto v : s.ct_coarse.vertices()) {
             const Vector3d p = geo::to_eigen(s.ct_coarse.point(v));
             const Vector3d n = geo::to_eigen(s.ct_coarse.normal(v));
-            const double f = 0.1 * std::sin(0.9 * p.x() + 0.3) * std::cos(0.8 * p.y() - 0.2) * std::cos(1.1 * p.z() + 0.7);
+            const double f = 0.1 * std::sin(0.9 * p.x() + 0.3) * std::cos(0.8 * p.y() - 0.2) *
+                             std::cos(1.1 * p.z() + 0.7);
             s.ct_coarse.set_point(v, geo::to_point(p + f * n));
         }
         s.ct_coarse = ts::transformed(s.ct_coarse, s.scan_to_ct);
         // picks: ground-truth cusp tips; the CT ones off by up to 0.5 mm
-        const Vector3d err[4] = {{0.3, -0.2, 0.1}, {-0.25, 0.3, -0.2}, {0.1, 0.2, 0.35}, {-0.3, -0.3, 0.2}};
+        const Vector3d err[4] = {
+            {0.3, -0.2, 0.1}, {-0.25, 0.3, -0.2}, {0.1, 0.2, 0.35}, {-0.3, -0.3, 0.2}};
         for (int i = 0; i < 4; ++i) {
             s.scan_picks.push_back(s.anatomy.landmarks[static_cast<std::size_t>(i)]);
-            s.ct_picks.push_back(s.scan_to_ct * s.anatomy.landmarks[static_cast<std::size_t>(i)] + err[i]);  // |err| < 0.47 mm
+            s.ct_picks.push_back(s.scan_to_ct * s.anatomy.landmarks[static_cast<std::size_t>(i)] +
+                                 err[i]);  // |err| < 0.47 mm
         }
-        std::printf("[ sample ] tooth %zu vertices, scan crown %zu vertices / %zu faces; setup %.1f s\n",
-                    s.anatomy.tooth.n_vertices(), s.scan_crown.n_vertices(), s.scan_crown.n_faces(), secs_since(t0));
+        std::printf(
+            "[ sample ] tooth %zu vertices, scan crown %zu vertices / %zu faces; setup %.1f s\n",
+            s.anatomy.tooth.n_vertices(), s.scan_crown.n_vertices(), s.scan_crown.n_faces(),
+            secs_since(t0));
         return s;
     }();
     return c;
@@ -110,7 +119,8 @@ TEST(SampleRegistration, LandmarksThenIcpRecoverTheCtToScanMotion) {
     auto initial = geo::align_landmarks(s.ct_picks, s.scan_picks, &lm);
     ASSERT_TRUE(initial) << initial.error().message;
     const Errors e0 = errors(*initial, s);
-    std::printf("[ sample ] landmarks: rms %.3f mm, rot err %.3f deg, trans err %.3f mm\n", lm.rms_mm, e0.rot_deg, e0.trans_mm);
+    std::printf("[ sample ] landmarks: rms %.3f mm, rot err %.3f deg, trans err %.3f mm\n",
+                lm.rms_mm, e0.rot_deg, e0.trans_mm);
 
     geo::IcpOptions opt;
     opt.exact_closest_point = true;
@@ -121,17 +131,19 @@ TEST(SampleRegistration, LandmarksThenIcpRecoverTheCtToScanMotion) {
         auto r = geo::align_icp(*ct, s.scan_crown, *initial, opt);
         ASSERT_TRUE(r) << r.error().message;
         const Errors e = errors(r->moving_to_fixed, s);
-        std::printf("[ sample ] ICP (%s CT): %d iterations, rms %.4f mm, overlap %.2f, rot err %.4f deg, "
-                    "trans err %.4f mm, %.2f s\n",
-                    ct == &s.ct_exact ? "exact" : "perturbed", r->iterations, r->rms_mm, r->overlap, e.rot_deg,
-                    e.trans_mm, secs_since(t0));
+        std::printf(
+            "[ sample ] ICP (%s CT): %d iterations, rms %.4f mm, overlap %.2f, rot err %.4f deg, "
+            "trans err %.4f mm, %.2f s\n",
+            ct == &s.ct_exact ? "exact" : "perturbed", r->iterations, r->rms_mm, r->overlap,
+            e.rot_deg, e.trans_mm, secs_since(t0));
         // The perturbed CT creeps (sliding about the long axis) and may use every iteration.
         if (ct == &s.ct_exact) {
             EXPECT_TRUE(r->converged);
         }
-        // Issue targets: 0.05 deg and 0.02 mm. Measured (seed 1): exact CT 0.20 deg / 0.003 mm at an
-        // RMS of 0.006 mm (scanner noise), i.e. the crown alone constrains the rotation about the long
-        // axis weakly; perturbed CT 0.40 deg / 0.009 mm. The bounds below guard today's figures.
+        // Issue targets: 0.05 deg and 0.02 mm. Measured (seed 1): exact CT 0.20 deg / 0.003 mm at
+        // an RMS of 0.006 mm (scanner noise), i.e. the crown alone constrains the rotation about
+        // the long axis weakly; perturbed CT 0.40 deg / 0.009 mm. The bounds below guard today's
+        // figures.
         if (ct == &s.ct_exact) {
             EXPECT_LT(e.rot_deg, 0.3);
             EXPECT_LT(e.trans_mm, 0.02);
@@ -163,7 +175,8 @@ TEST(SampleRegistration, FusionGivesTheScanCrownAndKeepsTheRoots) {
     std::size_t n = 0;
     double root_change = 0.0;
     for (auto v : ct_in_scan.vertices()) {
-        const Vector3d p0 = geo::to_eigen(ct_in_scan.point(v)), p1 = geo::to_eigen(r->mesh.point(v));
+        const Vector3d p0 = geo::to_eigen(ct_in_scan.point(v)),
+                       p1 = geo::to_eigen(r->mesh.point(v));
         const double to_scan = scan.closest_point(p0)->distance;
         if (to_scan > 2.0) root_change = std::max(root_change, (p1 - p0).norm());
         if (to_scan < 0.3 && scan.closest_point(p1)->distance < 0.05) {
@@ -175,11 +188,14 @@ TEST(SampleRegistration, FusionGivesTheScanCrownAndKeepsTheRoots) {
         }
     }
     ASSERT_GT(n, 1000u);
-    std::printf("[ sample ] fusion: %zu constrained, %zu anchored, %zu free, %d factorisations, %.2f s; crown vs "
-                "scan mean %.4f max %.4f mm; crown vs true tooth: before mean %.4f mm, after mean %.4f max %.4f mm "
-                "(%zu vertices); roots moved %.2e mm; flipped faces %zu\n",
-                r->constrained, r->anchored, r->free, r->factorizations, fuse_s, r->crown_mean_distance_mm,
-                r->crown_max_distance_mm, before / n, after / n, worst, n, root_change, r->flipped_faces);
+    std::printf(
+        "[ sample ] fusion: %zu constrained, %zu anchored, %zu free, %d factorisations, %.2f s; "
+        "crown vs "
+        "scan mean %.4f max %.4f mm; crown vs true tooth: before mean %.4f mm, after mean %.4f max "
+        "%.4f mm "
+        "(%zu vertices); roots moved %.2e mm; flipped faces %zu\n",
+        r->constrained, r->anchored, r->free, r->factorizations, fuse_s, r->crown_mean_distance_mm,
+        r->crown_max_distance_mm, before / n, after / n, worst, n, root_change, r->flipped_faces);
     EXPECT_LE(after / n, 0.02);
     EXPECT_LT(after, before);
     EXPECT_LT(root_change, 1e-9);
