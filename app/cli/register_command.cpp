@@ -26,17 +26,23 @@ const char* kUsage =
     "\"x,y,z;...\"\n"
     "                          --fixed-points \"x,y,z;...\" --out T.json [--aligned OUT.stl]\n"
     "                          [--point-to-point] [--trim F] [--max-distance MM]\n"
+    "                          [--moving-onto-fixed] [--no-offset]\n"
     "  Aligns MOVING onto FIXED: least-squares fit of the picked point pairs (>= 3, mm, in the\n"
-    "  same order on both, each within 2 mm of its mesh), then ICP. T.json: {\"matrix\": 4x4 "
-    "row-major moving->fixed, \"rms_mm\",\n"
-    "  \"iterations\", \"overlap\", \"converged\", \"landmark_rms_mm\", "
-    "\"landmark_residuals_mm\"}.\n"
-    "  --aligned OUT.stl  also write MOVING transformed into the fixed frame\n"
-    "  --point-to-point   point-to-point ICP instead of point-to-plane\n"
-    "  --trim F           keep the closest fraction F of pairs (default 1; e.g. 0.6 when MOVING "
-    "has\n"
-    "                     much that FIXED lacks)\n"
-    "  --max-distance MM  reject ICP pairs farther apart (default 2.5)";
+    "  same order on both, each within 2 mm of its mesh), then ICP. T.json: {\"matrix\": 4x4\n"
+    "  row-major moving->fixed, \"rms_mm\", \"iterations\", \"overlap\", \"converged\",\n"
+    "  \"icp_direction\", \"normal_offset_mm\", \"landmark_rms_mm\", \"landmark_residuals_mm\"}.\n"
+    "  ICP pairs FIXED's points (the partial surface: the scan crown) with MOVING's surface (the\n"
+    "  whole CT tooth) and inverts the result, since every crown point has its counterpart on the\n"
+    "  tooth while the tooth's roots have none on the crown; and it estimates one offset of\n"
+    "  MOVING's surface along its normals (\"normal_offset_mm\"; a CT iso-surface lies a few\n"
+    "  hundredths of a mm inside or outside the true one), which would otherwise shift the crown.\n"
+    "  --aligned OUT.stl    also write MOVING transformed into the fixed frame\n"
+    "  --point-to-point     point-to-point ICP instead of point-to-plane (no offset estimate)\n"
+    "  --trim F             keep the closest fraction F of pairs (default 1)\n"
+    "  --max-distance MM    reject ICP pairs farther apart (default 2.5)\n"
+    "  --moving-onto-fixed  pair MOVING's points with FIXED instead (the older way; use --trim\n"
+    "                       about 0.6-0.8 when MOVING has much that FIXED lacks)\n"
+    "  --no-offset          do not estimate the surface offset";
 
 geo::Result<std::vector<Eigen::Vector3d>> parse_points(const std::string& text,
                                                        const std::string& what) {
@@ -101,7 +107,7 @@ int register_command(const Args& args) {
     auto parsed = parse_args(args,
                              {"--moving", "--fixed", "--moving-points", "--fixed-points", "--out",
                               "--aligned", "--trim", "--max-distance"},
-                             {"--help", "--point-to-point"});
+                             {"--help", "--point-to-point", "--moving-onto-fixed", "--no-offset"});
     if (!parsed) return fail("register", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(kUsage);
@@ -147,8 +153,13 @@ int register_command(const Args& args) {
     geo::LandmarkReport lm;
     auto initial = geo::align_landmarks(*mp, *fp, &lm);
     if (!initial) return fail("register", "landmarks: " + initial.error().message, kExitBadInput);
-    auto r = geo::align_icp(*moving, *fixed, *initial, icp);
+    const bool fixed_onto_moving = !parsed->has("--moving-onto-fixed");
+    icp.estimate_normal_offset = fixed_onto_moving && icp.metric == geo::IcpMetric::PointToPlane &&
+                                 !parsed->has("--no-offset");
+    auto r = fixed_onto_moving ? geo::align_icp(*fixed, *moving, initial->inverse(), icp)
+                               : geo::align_icp(*moving, *fixed, *initial, icp);
     if (!r) return fail("register", "ICP: " + r.error().message, exit_code_for(r.error().code));
+    if (fixed_onto_moving) r->moving_to_fixed = r->moving_to_fixed.inverse();
 
     nlohmann::json j;
     const Eigen::Matrix4d M = r->moving_to_fixed.matrix();
@@ -158,6 +169,8 @@ int register_command(const Args& args) {
     j["iterations"] = r->iterations;
     j["overlap"] = r->overlap;
     j["converged"] = r->converged;
+    j["icp_direction"] = fixed_onto_moving ? "fixed onto moving" : "moving onto fixed";
+    j["normal_offset_mm"] = r->normal_offset_mm;
     j["landmark_rms_mm"] = lm.rms_mm;
     j["landmark_residuals_mm"] = lm.residuals_mm;
     const std::string text = j.dump(2) + "\n";

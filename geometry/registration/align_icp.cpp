@@ -153,6 +153,9 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
                           "ICP options out of range: need max_iterations >= 1, sample_stride >= 1, "
                           "max_pair_distance_mm > 0, 0 < trim_fraction <= 1, adaptive_sigma >= 0");
     const bool plane = opt.metric == IcpMetric::PointToPlane;
+    if (opt.estimate_normal_offset && !plane)
+        return make_error(ErrorCode::InvalidInput,
+                          "estimate_normal_offset needs point-to-plane ICP");
     if (opt.exact_closest_point && !impl_->bvh)
         return make_error(ErrorCode::InvalidInput,
                           "exact_closest_point needs a target built from a mesh with it");
@@ -284,25 +287,34 @@ Result<IcpResult> IcpTarget::align(const std::vector<Eigen::Vector3d>& moving_po
         c /= static_cast<double>(accepted.size());
         Eigen::Isometry3d step;
         if (plane) {
-            Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
-            Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+            // Unknowns: rotation (3), translation (3) and, with estimate_normal_offset, one offset
+            // d of the whole fixed surface along its normals: residual n·(p - q) - d.
+            using Mat7 = Eigen::Matrix<double, 7, 7>;
+            using Vec7 = Eigen::Matrix<double, 7, 1>;
+            const int n_unknowns = opt.estimate_normal_offset ? 7 : 6;
+            Mat7 A = Mat7::Zero();
+            Vec7 rhs = Vec7::Zero();
             for (auto i : accepted) {
-                Eigen::Matrix<double, 6, 1> J;
+                Vec7 J;
                 J.head<3>() = (p[i] - c).cross(qn[i]);
-                J.tail<3>() = qn[i];
+                J.segment<3>(3) = qn[i];
+                J[6] = opt.estimate_normal_offset ? -1.0 : 0.0;
                 const double r = qn[i].dot(p[i] - q[i]);
                 A.selfadjointView<Eigen::Lower>().rankUpdate(J);
                 rhs -= r * J;
             }
             A.triangularView<Eigen::StrictlyUpper>() = A.transpose();
+            if (!opt.estimate_normal_offset) A(6, 6) = 1.0;  // d fixed at 0
             // A whisper of Tikhonov keeps sliding directions (a plane on a plane) from blowing up.
-            A.diagonal().array() += 1e-12 * (A.trace() / 6.0 + 1e-30);
-            Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
-            const Eigen::Matrix<double, 6, 1> x = ldlt.solve(rhs);
+            A.diagonal().head(n_unknowns).array() +=
+                1e-12 * (A.topLeftCorner<6, 6>().trace() / 6.0 + 1e-30);
+            Eigen::LDLT<Mat7> ldlt(A);
+            const Vec7 x = ldlt.solve(rhs);
             if (ldlt.info() != Eigen::Success || !x.allFinite())
                 return make_error(ErrorCode::SolverFailed,
                                   "ICP point-to-plane step failed (degenerate pairs)");
-            step = step_transform(x.head<3>(), x.tail<3>(), c);
+            step = step_transform(x.head<3>(), x.segment<3>(3), c);
+            res.normal_offset_mm = opt.estimate_normal_offset ? x[6] : 0.0;
         } else {
             std::vector<Eigen::Vector3d> a, b;
             a.reserve(accepted.size());

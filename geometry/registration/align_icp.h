@@ -46,6 +46,14 @@ struct IcpOptions {
     /// or a triangle touching one): closest points pile up there when the fixed surface covers
     /// only part of the moving one (Turk & Levoy 1994). Needs a target built from a mesh.
     bool reject_boundary = true;
+    /// Point-to-plane only: also estimate one offset d of the fixed surface along its own normals
+    /// (IcpResult::normal_offset_mm), i.e. fit n·(T·p - q) = d instead of 0. For a fixed surface
+    /// that is uniformly too thin or too fat, such as a CT iso-surface whose threshold is not at
+    /// the partial-volume midpoint (the sample's 1200 HU surface lies ~0.07 mm inside the tooth):
+    /// without it, a partial moving surface (a crown cap) shifts along its axis to split the
+    /// difference. Needs pairs facing in many directions (a cap does); on a plane d and the
+    /// translation along the normal cannot be told apart.
+    bool estimate_normal_offset = false;
     /// Use every `sample_stride`-th moving vertex (deterministic subsampling).
     int sample_stride = 1;
     /// Converged when one step rotates less than this (radians) and translates less than
@@ -73,6 +81,9 @@ struct IcpResult {
     std::size_t pairs = 0;    ///< accepted pairs at the last iteration
     std::size_t samples = 0;  ///< moving points used
     bool converged = false;   ///< false: stopped at max_iterations
+    /// With IcpOptions::estimate_normal_offset: the fixed surface's offset along its normals that
+    /// best explains the pairs (mm; > 0: the moving points lie outside it); otherwise 0.
+    double normal_offset_mm = 0.0;
     std::vector<Eigen::Isometry3d> history;  ///< initial, then after each iteration (if recorded)
 };
 

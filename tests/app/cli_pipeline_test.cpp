@@ -397,16 +397,21 @@ TEST_F(CliPipeline, RegisterRecoversTheCtToScanMotionFromPerturbedLandmarks) {
     std::printf(
         "[ register ] landmarks alone: rotation error %.4f deg, %.4f mm at worst landmark\n",
         rotation_error_deg(*lm_only, truth_T), lm_only_mm);
-    // Measured (seed 1, CT from `crownprep reconstruct`, default options): 0.093 deg, 0.044 mm at
-    // the CEJ centre, 0.048 mm at the worst landmark, RMS 0.052 mm (50 iterations, the default
-    // cap). The translation is mostly the CT surface's partial-volume shrinkage (the 1200 HU
-    // iso-surface lies ~0.07 mm inside the true one, so ICP lifts the CT crown into the scan
-    // crown). Bounds: ~1.5x head-room.
-    EXPECT_LT(rot_deg, 0.15);
-    EXPECT_LT(trans_mm, 0.065);
-    EXPECT_LT(landmark_mm, 0.075);
+    // Measured (seed 1, CT from `crownprep reconstruct`, default options: the scan crown is
+    // paired with the CT tooth, with the CT's normal offset estimated): 0.030 deg, 0.0066 mm at
+    // the CEJ centre, 0.0081 mm at the worst landmark, RMS 0.043 mm, 7 iterations, offset
+    // +0.038 mm (the 1200 HU iso-surface lies inside the true tooth). The other way round
+    // (--moving-onto-fixed, the former default) gave 0.093 deg and 0.044 mm. Bounds: the issue's
+    // targets, 0.05 deg and 0.02 mm.
+    EXPECT_LT(rot_deg, 0.05);
+    EXPECT_LT(trans_mm, 0.02);
+    EXPECT_LT(landmark_mm, 0.02);
     EXPECT_LT(landmark_mm, 0.25 * lm_only_mm);
-    EXPECT_LT(j["rms_mm"].get<double>(), 0.075);
+    EXPECT_LT(j["rms_mm"].get<double>(), 0.065);
+    EXPECT_TRUE(j["converged"].get<bool>());
+    EXPECT_EQ(j["icp_direction"], "fixed onto moving");
+    EXPECT_GT(j["normal_offset_mm"].get<double>(), 0.01);
+    EXPECT_LT(j["normal_offset_mm"].get<double>(), 0.08);
     EXPECT_GT(j["iterations"].get<int>(), 0);
     EXPECT_GT(j["overlap"].get<double>(), 0.2);
     EXPECT_LE(j["overlap"].get<double>(), 1.0);

@@ -157,3 +157,43 @@ TEST(AlignIcp, Cancel) {
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, geo::ErrorCode::Cancelled);
 }
+
+// A cap of a shape registered onto the whole shape shrunk by 0.05 mm along its normals (a CT
+// iso-surface off the partial-volume midpoint): without the offset the cap sinks into the
+// shrunk surface along its axis; with it the motion and the offset come out.
+TEST(AlignIcp, NormalOffsetOfTheFixedSurfaceIsEstimated) {
+    const geo::TriMesh shape = ts::bumpy_sphere(4, 5.0);
+    geo::TriMesh shrunk = shape;
+    shrunk.update_normals();
+    for (auto v : shrunk.vertices()) shrunk.set_point(v, shrunk.point(v) - 0.05 * shrunk.normal(v));
+    shrunk.update_normals();
+    const Isometry3d truth =
+        ts::peer_motion(Vector3d(0.2, -0.1, 0.3));  // cap frame -> shrunk frame
+    const geo::TriMesh cap = ts::transformed(
+        ts::keep_faces(shape, [](const Vector3d& x) { return x.z() > 2.0; }), truth.inverse());
+    geo::IcpOptions opt;
+    opt.exact_closest_point = true;
+    opt.max_iterations = 200;
+    auto plain = geo::align_icp(cap, shrunk, Isometry3d::Identity(), opt);
+    opt.estimate_normal_offset = true;
+    auto with_offset = geo::align_icp(cap, shrunk, Isometry3d::Identity(), opt);
+    ASSERT_TRUE(plain && with_offset);
+    const double plain_tr = ts::translation_error_mm(plain->moving_to_fixed, truth);
+    const double rot = ts::rotation_error_deg(with_offset->moving_to_fixed, truth);
+    const double tr = ts::translation_error_mm(with_offset->moving_to_fixed, truth);
+    std::printf(
+        "[ icp offset ] without: trans err %.4f mm; with: offset %.4f mm, rot err %.4f deg, trans "
+        "err %.4f mm, "
+        "%d iterations\n",
+        plain_tr, with_offset->normal_offset_mm, rot, tr, with_offset->iterations);
+    EXPECT_GT(plain_tr, 0.02);  // the bias the offset removes
+    EXPECT_NEAR(with_offset->normal_offset_mm, 0.05, 0.005);
+    EXPECT_LT(rot, 0.05);
+    EXPECT_LT(tr, 0.005);
+    EXPECT_EQ(plain->normal_offset_mm, 0.0);
+
+    geo::IcpOptions bad = opt;
+    bad.metric = geo::IcpMetric::PointToPoint;
+    EXPECT_EQ(geo::align_icp(cap, shrunk, Isometry3d::Identity(), bad).error().code,
+              geo::ErrorCode::InvalidInput);
+}

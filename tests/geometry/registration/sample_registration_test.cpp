@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "geometry/deform/fuse_ct_with_scan.h"
 #include "geometry/registration/align_icp.h"
@@ -150,6 +151,42 @@ TEST(SampleRegistration, LandmarksThenIcpRecoverTheCtToScanMotion) {
         } else {
             EXPECT_LT(e.rot_deg, 0.6);
             EXPECT_LT(e.trans_mm, 0.05);
+        }
+    }
+}
+
+// The other way round: the scan crown (partial) onto the CT tooth (complete), inverted. Every
+// crown point has a true counterpart on the tooth, so there is no partial-overlap bias to trim
+// away; the CT's offset along its normals is estimated too (0 for these CTs).
+TEST(SampleRegistration, ScanCrownOntoTheCtMeetsTheTargets) {
+    const SampleCase& s = sample();
+    auto initial = geo::align_landmarks(s.ct_picks, s.scan_picks);
+    ASSERT_TRUE(initial);
+    geo::IcpOptions opt;
+    opt.exact_closest_point = true;
+    opt.max_iterations = 150;
+    opt.estimate_normal_offset = true;
+    for (const geo::TriMesh* ct : {&s.ct_exact, &s.ct_coarse}) {
+        auto t0 = std::chrono::steady_clock::now();
+        auto r = geo::align_icp(s.scan_crown, *ct, initial->inverse(), opt);
+        ASSERT_TRUE(r) << r.error().message;
+        const Errors e = errors(r->moving_to_fixed.inverse(), s);
+        std::printf(
+            "[ sample ] scan crown onto %s CT: %d iterations, rms %.4f mm, overlap %.2f, offset "
+            "%+.4f mm, "
+            "rot err %.4f deg, trans err %.4f mm, %.2f s\n",
+            ct == &s.ct_exact ? "exact" : "perturbed", r->iterations, r->rms_mm, r->overlap,
+            r->normal_offset_mm, e.rot_deg, e.trans_mm, secs_since(t0));
+        EXPECT_TRUE(r->converged);
+        EXPECT_LT(std::abs(r->normal_offset_mm), 0.01);
+        if (ct == &s.ct_exact) {  // the targets
+            EXPECT_LT(e.rot_deg, 0.05);
+            EXPECT_LT(e.trans_mm, 0.02);
+        } else {
+            // Measured 0.31 deg / 0.011 mm (the other way round: 0.40 deg / 0.009 mm): the CT's
+            // 0.1 mm shape error, not the method, limits it.
+            EXPECT_LT(e.rot_deg, 0.45);
+            EXPECT_LT(e.trans_mm, 0.02);
         }
     }
 }
