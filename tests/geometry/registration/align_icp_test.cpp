@@ -21,7 +21,8 @@ Pair make_pair(bool top_half_only) {
     const geo::TriMesh shape = ts::bumpy_sphere(4, 5.0);
     p.truth = ts::peer_motion(Vector3d(0.2, -0.1, 0.3));
     p.moving = ts::transformed(shape, p.truth.inverse());
-    p.fixed = top_half_only ? ts::keep_faces(shape, [](const Vector3d& x) { return x.z() > 0.0; }) : shape;
+    p.fixed = top_half_only ? ts::keep_faces(shape, [](const Vector3d& x) { return x.z() > 0.0; })
+                            : shape;
     return p;
 }
 
@@ -33,8 +34,10 @@ TEST(AlignIcp, PointToPlaneRecoversKnownMotion) {
     ASSERT_TRUE(r) << r.error().message;
     const double rot = ts::rotation_error_deg(r->moving_to_fixed, p.truth);
     const double tr = ts::translation_error_mm(r->moving_to_fixed, p.truth);
-    std::printf("[ icp p2plane ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap %.3f\n",
-                r->iterations, r->rms_mm, rot, tr, r->overlap);
+    std::printf(
+        "[ icp p2plane ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap "
+        "%.3f\n",
+        r->iterations, r->rms_mm, rot, tr, r->overlap);
     EXPECT_LT(rot, 0.01);
     EXPECT_LT(tr, 0.001);
     EXPECT_TRUE(r->converged);
@@ -57,8 +60,8 @@ TEST(AlignIcp, PointToPointRecoversKnownMotion) {
     ASSERT_TRUE(r) << r.error().message;
     const double rot = ts::rotation_error_deg(r->moving_to_fixed, p.truth);
     const double tr = ts::translation_error_mm(r->moving_to_fixed, p.truth);
-    std::printf("[ icp p2point ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm\n", r->iterations,
-                r->rms_mm, rot, tr);
+    std::printf("[ icp p2point ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm\n",
+                r->iterations, r->rms_mm, rot, tr);
     EXPECT_LT(rot, 0.01);
     EXPECT_LT(tr, 0.001);
 }
@@ -82,8 +85,10 @@ TEST(AlignIcp, TrimmingHandlesPartialOverlap) {
     ASSERT_TRUE(r) << r.error().message;
     const double rot = ts::rotation_error_deg(r->moving_to_fixed, p.truth);
     const double tr = ts::translation_error_mm(r->moving_to_fixed, p.truth);
-    std::printf("[ icp trimmed ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap %.3f\n",
-                r->iterations, r->rms_mm, rot, tr, r->overlap);
+    std::printf(
+        "[ icp trimmed ] iterations %d rms %.3g mm rot err %.3g deg trans err %.3g mm overlap "
+        "%.3f\n",
+        r->iterations, r->rms_mm, rot, tr, r->overlap);
     EXPECT_LT(rot, 0.01);
     EXPECT_LT(tr, 0.001);
     EXPECT_LT(r->overlap, 0.5);
@@ -103,7 +108,8 @@ TEST(AlignIcp, DeterministicAndThreadIndependent) {
     EXPECT_EQ(a->moving_to_fixed.matrix(), c->moving_to_fixed.matrix());
     EXPECT_EQ(a->iterations, b->iterations);
     ASSERT_EQ(a->history.size(), b->history.size());
-    for (std::size_t i = 0; i < a->history.size(); ++i) EXPECT_EQ(a->history[i].matrix(), b->history[i].matrix());
+    for (std::size_t i = 0; i < a->history.size(); ++i)
+        EXPECT_EQ(a->history[i].matrix(), b->history[i].matrix());
 }
 
 TEST(AlignIcp, CallbackSeesEveryIteration) {
@@ -137,7 +143,8 @@ TEST(AlignIcp, BadInput) {
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, geo::ErrorCode::SolverFailed);
     // one triangle: no crash
-    r = geo::align_icp(crownprep::fixtures::tetrahedron(), crownprep::fixtures::tetrahedron(), Isometry3d::Identity());
+    r = geo::align_icp(crownprep::fixtures::tetrahedron(), crownprep::fixtures::tetrahedron(),
+                       Isometry3d::Identity());
     EXPECT_FALSE(r);
 }
 
@@ -149,4 +156,44 @@ TEST(AlignIcp, Cancel) {
     auto r = geo::align_icp(p.moving, p.fixed, Isometry3d::Identity(), {}, prog);
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, geo::ErrorCode::Cancelled);
+}
+
+// A cap of a shape registered onto the whole shape shrunk by 0.05 mm along its normals (a CT
+// iso-surface off the partial-volume midpoint): without the offset the cap sinks into the
+// shrunk surface along its axis; with it the motion and the offset come out.
+TEST(AlignIcp, NormalOffsetOfTheFixedSurfaceIsEstimated) {
+    const geo::TriMesh shape = ts::bumpy_sphere(4, 5.0);
+    geo::TriMesh shrunk = shape;
+    shrunk.update_normals();
+    for (auto v : shrunk.vertices()) shrunk.set_point(v, shrunk.point(v) - 0.05 * shrunk.normal(v));
+    shrunk.update_normals();
+    const Isometry3d truth =
+        ts::peer_motion(Vector3d(0.2, -0.1, 0.3));  // cap frame -> shrunk frame
+    const geo::TriMesh cap = ts::transformed(
+        ts::keep_faces(shape, [](const Vector3d& x) { return x.z() > 2.0; }), truth.inverse());
+    geo::IcpOptions opt;
+    opt.exact_closest_point = true;
+    opt.max_iterations = 200;
+    auto plain = geo::align_icp(cap, shrunk, Isometry3d::Identity(), opt);
+    opt.estimate_normal_offset = true;
+    auto with_offset = geo::align_icp(cap, shrunk, Isometry3d::Identity(), opt);
+    ASSERT_TRUE(plain && with_offset);
+    const double plain_tr = ts::translation_error_mm(plain->moving_to_fixed, truth);
+    const double rot = ts::rotation_error_deg(with_offset->moving_to_fixed, truth);
+    const double tr = ts::translation_error_mm(with_offset->moving_to_fixed, truth);
+    std::printf(
+        "[ icp offset ] without: trans err %.4f mm; with: offset %.4f mm, rot err %.4f deg, trans "
+        "err %.4f mm, "
+        "%d iterations\n",
+        plain_tr, with_offset->normal_offset_mm, rot, tr, with_offset->iterations);
+    EXPECT_GT(plain_tr, 0.02);  // the bias the offset removes
+    EXPECT_NEAR(with_offset->normal_offset_mm, 0.05, 0.005);
+    EXPECT_LT(rot, 0.05);
+    EXPECT_LT(tr, 0.005);
+    EXPECT_EQ(plain->normal_offset_mm, 0.0);
+
+    geo::IcpOptions bad = opt;
+    bad.metric = geo::IcpMetric::PointToPoint;
+    EXPECT_EQ(geo::align_icp(cap, shrunk, Isometry3d::Identity(), bad).error().code,
+              geo::ErrorCode::InvalidInput);
 }
