@@ -82,6 +82,7 @@ struct RegistrationState {
     Eigen::Isometry3d ct_to_scan = Eigen::Isometry3d::Identity();
     bool registered = false;
     double landmark_rms_mm = 0, icp_rms_mm = 0, overlap = 0;
+    double normal_offset_mm = 0;  ///< CT surface offset ICP fitted (scan crown onto CT)
     int iterations = 0;
     /// ICP iterates, played back one per few frames after a run ("animated ICP").
     std::vector<Eigen::Isometry3d> history;

@@ -91,13 +91,26 @@ LoadWork registration_work(std::shared_ptr<const geo::TriMesh> ct_tooth,
         p.report(0.2, "refining by ICP");
         geo::IcpOptions icp;
         icp.exact_closest_point = true;
-        // The CT tooth has roots the scan crown lacks; against the whole scan the gum is extra.
-        icp.trim_fraction = fixed_is_crown ? 0.9 : 0.6;
         icp.record_history = true;
-        // ~10k samples keep a run under a second or two on a chairside laptop; the fit is
-        // over-determined many times over with that many pairs.
-        icp.sample_stride = std::max(1, static_cast<int>(ct_tooth->n_vertices() / 10000));
-        auto r = geo::align_icp(*ct_tooth, *fixed, *initial, icp, p);
+        geo::Result<geo::IcpResult> r = geo::IcpResult{};
+        if (fixed_is_crown) {
+            // The scan crown lies entirely on the CT tooth, not the other way round (the CT has
+            // roots): pairing crown points with the CT avoids the pile-up of root pairs at the
+            // crown's edge, and one fitted normal offset absorbs the CT surface's iso bias.
+            icp.estimate_normal_offset = true;
+            icp.sample_stride = 1;
+            r = geo::align_icp(*fixed, *ct_tooth, initial->inverse(), icp, p);
+            if (r) {
+                r->moving_to_fixed = r->moving_to_fixed.inverse();
+                for (auto& t : r->history) t = t.inverse();
+            }
+        } else {
+            // Against the whole scan the gum is extra: trim to the overlap.
+            icp.trim_fraction = 0.6;
+            // ~10k samples keep a run under a second or two on a chairside laptop.
+            icp.sample_stride = std::max(1, static_cast<int>(ct_tooth->n_vertices() / 10000));
+            r = geo::align_icp(*ct_tooth, *fixed, *initial, icp, p);
+        }
         if (!r) return r.error();
         LoadOutcome out;
         out.replace_scene = false;
@@ -105,6 +118,7 @@ LoadWork registration_work(std::shared_ptr<const geo::TriMesh> ct_tooth,
         const double lm_rms = lm.rms_mm;
         auto result = std::make_shared<geo::IcpResult>(std::move(*r));
         out.apply = [result, lm_rms, fixed_is_crown](AppState& st) {
+            st.flow.registration.normal_offset_mm = result->normal_offset_mm;
             auto& reg = st.flow.registration;
             reg.landmark_rms_mm = lm_rms;
             reg.icp_rms_mm = result->rms_mm;

@@ -201,14 +201,21 @@ TEST_F(GuiWorkflowTest, RegistrationFusionAndAxisAgainstTheTruth) {
     ASSERT_TRUE(reg["registration"]["registered"].get<bool>());
     EXPECT_FALSE(reg["registration"]["animating"].get<bool>())
         << "scripts wait for the ICP playback";
-    const Eigen::Isometry3d error =
-        matrix((*truth)["ct_to_scan"]).inverse() * matrix(reg["registration"]["ct_to_scan"]);
+    const Eigen::Isometry3d truth_t = matrix((*truth)["ct_to_scan"]);
+    const Eigen::Isometry3d found = matrix(reg["registration"]["ct_to_scan"]);
+    const Eigen::Isometry3d error = truth_t.inverse() * found;
     const double angle_deg = Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI;
-    std::printf("[gui] registration vs truth: %.3f deg, %.4f mm; ICP %d iterations RMS %.4f mm\n",
-                angle_deg, error.translation().norm(), reg["registration"]["iterations"].get<int>(),
-                reg["registration"]["icp_rms_mm"].get<double>());
-    EXPECT_LT(angle_deg, 0.5);
-    EXPECT_LT(error.translation().norm(), 0.3);
+    // Translation error where it matters: at the tooth (the CEJ centre, the truth axis origin in
+    // the scan frame), not at the CT frame's origin ~70 mm away.
+    const Eigen::Vector3d cej = vec3((*truth)["axis"]["origin"]);
+    const double at_tooth_mm = (found * (truth_t.inverse() * cej) - cej).norm();
+    std::printf(
+        "[gui] registration vs truth: %.3f deg, %.4f mm at the CEJ centre; ICP %d "
+        "iterations RMS %.4f mm\n",
+        angle_deg, at_tooth_mm, reg["registration"]["iterations"].get<int>(),
+        reg["registration"]["icp_rms_mm"].get<double>());
+    EXPECT_LT(angle_deg, 0.05);
+    EXPECT_LT(at_tooth_mm, 0.02);
     for (int a = 0; a < 3; ++a)
         EXPECT_GT(reg["cbct"]["contour_segments"]["scan"][a].get<int>(), 10) << "pane " << a;
     EXPECT_EQ(reg["registration"]["deviation_object"], "CT tooth");

@@ -142,11 +142,19 @@ void register_tool(AppState& state) {
         if (reg.history_frame >= 0)
             ImGui::TextColored(ImVec4(0.55f, 0.9f, 0.9f, 1), "playing ICP: step %d / %zu",
                                reg.history_frame, reg.history.size());
-        if (state.flow.truth_ct_to_scan) {
+        if (state.flow.truth_ct_to_scan && !reg.scan_points.empty()) {
             const Eigen::Isometry3d e = state.flow.truth_ct_to_scan->inverse() * reg.ct_to_scan;
             const double angle = Eigen::AngleAxisd(e.linear()).angle() * 180.0 / M_PI;
-            ImGui::TextDisabled("vs truth: %.3f deg, %.4f mm", angle, e.translation().norm());
+            // Displacement error at the picked points' centre (on the crown), not at the CT origin.
+            Eigen::Vector3d c = Eigen::Vector3d::Zero();
+            for (const auto& p : reg.scan_points) c += p;
+            c /= static_cast<double>(reg.scan_points.size());
+            const double at_crown =
+                (reg.ct_to_scan * (state.flow.truth_ct_to_scan->inverse() * c) - c).norm();
+            ImGui::TextDisabled("vs truth: %.3f deg, %.4f mm at the crown", angle, at_crown);
         }
+        if (reg.normal_offset_mm != 0.0)
+            ImGui::TextDisabled("CT surface offset %.3f mm (fitted)", reg.normal_offset_mm);
         if (ImGui::SmallButton("Replay ICP") && !reg.history.empty()) {
             reg.history_frame = 0;
             reg.frame_counter = 0;
