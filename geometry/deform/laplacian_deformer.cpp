@@ -1,5 +1,7 @@
 #include "geometry/deform/laplacian_deformer.h"
 
+#include <Eigen/CholmodSupport>
+
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
 
@@ -19,7 +21,7 @@ struct LaplacianDeformer::Impl {
     std::vector<int> vertex_of_unknown;
     std::vector<int> unknown_of_constraint;
     double w2 = 100.0;
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> solver;
     int factorizations = 0;
     mutable int solves = 0;
 };

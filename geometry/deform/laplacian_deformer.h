@@ -35,7 +35,8 @@ struct LaplacianOptions {
 class LaplacianDeformer {
 public:
     /// Builds L (#V by #V), the Laplacian coordinates δ = L·V_rest and the normal equations
-    /// (L_uᵀL_u + w²·S_cᵀS_c), and factorises them once (Eigen::SimplicialLDLT, AMD ordering).
+    /// (L_uᵀL_u + w²·S_cᵀS_c), and factorises them once (CHOLMOD supernodal Cholesky: the
+    /// normal equations have the bi-Laplacian's 2-ring stencil, where supernodes pay off).
     /// \param mesh rest shape, #V vertices, mm (OpenMesh handle indices)
     /// \param constrained_vertices #C distinct vertex indices that solve() moves (soft)
     /// \param fixed_vertices distinct vertex indices that never move (hard); may be empty
