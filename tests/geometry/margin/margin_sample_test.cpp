@@ -4,6 +4,7 @@
 
 #include <cstdio>
 
+#include "geometry/core/mesh_info.h"
 #include "geometry/cut/cut_along_polyline.h"
 #include "geometry/margin/crown_fixture.h"
 #include "geometry/margin/margin_tracer.h"
@@ -67,6 +68,14 @@ TEST(MarginSample, EightPicksNearTheTrueMargin) {
     int boundary = 0;
     for (auto h : cut->crown.halfedges()) boundary += cut->crown.is_boundary(h);
     EXPECT_EQ(static_cast<std::size_t>(boundary), cut->cut_loop.size());
+    // Cut quality: few boundary edges per mm of margin (no splinters) and almost no collinear faces
+    // (sample: ~1040 edges over 31.8 mm, 6 of ~58k faces; with snap_fraction 0.05 it was 3900 /
+    // 1100).
+    const MeshInfo info = analyze_mesh(cut->crown);
+    std::printf("[ cut ] %d boundary edges over %.2f mm, %zu of %zu faces degenerate\n", boundary,
+                line->length_mm, info.degenerate_faces, info.faces);
+    EXPECT_LT(boundary, static_cast<int>(60.0 * line->length_mm));
+    EXPECT_LT(info.degenerate_faces, info.faces / 2000);
 }
 
 TEST(MarginSample, ProposalFromAHint) {
