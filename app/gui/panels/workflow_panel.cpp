@@ -452,13 +452,17 @@ void view_overlay(AppState& state, const PanelLayout& layout) {
         if (o.visible && o.field.style == render::FieldStyle::Deviation) shown = true;
     if (!shown) return;
     const float range = reg.deviation_range_mm, tol = reg.deviation_tolerance_mm;
-    const float x = io.DisplaySize.x - (kRightWidth + 90.0f) * layout.scale;
+    const float x = io.DisplaySize.x - (kRightWidth + 160.0f) * layout.scale;
     const float y0 = 60.0f * layout.scale, h = 200.0f * layout.scale, w = 18.0f * layout.scale;
     dl->AddRectFilled(ImVec2(x - 10 * layout.scale, y0 - 30 * layout.scale),
-                      ImVec2(x + w + 78 * layout.scale, y0 + h + 14 * layout.scale),
+                      ImVec2(x + w + 135 * layout.scale, y0 + h + 40 * layout.scale),
                       rgba(0.08f, 0.09f, 0.11f, 0.75f), 6.0f);
     dl->AddText(ImVec2(x - 4 * layout.scale, y0 - 26 * layout.scale), rgba(0.9f, 0.9f, 0.9f),
                 "CT - scan");
+    char tol_text[48];
+    std::snprintf(tol_text, sizeof tol_text, "green: within %.3f mm", tol);
+    dl->AddText(ImVec2(x - 4 * layout.scale, y0 + h + 18 * layout.scale), rgba(0.75f, 0.85f, 0.78f),
+                tol_text);
     const int steps = 64;
     for (int i = 0; i < steps; ++i) {
         const float d0 = range * (1.0f - 2.0f * i / steps);
@@ -466,7 +470,7 @@ void view_overlay(AppState& state, const PanelLayout& layout) {
         dl->AddRectFilled(ImVec2(x, y0 + h * i / steps),
                           ImVec2(x + w, y0 + h * (i + 1) / steps + 1), rgba(c.r, c.g, c.b));
     }
-    const float ticks[] = {range, range / 2, tol, 0.0f, -tol, -range / 2, -range};
+    const float ticks[] = {range, range / 2, 0.0f, -range / 2, -range};
     for (float t : ticks) {
         const float y = y0 + h * (0.5f - 0.5f * t / range);
         char text[32];
