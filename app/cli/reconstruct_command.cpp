@@ -21,8 +21,9 @@ namespace crownprep::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: crownprep reconstruct --dicom DIR|FILE --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth N]\n"
-    "                             [--keep-pulp] [--faces N] [--opening R]\n"
+    "usage: crownprep reconstruct --dicom DIR|FILE --out TOOTH.stl [--seed X,Y,Z] [--iso HU] "
+    "[--smooth N]\n"
+    "                             [--keep-pulp] [--faces N] [--opening R] [--series UID]\n"
     "  Segments one tooth from a CT/CBCT DICOM series and writes its closed surface (patient mm).\n"
     "  --dicom DIR    folder with the series (the one with most slices), or a NRRD / NIfTI\n"
     "                 volume file (.nrrd .nhdr .nii .nii.gz)\n"
@@ -31,12 +32,15 @@ constexpr const char* kUsage =
     "                 enamel (above --enamel), else the largest component above --iso\n"
     "  --enamel HU    enamel threshold for the default seed, default 2000 (enamel ~2500-3000 HU,\n"
     "                 dentin ~1700, cortical bone ~1000-1500)\n"
-    "  --iso HU       surface iso-value, default 1000 (dentin/enamel above, ligament and pulp below;\n"
+    "  --iso HU       surface iso-value, default 1000 (dentin/enamel above, ligament and pulp "
+    "below;\n"
     "                 bone is kept apart by a 1500 HU core threshold)\n"
     "  --smooth N     Taubin smoothing iterations (default 0)\n"
     "  --keep-pulp    keep the pulp cavity as an inner surface (default: filled)\n"
     "  --faces N      decimate to N faces (default: keep all)\n"
     "  --opening R    opening radius in voxels against bridges to bone/neighbours (default 1)\n"
+    "  --series UID   the SeriesInstanceUID to read when DIR holds several (see 'crownprep info "
+    "DIR')\n"
     "  Prints a JSON summary: faces, vertices, volume_mm3, closed, seconds.";
 
 int code_for(const geo::Error& e) {
@@ -64,10 +68,10 @@ std::string json_escape(const std::string& s) {
 }  // namespace
 
 int reconstruct_command(const Args& args) {
-    auto parsed = parse_args(
-        args,
-        {"--dicom", "--out", "--seed", "--iso", "--enamel", "--smooth", "--faces", "--opening"},
-        {"--help", "--keep-pulp"});
+    auto parsed = parse_args(args,
+                             {"--dicom", "--out", "--seed", "--iso", "--enamel", "--smooth",
+                              "--faces", "--opening", "--series"},
+                             {"--help", "--keep-pulp"});
     if (!parsed) return fail("reconstruct", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(kUsage);
@@ -121,7 +125,15 @@ int reconstruct_command(const Args& args) {
     const auto t0 = std::chrono::steady_clock::now();
     geo::Report report;
     // --dicom takes a series folder or a NRRD / NIfTI volume file.
-    auto volume = geo::read_volume(*parsed->get("--dicom"), &report);
+    geo::Result<geo::Volume> volume = geo::make_error(geo::ErrorCode::Internal, "not read");
+    if (auto uid = parsed->get("--series")) {
+        // A folder with several series: the one the user names (info DIR lists them).
+        geo::DicomReadOptions read_options;
+        read_options.series_uid = *uid;
+        volume = geo::read_dicom_series(*parsed->get("--dicom"), &report, read_options);
+    } else {
+        volume = geo::read_volume(*parsed->get("--dicom"), &report);
+    }
     if (!volume) return fail("reconstruct", volume.error().message, code_for(volume.error()));
     bool auto_seed = false;
     const char* seed_from = "user";
