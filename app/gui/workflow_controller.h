@@ -73,7 +73,6 @@ class WorkflowController {
         std::vector<std::array<std::uint32_t, 3>> triangles;
     };
     VoxelMesh scan_voxels_, tooth_voxels_;
-    Eigen::Matrix4d deviation_transform_ = Eigen::Matrix4d::Zero();
     const geo::TriMesh* deviation_target_ = nullptr;
 };
 

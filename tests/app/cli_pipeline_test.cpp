@@ -26,6 +26,7 @@
 
 #include "app/case/case_file.h"
 #include "app/run_crownprep.h"
+#include "fixtures/fixtures.h"
 #include "geometry/core/mesh_info.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/registration/align_landmarks.h"
@@ -71,19 +72,6 @@ std::string points_arg(const std::vector<Vector3d>& pts) {
 double rotation_error_deg(const Isometry3d& a, const Isometry3d& b) {
     const Eigen::AngleAxisd d(a.linear() * b.linear().transpose());
     return std::abs(d.angle()) * 180.0 / std::numbers::pi;
-}
-
-/// Distance from `p` to the closed polyline `loop`.
-double distance_to_loop(const Vector3d& p, const std::vector<Vector3d>& loop) {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < loop.size(); ++i) {
-        const Vector3d& a = loop[i];
-        const Vector3d& b = loop[(i + 1) % loop.size()];
-        const Vector3d ab = b - a;
-        const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-30), 0.0, 1.0);
-        best = std::min(best, (a + t * ab - p).norm());
-    }
-    return best;
 }
 
 double loop_length(const std::vector<Vector3d>& loop) {
@@ -555,12 +543,13 @@ TEST_F(CliPipeline, MarginFromEightPicksIsAClosedLoopOnTheTrueMargin) {
     // On the true margin, and around all of it (both directions).
     double mean = 0, worst = 0, back = 0;
     for (const auto& p : loop) {
-        const double d = distance_to_loop(p, truth().margin);
+        const double d = crownprep::fixtures::distance_to_closed_polyline(p, truth().margin);
         mean += d;
         worst = std::max(worst, d);
     }
     mean /= double(loop.size());
-    for (const auto& p : truth().margin) back = std::max(back, distance_to_loop(p, loop));
+    for (const auto& p : truth().margin)
+        back = std::max(back, crownprep::fixtures::distance_to_closed_polyline(p, loop));
     const double len = loop_length(loop), true_len = loop_length(truth().margin);
     std::printf(
         "[ margin ] %zu points, length %.2f mm (truth %.2f); to the true margin: mean %.4f "
@@ -587,7 +576,8 @@ TEST_F(CliPipeline, MarginFromEightPicksIsAClosedLoopOnTheTrueMargin) {
         double best = std::numeric_limits<double>::infinity();
         for (const auto& q : rb) best = std::min(best, (p - q).squaredNorm());
         unmatched = std::max(unmatched, std::sqrt(best));
-        off_margin = std::max(off_margin, distance_to_loop(p, loop));
+        off_margin =
+            std::max(off_margin, crownprep::fixtures::distance_to_closed_polyline(p, loop));
     }
     EXPECT_LT(unmatched, 1e-6) << "every crown boundary vertex is a rest boundary vertex";
     EXPECT_LT(off_margin, 0.05) << "the cut follows the margin";

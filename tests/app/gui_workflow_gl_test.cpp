@@ -37,18 +37,6 @@ Eigen::Isometry3d matrix(const nlohmann::json& j) {
     return t;
 }
 
-/// Distance from p to the closed polyline `loop`.
-double distance_to_loop(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& loop) {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < loop.size(); ++i) {
-        const Eigen::Vector3d a = loop[i], b = loop[(i + 1) % loop.size()];
-        const double t =
-            std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
-        best = std::min(best, (a + t * (b - a) - p).norm());
-    }
-    return best;
-}
-
 class GuiWorkflowTest : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
@@ -72,7 +60,7 @@ class GuiWorkflowTest : public ::testing::Test {
         ASSERT_NE(case_dir, nullptr);
     }
     /// Runs `body` after opening the case; returns the states written by `state NAME` lines.
-    nlohmann::json run_script(const std::string& name, const std::string& body,
+    void run_script(const std::string& name, const std::string& body,
                               int expected_exit = 0) {
         const fs::path dir = case_dir->parent_path();
         const fs::path script = dir / (name + ".txt"), log = dir / (name + ".log");
@@ -83,7 +71,6 @@ class GuiWorkflowTest : public ::testing::Test {
                       script.string() + " > " + log.string() + " 2>&1"),
                   expected_exit)
             << "see " << log;
-        return {};
     }
     nlohmann::json state(const std::string& name) {
         std::ifstream in(case_dir->parent_path() / (name + ".json"));
@@ -148,7 +135,8 @@ TEST_F(GuiWorkflowTest, MarginIsEditedLiveAndCut) {
     for (const auto& p : (*truth)["margin"]) truth_margin.push_back(vec3(p));
     auto mean_deviation = [&](const nlohmann::json& loop) {
         double sum = 0;
-        for (const auto& p : loop) sum += distance_to_loop(vec3(p), truth_margin);
+        for (const auto& p : loop)
+            sum += fixtures::distance_to_closed_polyline(vec3(p), truth_margin);
         return sum / static_cast<double>(std::max<std::size_t>(loop.size(), 1));
     };
     EXPECT_LT(mean_deviation(s0["margin"]["loop"]), 0.05);

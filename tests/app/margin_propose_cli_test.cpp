@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "app/run_crownprep.h"
 #include "fixtures/fixtures.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/sample/molar.h"
@@ -16,29 +17,11 @@ namespace {
 namespace fs = std::filesystem;
 using namespace crownprep;
 
+/// crownprep ARGUMENTS; its exit status, and its output in `out` when given.
 int run(const std::string& arguments, std::string* out = nullptr) {
-    const std::string command = std::string("'") + CROWNPREP_BINARY + "' " + arguments + " 2>&1";
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (!pipe) return -1;
-    std::array<char, 4096> buffer{};
-    std::size_t n = 0;
-    std::string text;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-        text.append(buffer.data(), n);
-    const int status = ::pclose(pipe);
-    if (out) *out = text;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-double distance_to_loop(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& loop) {
-    double best = 1e30;
-    for (std::size_t i = 0; i < loop.size(); ++i) {
-        const Eigen::Vector3d a = loop[i], b = loop[(i + 1) % loop.size()];
-        const double t =
-            std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
-        best = std::min(best, (a + t * (b - a) - p).norm());
-    }
-    return best;
+    auto r = clitest::run_crownprep(arguments);
+    if (out) *out = r.out;
+    return r.exit_code;
 }
 
 TEST(MarginProposeCli, ProposesTheMarginFromAHintOnTheCrown) {
@@ -66,7 +49,8 @@ TEST(MarginProposeCli, ProposesTheMarginFromAHintOnTheCrown) {
         loop.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
     ASSERT_GT(loop.size(), 100u);
     double sum = 0;
-    for (const auto& p : loop) sum += distance_to_loop(p, anatomy->gingival_margin);
+    for (const auto& p : loop)
+        sum += fixtures::distance_to_closed_polyline(p, anatomy->gingival_margin);
     EXPECT_LT(sum / static_cast<double>(loop.size()), 0.05)
         << "proposed margin vs the true margin (mm)";
     EXPECT_TRUE(fs::exists(dir / "crown.stl"));

@@ -14,8 +14,10 @@ struct RunResult {
 };
 
 /// Runs `crownprep ARGUMENTS` through the shell (so ARGUMENTS must be quoted as for sh).
-inline RunResult run_crownprep(const std::string& arguments) {
-    const std::string command = std::string("'") + CROWNPREP_BINARY + "' " + arguments + " 2>&1";
+/// `with_stderr` false drops stderr, so `out` is stdout alone (JSON to parse).
+inline RunResult run_crownprep(const std::string& arguments, bool with_stderr = true) {
+    const std::string command = std::string("'") + CROWNPREP_BINARY + "' " + arguments +
+                                (with_stderr ? " 2>&1" : " 2>/dev/null");
     RunResult r;
     FILE* pipe = ::popen(command.c_str(), "r");
     if (!pipe) return r;

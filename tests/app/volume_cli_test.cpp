@@ -8,31 +8,14 @@
 #include <cstdio>
 #include <fstream>
 
+#include "app/run_crownprep.h"
 #include "fixtures/fixtures.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-    int exit_code = -1;
-    std::string out;
-};
-
-RunResult run_crownprep(const std::string& arguments, bool with_stderr = true) {
-    const std::string command = std::string("'") + CROWNPREP_BINARY + "' " + arguments +
-                                (with_stderr ? " 2>&1" : " 2>/dev/null");
-    RunResult r;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer{};
-    std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-        r.out.append(buffer.data(), n);
-    const int status = ::pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+using crownprep::clitest::run_crownprep;
 
 TEST(VolumeCli, InfoSummarisesNrrdAndNifti) {
     const fs::path nrrd = crownprep::fixtures::shared_data("tomopy_tooth/tooth_recon_fbp.nrrd");
