@@ -25,7 +25,8 @@ void print_usage() {
         "                               draw the scene offscreen to a PNG\n"
         "  info FILE                    JSON summary of a mesh\n"
         "  sample --out DIR [--seed N]  generate a sample lower-first-molar case with ground truth\n"
-        "  case check CASE.json         validate a case file\n"
+        "  case check CASE.json | case params\n"
+        "                               validate a case file; list the parameters and presets\n"
         "  reconstruct --dicom DIR --out TOOTH.stl [--seed X,Y,Z] [--iso HU] [--smooth N]\n"
         "                               iso-surface + segmentation of the tooth from a CBCT series\n"
         "  register --moving CT.stl --fixed SCANCROWN.stl --moving-points \"x,y,z;...\" --fixed-points \"...\" --out T.json\n"
@@ -34,8 +35,10 @@ void print_usage() {
         "                               Laplacian fusion: scan-accurate crown on CT roots\n"
         "  margin --mesh MESH --points \"x,y,z;...\" --out MARGIN.json [--crown OUT.stl] [--rest OUT.stl]\n"
         "                               gingival margin by heuristic search, and the cut along it\n"
-        "  axis --mesh MESH --origin x,y,z --out AXIS.json [--layers N]\n"
+        "  axis --mesh MESH [--origin x,y,z] --out AXIS.json [--layers N]\n"
         "                               long axis from geodesic layers\n"
+        "  run CASE.json --out DIR [--until STAGE]\n"
+        "                               the whole plan of a case, headless; every result into DIR\n"
         "\n"
         "Run 'crownprep SUBCOMMAND --help' for the options of one subcommand.\n"
         "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure.");
@@ -51,6 +54,7 @@ int dispatch(const std::string& command, const crownprep::cli::Args& args) {
     if (command == "fuse") return fuse_command(args);
     if (command == "margin") return margin_command(args);
     if (command == "axis") return axis_command(args);
+    if (command == "run") return run_command(args);
 #ifdef CROWNPREP_HAVE_GUI
     if (command == "gui") return crownprep::gui::gui_command(args);
     if (command == "render") return crownprep::gui::render_command(args);

@@ -95,12 +95,6 @@ Result<const json*> read_object(const json& root, const std::string& key) {
 
 json point_json(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
 
-json points_json(const std::vector<Eigen::Vector3d>& pts) {
-    json a = json::array();
-    for (const auto& p : pts) a.push_back(point_json(p));
-    return a;
-}
-
 std::string relative_if_below(const fs::path& p, const fs::path& base) {
     if (p.empty()) return {};
     const fs::path rel = p.lexically_relative(base);
@@ -108,15 +102,97 @@ std::string relative_if_below(const fs::path& p, const fs::path& base) {
     return p.generic_string();
 }
 
+template <Frame F>
+Result<std::vector<FramedPoint<F>>> read_framed(const json& obj, const std::string& key,
+                                                const std::string& path) {
+    auto pts = read_points(obj, key, path);
+    if (!pts) return pts.error();
+    std::vector<FramedPoint<F>> out;
+    for (const auto& p : *pts) out.push_back(FramedPoint<F>{p});
+    return out;
+}
+
+template <Frame F>
+Result<std::optional<FramedPoint<F>>> read_optional_framed(const json& obj, const std::string& key,
+                                                           const std::string& path) {
+    auto p = read_optional_point(obj, key, path);
+    if (!p) return p.error();
+    if (!*p) return std::optional<FramedPoint<F>>{};
+    return std::optional<FramedPoint<F>>(FramedPoint<F>{**p});
+}
+
+template <Frame F>
+json framed_json(const std::vector<FramedPoint<F>>& pts) {
+    json a = json::array();
+    for (const auto& p : pts) a.push_back(point_json(p.mm));
+    return a;
+}
+
+Result<void> read_parameters(const json& pm, ParameterValues& p) {
+    for (auto it = pm.begin(); it != pm.end(); ++it) {
+        const std::string path = "parameters." + it.key();
+        const ParameterSpec* s = find_parameter(it.key());
+        if (!s) return field_error(path, "unknown parameter (see 'crownprep case params')");
+        const json& v = it.value();
+        Result<void> set;
+        if (s->kind == ParamKind::Choice) {
+            if (!v.is_string()) return field_error(path, "expected one of its names (a string)");
+            set = p.set(s->id, v.get<std::string>());
+        } else {
+            if (!v.is_number())
+                return field_error(path, std::string("expected a number, found ") + type_name(v));
+            set = p.set(s->id, v.get<double>());
+        }
+        if (!set) return field_error("parameters", set.error().message);
+    }
+    return {};
+}
+
+Result<void> read_view(const json& v, CaseView& view) {
+    if (v.contains("camera") && !v["camera"].is_null()) {
+        const json& c = v["camera"];
+        if (!c.is_object()) return field_error("view.camera", "expected an object");
+        auto target = read_point(c.value("target", json()), "view.camera.target");
+        if (!target) return target.error();
+        const json& q = c.value("orientation", json());
+        if (!q.is_array() || q.size() != 4)
+            return field_error("view.camera.orientation", "expected a quaternion [w, x, y, z]");
+        for (int k = 0; k < 4; ++k) {
+            if (!q[k].is_number() || !std::isfinite(q[k].get<double>()))
+                return field_error("view.camera.orientation", "components must be numbers");
+            view.orientation[k] = q[k].get<double>();
+        }
+        const double qn = std::hypot(std::hypot(view.orientation[0], view.orientation[1]),
+                                     std::hypot(view.orientation[2], view.orientation[3]));
+        if (!(qn > 1e-6)) return field_error("view.camera.orientation", "is not a rotation");
+        for (double& x : view.orientation) x /= qn;
+        auto d = read_number(c, "distance_mm", "view.camera", 1e-3, 1e5, 30.0);
+        if (!d) return d.error();
+        for (int k = 0; k < 3; ++k) view.target[k] = (*target)[k];
+        view.distance_mm = *d;
+        view.has_camera = true;
+    }
+    if (v.contains("tool")) {
+        if (!v["tool"].is_string()) return field_error("view.tool", "expected a tool name");
+        view.tool = v["tool"].get<std::string>();
+    }
+    if (v.contains("visible")) {
+        if (!v["visible"].is_object()) return field_error("view.visible", "expected {name: bool}");
+        for (auto it = v["visible"].begin(); it != v["visible"].end(); ++it) {
+            if (!it.value().is_boolean())
+                return field_error("view.visible." + it.key(), "expected true or false");
+            view.visible[it.key()] = it.value().get<bool>();
+        }
+    }
+    return {};
+}
+
 }  // namespace
 
-const char* to_string(MarginType t) {
-    switch (t) {
-        case MarginType::Shoulder: return "shoulder";
-        case MarginType::Chamfer: return "chamfer";
-        case MarginType::RoundedShoulder: return "rounded_shoulder";
-    }
-    return "shoulder";
+bool Case::same_document(const Case& o) const {
+    return name == o.name && inputs == o.inputs && picks == o.picks &&
+           orientation == o.orientation && parameters == o.parameters && view == o.view &&
+           outputs == o.outputs;
 }
 
 Result<Case> parse_case(const std::string& text, const fs::path& base_dir) {
@@ -149,19 +225,17 @@ Result<Case> parse_case(const std::string& text, const fs::path& base_dir) {
     if (!inputs) return inputs.error();
     const json& in = **inputs;
     if (!in.contains("scan")) return field_error("inputs.scan", "required: the dental model scan file");
-    auto scan = read_path(in, "scan", "inputs", base_dir);
-    if (!scan) return scan.error();
-    if (scan->empty()) return field_error("inputs.scan", "must name a file");
-    c.inputs.scan = *scan;
-    auto cbct = read_path(in, "cbct", "inputs", base_dir);
-    if (!cbct) return cbct.error();
-    c.inputs.cbct = *cbct;
-    auto ct_mesh = read_path(in, "ct_mesh", "inputs", base_dir);
-    if (!ct_mesh) return ct_mesh.error();
-    c.inputs.ct_mesh = *ct_mesh;
-    auto truth = read_path(in, "truth", "inputs", base_dir);
-    if (!truth) return truth.error();
-    c.inputs.truth = *truth;
+    const std::pair<const char*, fs::path*> paths[] = {{"scan", &c.inputs.scan},
+                                                       {"cbct", &c.inputs.cbct},
+                                                       {"ct_mesh", &c.inputs.ct_mesh},
+                                                       {"tooth", &c.inputs.tooth},
+                                                       {"truth", &c.inputs.truth}};
+    for (const auto& [key, target] : paths) {
+        auto p = read_path(in, key, "inputs", base_dir);
+        if (!p) return p.error();
+        *target = *p;
+    }
+    if (c.inputs.scan.empty()) return field_error("inputs.scan", "must name a file");
 
     auto picks = read_object(root, "picks");
     if (!picks) return picks.error();
@@ -169,9 +243,9 @@ Result<Case> parse_case(const std::string& text, const fs::path& base_dir) {
     if (pk.contains("registration")) {
         const json& reg = pk["registration"];
         if (!reg.is_object()) return field_error("picks.registration", "expected {\"scan\": [...], \"ct\": [...]}");
-        auto s = read_points(reg, "scan", "picks.registration");
+        auto s = read_framed<Frame::Scan>(reg, "scan", "picks.registration");
         if (!s) return s.error();
-        auto t = read_points(reg, "ct", "picks.registration");
+        auto t = read_framed<Frame::Ct>(reg, "ct", "picks.registration");
         if (!t) return t.error();
         if (s->size() != t->size())
             return field_error("picks.registration",
@@ -180,51 +254,33 @@ Result<Case> parse_case(const std::string& text, const fs::path& base_dir) {
         c.picks.registration_scan = std::move(*s);
         c.picks.registration_ct = std::move(*t);
     }
-    auto margin = read_points(pk, "margin", "picks");
+    auto margin = read_framed<Frame::Scan>(pk, "margin", "picks");
     if (!margin) return margin.error();
     c.picks.margin = std::move(*margin);
-    auto origin = read_optional_point(pk, "axis_origin", "picks");
+    auto origin = read_optional_framed<Frame::Scan>(pk, "axis_origin", "picks");
     if (!origin) return origin.error();
     c.picks.axis_origin = *origin;
-    auto seed = read_optional_point(pk, "segmentation_seed", "picks");
+    auto seed = read_optional_framed<Frame::Ct>(pk, "segmentation_seed", "picks");
     if (!seed) return seed.error();
     c.picks.segmentation_seed = *seed;
 
+    auto orientation = read_object(root, "orientation");
+    if (!orientation) return orientation.error();
+    auto occlusal = read_optional_point(**orientation, "occlusal", "orientation");
+    if (!occlusal) return occlusal.error();
+    if (*occlusal) {
+        if (!((*occlusal)->norm() > 1e-9))
+            return field_error("orientation.occlusal", "must be a direction, not [0, 0, 0]");
+        c.orientation.occlusal = (*occlusal)->normalized();
+    }
+
     auto params = read_object(root, "parameters");
     if (!params) return params.error();
-    const json& pm = **params;
-    CaseParameters& p = c.parameters;
-    struct NumberField { const char* key; double* target; double lo, hi; };
-    const NumberField fields[] = {
-        {"occlusal_reduction_mm", &p.occlusal_reduction_mm, 0.3, 4.0},
-        {"shoulder_width_mm", &p.shoulder_width_mm, 0.2, 2.5},
-        {"convergence_deg", &p.convergence_deg, 0.0, 30.0},
-        {"line_angle_radius_mm", &p.line_angle_radius_mm, 0.0, 1.5},
-        {"margin_height_mm", &p.margin_height_mm, -2.0, 2.0},
-        {"iso_hu", &p.iso_hu, -1000.0, 4000.0},
-    };
-    for (const auto& f : fields) {
-        auto v = read_number(pm, f.key, "parameters", f.lo, f.hi, *f.target);
-        if (!v) return v.error();
-        *f.target = *v;
-    }
-    if (pm.contains("axis_layers")) {
-        const json& v = pm["axis_layers"];
-        if (!v.is_number_integer()) return field_error("parameters.axis_layers", "expected an integer");
-        const int n = v.get<int>();
-        if (n < 3 || n > 100) return field_error("parameters.axis_layers", "must be in [3, 100]");
-        p.axis_layers = n;
-    }
-    if (pm.contains("margin_type")) {
-        const json& v = pm["margin_type"];
-        const std::string s = v.is_string() ? v.get<std::string>() : "";
-        if (s == "shoulder") p.margin_type = MarginType::Shoulder;
-        else if (s == "chamfer") p.margin_type = MarginType::Chamfer;
-        else if (s == "rounded_shoulder") p.margin_type = MarginType::RoundedShoulder;
-        else
-            return field_error("parameters.margin_type",
-                               "expected \"shoulder\", \"chamfer\" or \"rounded_shoulder\"");
-    }
+    if (auto ok = read_parameters(**params, c.parameters); !ok) return ok.error();
+
+    auto view = read_object(root, "view");
+    if (!view) return view.error();
+    if (auto ok = read_view(**view, c.view); !ok) return ok.error();
 
     auto outputs = read_object(root, "outputs");
     if (!outputs) return outputs.error();
@@ -251,7 +307,8 @@ Result<Case> load_case(const fs::path& file) {
     c->file = fs::absolute(file, ec);
     const std::pair<const char*, const fs::path*> must_exist[] = {
         {"inputs.scan", &c->inputs.scan}, {"inputs.cbct", &c->inputs.cbct},
-        {"inputs.ct_mesh", &c->inputs.ct_mesh}, {"inputs.truth", &c->inputs.truth}};
+        {"inputs.ct_mesh", &c->inputs.ct_mesh}, {"inputs.tooth", &c->inputs.tooth},
+        {"inputs.truth", &c->inputs.truth}};
     for (const auto& [field, path] : must_exist)
         if (!path->empty() && !fs::exists(*path, ec))
             return Error{ErrorCode::Io, file.string() + ": " + field + ": '" + path->string() +
@@ -264,29 +321,40 @@ std::string case_to_json(const Case& c, const fs::path& base_dir) {
     root["format"] = "crownprep-case";
     root["version"] = kCaseFormatVersion;
     root["name"] = c.name;
+    root["frames"] = {{"scan", "the model scan's coordinates, mm: every point not under 'ct'"},
+                      {"ct", "CBCT patient coordinates (DICOM LPS), mm"}};
     json in;
     in["scan"] = relative_if_below(c.inputs.scan, base_dir);
     if (!c.inputs.cbct.empty()) in["cbct"] = relative_if_below(c.inputs.cbct, base_dir);
     if (!c.inputs.ct_mesh.empty()) in["ct_mesh"] = relative_if_below(c.inputs.ct_mesh, base_dir);
+    if (!c.inputs.tooth.empty()) in["tooth"] = relative_if_below(c.inputs.tooth, base_dir);
     if (!c.inputs.truth.empty()) in["truth"] = relative_if_below(c.inputs.truth, base_dir);
     root["inputs"] = in;
     json pk;
-    pk["registration"] = {{"scan", points_json(c.picks.registration_scan)},
-                          {"ct", points_json(c.picks.registration_ct)}};
-    pk["margin"] = points_json(c.picks.margin);
-    pk["axis_origin"] = c.picks.axis_origin ? point_json(*c.picks.axis_origin) : json(nullptr);
+    pk["registration"] = {{"scan", framed_json(c.picks.registration_scan)},
+                          {"ct", framed_json(c.picks.registration_ct)}};
+    pk["margin"] = framed_json(c.picks.margin);
+    pk["axis_origin"] = c.picks.axis_origin ? point_json(c.picks.axis_origin->mm) : json(nullptr);
     pk["segmentation_seed"] =
-        c.picks.segmentation_seed ? point_json(*c.picks.segmentation_seed) : json(nullptr);
+        c.picks.segmentation_seed ? point_json(c.picks.segmentation_seed->mm) : json(nullptr);
     root["picks"] = pk;
-    const CaseParameters& p = c.parameters;
-    root["parameters"] = {{"occlusal_reduction_mm", p.occlusal_reduction_mm},
-                          {"shoulder_width_mm", p.shoulder_width_mm},
-                          {"convergence_deg", p.convergence_deg},
-                          {"margin_type", to_string(p.margin_type)},
-                          {"line_angle_radius_mm", p.line_angle_radius_mm},
-                          {"margin_height_mm", p.margin_height_mm},
-                          {"iso_hu", p.iso_hu},
-                          {"axis_layers", p.axis_layers}};
+    root["orientation"] = {
+        {"occlusal", c.orientation.occlusal ? point_json(*c.orientation.occlusal) : json(nullptr)}};
+    json params = json::object();
+    for (const ParameterSpec& s : parameter_table()) {
+        if (s.kind == ParamKind::Choice) params[s.key] = c.parameters.text(s.id);
+        else if (s.kind == ParamKind::Integer) params[s.key] = c.parameters.get_int(s.id);
+        else params[s.key] = c.parameters.get(s.id);
+    }
+    root["parameters"] = params;
+    json view;
+    if (c.view.has_camera)
+        view["camera"] = {{"target", c.view.target},
+                          {"distance_mm", c.view.distance_mm},
+                          {"orientation", c.view.orientation}};
+    view["tool"] = c.view.tool;
+    view["visible"] = c.view.visible;
+    root["view"] = view;
     root["outputs"] = {{"dir", relative_if_below(c.outputs.dir, base_dir)}};
     return root.dump(2) + "\n";
 }

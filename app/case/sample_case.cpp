@@ -149,15 +149,17 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
     c.inputs.truth = tmp / "truth.json";
     c.outputs.dir = tmp / "out";
     for (const auto& p : anatomy->landmarks) {
-        c.picks.registration_scan.push_back(p + jitter(rng, 0.3));
-        c.picks.registration_ct.push_back(scan_to_ct * (p + jitter(rng, 0.3)));
+        c.picks.registration_scan.push_back(ScanPoint{p + jitter(rng, 0.3)});
+        c.picks.registration_ct.push_back(CtPoint{scan_to_ct * (p + jitter(rng, 0.3))});
     }
     const auto& m = anatomy->gingival_margin;
     const std::size_t picks = 8;
-    for (std::size_t i = 0; i < picks && !m.empty(); ++i) c.picks.margin.push_back(m[i * m.size() / picks]);
+    for (std::size_t i = 0; i < picks && !m.empty(); ++i)
+        c.picks.margin.push_back(ScanPoint{m[i * m.size() / picks]});
     // Geodesic origin for the long axis: the central fossa, on the crown surface.
-    c.picks.axis_origin = anatomy->landmarks[3];
-    c.picks.segmentation_seed = scan_to_ct * (anatomy->axis_origin + 3.0 * anatomy->axis_direction);
+    c.picks.axis_origin = ScanPoint{anatomy->landmarks[3]};
+    c.picks.segmentation_seed =
+        CtPoint{scan_to_ct * (anatomy->axis_origin + 3.0 * anatomy->axis_direction)};
     if (auto r = save_case(c, tmp / "case.json"); !r) return cleanup_on_error(r.error());
 
     // Swap the finished folder into place.

@@ -82,4 +82,91 @@ int fail(const std::string& command, const std::string& message, int code) {
     return code;
 }
 
+int exit_code_for(const geo::Error& e) {
+    switch (e.code) {
+        case geo::ErrorCode::Io:
+        case geo::ErrorCode::InvalidInput:
+        case geo::ErrorCode::Unsupported:
+        case geo::ErrorCode::NotFound: return kExitBadInput;
+        default: return kExitFailure;
+    }
+}
+
+int fail(const std::string& command, const geo::Error& e) {
+    return fail(command, e.message, exit_code_for(e));
+}
+
+namespace {
+
+std::filesystem::path canonical_or_absolute(const std::filesystem::path& p) {
+    std::error_code ec;
+    auto c = std::filesystem::weakly_canonical(p, ec);
+    if (ec) c = std::filesystem::absolute(p, ec).lexically_normal();
+    return c;
+}
+
+bool is_inside(const std::filesystem::path& p, const std::filesystem::path& dir) {
+    auto pi = p.begin();
+    for (auto di = dir.begin(); di != dir.end(); ++di, ++pi) {
+        if (di->empty()) continue;
+        if (pi == p.end() || *pi != *di) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+geo::Result<void> check_output(const std::string& out_flag, const std::filesystem::path& out,
+                               const std::vector<std::pair<std::string, std::filesystem::path>>& inputs) {
+    namespace fs = std::filesystem;
+    const fs::path o = canonical_or_absolute(out);
+    std::error_code ec;
+    for (const auto& [flag, path] : inputs) {
+        if (path.empty()) continue;
+        const fs::path i = canonical_or_absolute(path);
+        const bool same = o == i || (fs::exists(out, ec) && fs::exists(path, ec) &&
+                                     fs::equivalent(out, path, ec));
+        if (same)
+            return geo::make_error(geo::ErrorCode::InvalidInput,
+                                   out_flag + " '" + out.string() + "' is the input " + flag +
+                                       ": it would be overwritten; write to another file");
+        if (fs::is_directory(i, ec) && is_inside(o, i))
+            return geo::make_error(geo::ErrorCode::InvalidInput,
+                                   out_flag + " '" + out.string() + "' lies inside the input " +
+                                       flag + " folder '" + path.string() +
+                                       "'; write somewhere else");
+    }
+    return {};
+}
+
+geo::Result<double> parse_number(const std::string& text, const std::string& what, double lo,
+                                 double hi) {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || errno || !(v >= lo && v <= hi)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s must be a number in [%g, %g], got '%s'", what.c_str(),
+                      lo, hi, text.c_str());
+        return geo::make_error(geo::ErrorCode::InvalidInput, buf);
+    }
+    return v;
+}
+
+geo::Result<std::vector<Eigen::Vector3d>> parse_points(const std::string& text,
+                                                       const std::string& what) {
+    std::vector<Eigen::Vector3d> pts;
+    std::stringstream ss(text);
+    std::string item;
+    int k = 0;
+    while (std::getline(ss, item, ';')) {
+        ++k;
+        if (item.find_first_not_of(" \t") == std::string::npos) continue;
+        auto p = parse_xyz(item, what + " point " + std::to_string(k));
+        if (!p) return p.error();
+        pts.emplace_back((*p)[0], (*p)[1], (*p)[2]);
+    }
+    return pts;
+}
+
 }  // namespace crownprep::cli

@@ -2,7 +2,10 @@
 // A small, strict argument parser for the subcommands: `--key value`, `--flag`, positionals.
 // Unknown options are usage errors that name the option.
 
+#include <Eigen/Core>
+
 #include <array>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
@@ -36,5 +39,25 @@ struct ParsedArgs {
 
 /// Prints "crownprep CMD: message" on stderr and returns `code`.
 int fail(const std::string& command, const std::string& message, int code);
+
+/// The exit code for an error: 2 (bad input) for Io, InvalidInput, Unsupported and NotFound;
+/// 3 (algorithm failure) for the rest. The one mapping every command uses.
+int exit_code_for(const geo::Error& e);
+/// fail() with the exit code exit_code_for(e).
+int fail(const std::string& command, const geo::Error& e);
+
+/// Refuses an output path that would overwrite an input or write inside an input folder (a
+/// DICOM series): "--out 'scan.stl' is the input --mesh; choose another file". `inputs` pairs a
+/// flag name with its path. Errors: InvalidInput.
+[[nodiscard]] geo::Result<void> check_output(
+    const std::string& out_flag, const std::filesystem::path& out,
+    const std::vector<std::pair<std::string, std::filesystem::path>>& inputs);
+
+/// Parses a number in [lo, hi]. Errors: InvalidInput naming `what`.
+[[nodiscard]] geo::Result<double> parse_number(const std::string& text, const std::string& what,
+                                               double lo, double hi);
+/// Parses "x,y,z;x,y,z;..." (mm). Errors: InvalidInput naming `what` and the point.
+[[nodiscard]] geo::Result<std::vector<Eigen::Vector3d>> parse_points(const std::string& text,
+                                                                     const std::string& what);
 
 }  // namespace crownprep::cli

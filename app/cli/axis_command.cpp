@@ -1,60 +1,77 @@
-// crownprep axis: the tooth's long axis from geodesic layers.
+// crownprep axis: the long-axis stage (7).
 
 #include <cstdio>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "app/case/stage_runs.h"
+#include "app/case/stages/stage_common.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "geometry/axis/long_axis.h"
-#include "geometry/io/atomic_file.h"
+#include "app/cli/stage_flags.h"
 #include "geometry/io/mesh_io.h"
 
 namespace crownprep::cli {
 
 int axis_command(const Args& args) {
-    const char* usage =
-        "usage: crownprep axis --mesh MESH --origin x,y,z --out AXIS.json [--layers N]\n"
-        "  Long axis of a tooth: geodesic distance (heat method) from the origin pick on the crown,\n"
-        "  stratified into N layers (default 10), a line fitted through the layer centres, pointing\n"
-        "  occlusally. Writes AXIS.json = {\"origin\": [x,y,z], \"direction\": [x,y,z]} (mm, unit).\n"
+    const std::string usage =
+        "usage: crownprep axis --mesh MESH [--origin x,y,z] [--occlusal x,y,z] --out AXIS.json [--layers N]\n"
+        "  Long axis of a tooth: geodesic distance (heat method) from an origin on the crown,\n"
+        "  stratified into N layers, a line fitted through the layer centres, pointing occlusally;\n"
+        "  the origin moves to where the axis leaves the crown until it settles, so any origin on\n"
+        "  the occlusal half gives the same axis. Without --origin: where the occlusal direction\n"
+        "  (--occlusal, default +z) through the tooth's centre meets the crown.\n"
+        "  Writes AXIS.json = {\"origin\": [x,y,z], \"direction\": [x,y,z], ...} (mm, unit).\n" +
+        parameter_flags_help(app::StageId::Axis) +
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, origin), 3 algorithm failure";
-    auto parsed = parse_args(args, {"--mesh", "--origin", "--out", "--layers"}, {"--help"});
+    auto with_value = parameter_flags(app::StageId::Axis);
+    with_value.insert({"--mesh", "--origin", "--occlusal", "--out"});
+    auto parsed = parse_args(args, with_value, {"--help"});
     if (!parsed) return fail("axis", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
-        std::puts(usage);
+        std::puts(usage.c_str());
         return kExitOk;
     }
-    if (!parsed->get("--mesh") || !parsed->get("--origin") || !parsed->get("--out") || !parsed->positional.empty())
-        return fail("axis", std::string("--mesh, --origin and --out are required\n") + usage, kExitUsage);
-    auto o = parse_xyz(*parsed->get("--origin"), "--origin");
-    if (!o) return fail("axis", o.error().message, kExitUsage);
-    geo::AxisOptions options;
-    if (auto l = parsed->get("--layers")) {
-        auto n = parse_count(*l, "--layers");
-        if (!n) return fail("axis", n.error().message, kExitUsage);
-        if (*n < 2 || *n > 1000) return fail("axis", "--layers must be between 2 and 1000", kExitUsage);
-        options.layers = static_cast<int>(*n);
+    if (!parsed->get("--mesh") || !parsed->get("--out") || !parsed->positional.empty())
+        return fail("axis", "--mesh and --out are required\n" + usage, kExitUsage);
+    app::ParameterValues values;
+    if (auto ok = read_parameter_flags(*parsed, app::StageId::Axis, values); !ok)
+        return fail("axis", ok.error().message, kExitUsage);
+    app::AxisInputs in;
+    in.layers = values.get_int(app::ParamId::AxisLayers);
+    if (auto o = parsed->get("--origin")) {
+        auto xyz = parse_xyz(*o, "--origin");
+        if (!xyz) return fail("axis", xyz.error().message, kExitUsage);
+        in.origin = app::ScanPoint{Eigen::Vector3d((*xyz)[0], (*xyz)[1], (*xyz)[2])};
     }
-    auto mesh = geo::read_mesh(*parsed->get("--mesh"));
-    if (!mesh) {
-        const int code = mesh.error().code == geo::ErrorCode::Internal ? kExitFailure : kExitBadInput;
-        return fail("axis", mesh.error().message, code);
+    if (auto o = parsed->get("--occlusal")) {
+        auto xyz = parse_xyz(*o, "--occlusal");
+        if (!xyz) return fail("axis", xyz.error().message, kExitUsage);
+        in.occlusal = Eigen::Vector3d((*xyz)[0], (*xyz)[1], (*xyz)[2]);
+        if (!(in.occlusal.norm() > 1e-9)) return fail("axis", "--occlusal must not be zero", kExitUsage);
+        in.occlusal.normalize();
     }
-    auto axis = geo::long_axis_from_geodesics(*mesh, Eigen::Vector3d((*o)[0], (*o)[1], (*o)[2]), options);
-    if (!axis) {
-        const int code = axis.error().code == geo::ErrorCode::InvalidInput ? kExitBadInput : kExitFailure;
-        return fail("axis", axis.error().message, code);
-    }
+    const std::string mesh_file = *parsed->get("--mesh");
+    if (auto ok = check_output("--out", *parsed->get("--out"), {{"--mesh", mesh_file}}); !ok)
+        return fail("axis", ok.error());
+    auto mesh = geo::read_mesh(mesh_file);
+    if (!mesh) return fail("axis", mesh.error());
+    in.tooth = std::make_shared<const geo::TriMesh>(std::move(*mesh));
+    geo::Report report;
+    auto axis = app::run_axis(in, {}, report);
+    if (!axis) return fail("axis", axis.error());
+    using app::stages::point_json;
     nlohmann::json j;
-    j["origin"] = {axis->origin.x(), axis->origin.y(), axis->origin.z()};
-    j["direction"] = {axis->direction.x(), axis->direction.y(), axis->direction.z()};
-    j["layers"] = options.layers;
+    j["origin"] = point_json(axis->axis.origin);
+    j["direction"] = point_json(axis->axis.direction);
+    j["origin_used"] = point_json(axis->origin_used.mm);
+    j["layers"] = in.layers;
+    j["iterations"] = axis->iterations;
     j["fit_rms_mm"] = axis->rms_mm;
-    auto written = geo::write_text_atomically(*parsed->get("--out"), j.dump(1) + "\n");
-    if (!written) return fail("axis", written.error().message, kExitBadInput);
+    if (auto w = app::stages::write_json_file(*parsed->get("--out"), j); !w) return fail("axis", w.error());
     std::printf("%s\n", j.dump().c_str());
+    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep axis: warning: %s\n", w.c_str());
     return kExitOk;
 }
 

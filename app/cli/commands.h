@@ -22,6 +22,7 @@ int register_command(const Args& args);  ///< crownprep register --moving CT.stl
 int fuse_command(const Args& args);      ///< crownprep fuse --ct CT.stl --scan SCAN.stl --transform T.json ...
 int margin_command(const Args& args);    ///< crownprep margin --mesh MESH --points ... --out MARGIN.json
 int axis_command(const Args& args);      ///< crownprep axis --mesh MESH --origin x,y,z --out AXIS.json
+int run_command(const Args& args);       ///< crownprep run CASE.json --out DIR [--until STAGE]
 
 /// Folder where the built-in sample case lives (generated on first use): $XDG_CACHE_HOME or
 /// ~/.cache, then crownprep/sample-seed-1.

@@ -1,16 +1,15 @@
-// crownprep fuse: Laplacian fusion of a registered CT tooth with the scan crown.
+// crownprep fuse: the fusion stage (6): Laplacian fusion of a registered CT tooth with the scan
+// crown.
 
-#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <string>
 
+#include "app/case/stage_runs.h"
+#include "app/case/stages/stage_common.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "geometry/deform/fuse_ct_with_scan.h"
 #include "geometry/io/mesh_io.h"
 
 namespace crownprep::cli {
@@ -19,51 +18,16 @@ namespace {
 
 const char* kUsage =
     "usage: crownprep fuse --ct CT.stl --scan SCANCROWN.stl --transform T.json --out FUSED.stl\n"
-    "  Maps CT into the scan frame with T.json's \"matrix\" (from `crownprep register`), then deforms\n"
-    "  its crown onto the scan crown by Laplacian fusion; the roots stay the CT's. FUSED.stl is in\n"
-    "  the scan frame. Prints a JSON summary (counts, crown distances to the scan, folds).";
-
-int exit_code_for(geo::ErrorCode c) {
-    return c == geo::ErrorCode::Io || c == geo::ErrorCode::InvalidInput || c == geo::ErrorCode::Unsupported
-               ? kExitBadInput
-               : kExitFailure;
-}
-
-geo::Result<Eigen::Isometry3d> read_transform(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) return geo::make_error(geo::ErrorCode::Io, "cannot open '" + path + "'");
-    nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded()) return geo::make_error(geo::ErrorCode::InvalidInput, path + ": not valid JSON");
-    const auto it = j.find("matrix");
-    if (it == j.end() || !it->is_array() || it->size() != 4)
-        return geo::make_error(geo::ErrorCode::InvalidInput, path + ": \"matrix\" must be a list of 4 rows");
-    Eigen::Matrix4d M;
-    for (int r = 0; r < 4; ++r) {
-        const auto& row = (*it)[static_cast<std::size_t>(r)];
-        if (!row.is_array() || row.size() != 4)
-            return geo::make_error(geo::ErrorCode::InvalidInput, path + ": matrix row " + std::to_string(r + 1) + " must hold 4 numbers");
-        for (int c = 0; c < 4; ++c) {
-            const auto& v = row[static_cast<std::size_t>(c)];
-            if (!v.is_number() || !std::isfinite(v.get<double>()))
-                return geo::make_error(geo::ErrorCode::InvalidInput, path + ": matrix entry (" + std::to_string(r + 1) + ", " +
-                                                                        std::to_string(c + 1) + ") is not a finite number");
-            M(r, c) = v.get<double>();
-        }
-    }
-    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-    if ((M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9 ||
-        (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 || R.determinant() < 0.0)
-        return geo::make_error(geo::ErrorCode::InvalidInput, path + ": matrix is not a rigid motion (rotation + translation)");
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = R;
-    T.translation() = M.topRightCorner<3, 1>();
-    return T;
-}
+    "                      [--pulp CTPULP.stl --pulp-out PULP.stl]\n"
+    "  Maps CT into the scan frame with T.json's \"matrix\" (from `crownprep register`), then\n"
+    "  deforms its crown onto the scan crown by Laplacian fusion; the roots stay the CT's.\n"
+    "  FUSED.stl is in the scan frame. --pulp maps the CT pulp along. Prints a JSON summary\n"
+    "  (counts, crown distances to the scan, folds).";
 
 }  // namespace
 
 int fuse_command(const Args& args) {
-    auto parsed = parse_args(args, {"--ct", "--scan", "--transform", "--out"}, {"--help"});
+    auto parsed = parse_args(args, {"--ct", "--scan", "--transform", "--out", "--pulp", "--pulp-out"}, {"--help"});
     if (!parsed) return fail("fuse", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(kUsage);
@@ -73,31 +37,44 @@ int fuse_command(const Args& args) {
         if (!parsed->get(req)) return fail("fuse", std::string("missing ") + req + "\n" + kUsage, kExitUsage);
     if (!parsed->positional.empty())
         return fail("fuse", "unexpected argument '" + parsed->positional.front() + "'\n" + kUsage, kExitUsage);
+    if (parsed->get("--pulp").has_value() != parsed->get("--pulp-out").has_value())
+        return fail("fuse", std::string("--pulp and --pulp-out go together\n") + kUsage, kExitUsage);
+    const std::vector<std::pair<std::string, std::filesystem::path>> inputs = {
+        {"--ct", *parsed->get("--ct")}, {"--scan", *parsed->get("--scan")},
+        {"--transform", *parsed->get("--transform")}, {"--pulp", parsed->get("--pulp").value_or("")}};
+    for (const char* flag : {"--out", "--pulp-out"})
+        if (auto o = parsed->get(flag))
+            if (auto ok = check_output(flag, *o, inputs); !ok) return fail("fuse", ok.error());
 
-    auto T = read_transform(*parsed->get("--transform"));
-    if (!T) return fail("fuse", T.error().message, exit_code_for(T.error().code));
+    auto tj = app::stages::read_json_file(*parsed->get("--transform"));
+    if (!tj) return fail("fuse", tj.error());
+    auto T = app::stages::isometry_from_json(tj->value("matrix", nlohmann::json()),
+                                             *parsed->get("--transform") + ": \"matrix\"");
+    if (!T) return fail("fuse", T.error());
     auto ct = geo::read_mesh(*parsed->get("--ct"));
-    if (!ct) return fail("fuse", ct.error().message, exit_code_for(ct.error().code));
+    if (!ct) return fail("fuse", ct.error());
     auto scan = geo::read_mesh(*parsed->get("--scan"));
-    if (!scan) return fail("fuse", scan.error().message, exit_code_for(scan.error().code));
-    for (auto v : ct->vertices()) ct->set_point(v, geo::to_point(*T * geo::to_eigen(ct->point(v))));
-    ct->update_normals();
-
-    auto r = geo::fuse_ct_with_scan(*ct, *scan);
-    if (!r) return fail("fuse", r.error().message, exit_code_for(r.error().code));
-    if (auto w = geo::write_mesh(*parsed->get("--out"), r->mesh); !w)
-        return fail("fuse", w.error().message, kExitBadInput);
+    if (!scan) return fail("fuse", scan.error());
+    std::optional<geo::TriMesh> pulp;
+    if (auto p = parsed->get("--pulp")) {
+        auto m = geo::read_mesh(*p);
+        if (!m) return fail("fuse", m.error());
+        pulp = std::move(*m);
+    }
+    geo::Report report;
+    auto r = app::run_fusion(*ct, pulp ? &*pulp : nullptr, *T, *scan, {}, report);
+    if (!r) return fail("fuse", r.error());
+    if (auto w = geo::write_mesh(*parsed->get("--out"), *r->tooth); !w) return fail("fuse", w.error());
+    if (r->pulp)
+        if (auto w = geo::write_mesh(*parsed->get("--pulp-out"), *r->pulp); !w) return fail("fuse", w.error());
     nlohmann::json j;
     j["out"] = *parsed->get("--out");
     j["constrained"] = r->constrained;
     j["anchored"] = r->anchored;
-    j["free"] = r->free;
     j["crown_mean_distance_mm"] = r->crown_mean_distance_mm;
     j["crown_max_distance_mm"] = r->crown_max_distance_mm;
-    j["max_displacement_mm"] = r->max_displacement_mm;
     j["flipped_faces"] = r->flipped_faces;
-    j["iterations"] = r->iterations;
-    j["warnings"] = r->report.warnings;
+    j["warnings"] = report.warnings;
     std::puts(j.dump(2).c_str());
     return kExitOk;
 }

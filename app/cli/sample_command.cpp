@@ -49,13 +49,7 @@ int sample_command(const Args& args) {
         seed = *v;
     }
     auto summary = app::generate_sample_case(*parsed->get("--out"), seed, parsed->has("--force"));
-    if (!summary) {
-        const int code = summary.error().code == geo::ErrorCode::Io ||
-                                 summary.error().code == geo::ErrorCode::InvalidInput
-                             ? kExitBadInput
-                             : kExitFailure;
-        return fail("sample", summary.error().message, code);
-    }
+    if (!summary) return fail("sample", summary.error());
     print_summary(*summary);
     return kExitOk;
 }

@@ -67,16 +67,6 @@ bool parse_size(const std::string& text, int& w, int& h) {
     return w >= 16 && h >= 16 && w <= 16384 && h <= 16384;
 }
 
-int exit_code_for(const geo::Error& e) {
-    switch (e.code) {
-        case geo::ErrorCode::Io:
-        case geo::ErrorCode::InvalidInput:
-        case geo::ErrorCode::Unsupported:
-        case geo::ErrorCode::NotFound: return cli::kExitBadInput;
-        default: return cli::kExitFailure;
-    }
-}
-
 }  // namespace
 
 int gui_command(const cli::Args& args) {
@@ -172,7 +162,7 @@ int render_command(const cli::Args& args) {
 
     std::vector<fs::path> paths(p.positional.begin(), p.positional.end());
     auto loaded = load_paths(paths);
-    if (!loaded) return cli::fail("render", loaded.error().message, exit_code_for(loaded.error()));
+    if (!loaded) return cli::fail("render", loaded.error().message, cli::exit_code_for(loaded.error()));
     for (const auto& warning : loaded->report.warnings) std::fprintf(stderr, "crownprep render: warning: %s\n", warning.c_str());
 
     auto context = OffscreenContext::create();
@@ -203,7 +193,7 @@ int render_command(const cli::Args& args) {
     scene.camera.fit(glm::vec3(c.x(), c.y(), c.z()), static_cast<float>(0.5 * bounds.size().norm()));
     auto pixels = (*renderer)->render_rgba(scene, {w, h}, samples);
     if (!pixels) return cli::fail("render", pixels.error().message, cli::kExitFailure);
-    if (auto r = write_png(*out, *pixels, w, h); !r) return cli::fail("render", r.error().message, exit_code_for(r.error()));
+    if (auto r = write_png(*out, *pixels, w, h); !r) return cli::fail("render", r.error().message, cli::exit_code_for(r.error()));
     meshes.clear();
     renderer->reset();
     std::printf("%s\n", out->c_str());

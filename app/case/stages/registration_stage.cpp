@@ -1,0 +1,189 @@
+// Stage 5: the CT -> scan rigid transform (paper: four picked point pairs, then ICP). It reads the
+// whole scan, not the scan crown, so re-cutting the margin leaves it current.
+
+#include <cmath>
+#include <cstdio>
+
+#include "app/case/stage_runs.h"
+#include "app/case/stages/stage_common.h"
+#include "geometry/registration/align_icp.h"
+#include "geometry/registration/align_landmarks.h"
+#include "geometry/spatial/bvh.h"
+
+namespace crownprep::app {
+
+namespace {
+
+// Picks farther than this from their mesh are refused: a point in the air means another frame,
+// other units or a typo, and the landmark fit would still "work".
+constexpr double kMaxPickDistanceMm = 2.0;
+
+geo::Result<void> check_on_surface(const std::vector<Eigen::Vector3d>& picks,
+                                   const geo::TriMesh& mesh, const char* what) {
+    const geo::TriangleBvh bvh(mesh);
+    for (std::size_t i = 0; i < picks.size(); ++i) {
+        const auto cp = bvh.closest_point(picks[i]);
+        if (!cp || cp->distance > kMaxPickDistanceMm) {
+            char text[256];
+            std::snprintf(text, sizeof text,
+                          "Registration: %s point %zu (%.3f, %.3f, %.3f) is %.2f mm from its "
+                          "surface (at most %.0f mm); pick points on that mesh, in its frame",
+                          what, i + 1, picks[i].x(), picks[i].y(), picks[i].z(),
+                          cp ? cp->distance : 0.0, kMaxPickDistanceMm);
+            return geo::make_error(geo::ErrorCode::InvalidInput, text);
+        }
+    }
+    return {};
+}
+
+}  // namespace
+
+geo::Result<RegistrationOutput> run_registration(const RegistrationInputs& in,
+                                                 const geo::Progress& progress,
+                                                 geo::Report& report) {
+    if (!in.ct_tooth || !in.scan)
+        return geo::make_error(geo::ErrorCode::InvalidInput, "Registration: needs the CT tooth and the scan");
+    if (in.ct_points.size() != in.scan_points.size())
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               "Registration: " + std::to_string(in.ct_points.size()) +
+                                   " CT points but " + std::to_string(in.scan_points.size()) +
+                                   " scan points: every point needs its partner");
+    RegistrationOutput out;
+    progress.report(0.05, "aligning the picked points");
+    std::vector<Eigen::Vector3d> ct, scan;
+    for (const auto& p : in.ct_points) ct.push_back(p.mm);
+    for (const auto& p : in.scan_points) scan.push_back(p.mm);
+    if (ct.empty())
+        return geo::make_error(geo::ErrorCode::Unsupported,
+                               "Registration: automatic alignment is not available yet; pick 3 "
+                               "or more point pairs");
+    if (auto ok = check_on_surface(ct, *in.ct_tooth, "CT"); !ok) return ok.error();
+    if (auto ok = check_on_surface(scan, *in.scan, "scan"); !ok) return ok.error();
+    geo::LandmarkReport lm;
+    auto initial = geo::align_landmarks(ct, scan, &lm);
+    if (!initial) return initial.error();
+    out.landmark_rms_mm = lm.rms_mm;
+    out.landmark_residuals_mm = lm.residuals_mm;
+    // INTERIM until the cropping registration lands: CT tooth onto the whole scan, trimmed.
+    progress.report(0.2, "refining by ICP");
+    geo::IcpOptions icp;
+    icp.exact_closest_point = true;
+    icp.record_history = in.record_history;
+    icp.trim_fraction = 0.6;
+    icp.sample_stride = std::max(1, static_cast<int>(in.ct_tooth->n_vertices() / 10000));
+    auto r = geo::align_icp(*in.ct_tooth, *in.scan, *initial, icp, progress);
+    if (!r) return r.error();
+    out.ct_to_scan = r->moving_to_fixed;
+    out.rms_mm = r->rms_mm;
+    out.overlap = r->overlap;
+    out.iterations = r->iterations;
+    out.converged = r->converged;
+    out.normal_offset_mm = r->normal_offset_mm;
+    out.history = std::move(r->history);
+    if (out.history.empty() || !out.history.back().isApprox(out.ct_to_scan))
+        out.history.push_back(out.ct_to_scan);
+    if (!out.converged)
+        report.warn("ICP stopped after " + std::to_string(out.iterations) +
+                    " iterations without converging");
+    return out;
+}
+
+namespace {
+
+using namespace stages;
+
+StageDeps deps(const Case&) {
+    return {{StageId::CtTooth, StageId::Scan}, {DocPart::RegistrationPicks}};
+}
+
+geo::Result<StageRun> prepare(const Plan& plan) {
+    auto ct = need_output<CtToothOutput>(plan, StageId::Registration, StageId::CtTooth);
+    if (!ct) return ct.error();
+    auto scan = need_output<ScanOutput>(plan, StageId::Registration, StageId::Scan);
+    if (!scan) return scan.error();
+    RegistrationInputs in;
+    in.ct_tooth = (*ct)->tooth;
+    in.scan = (*scan)->mesh;
+    in.ct_points = plan.doc().picks.registration_ct;
+    in.scan_points = plan.doc().picks.registration_scan;
+    if (in.ct_points.size() != in.scan_points.size())
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               "Registration: " + std::to_string(in.ct_points.size()) +
+                                   " CT points but " + std::to_string(in.scan_points.size()) +
+                                   " scan points: every point needs its partner");
+    if (in.ct_points.size() < 3)
+        return needs(StageId::Registration,
+                     "pick at least 3 matching points on the CT tooth and on the scan");
+    return StageRun{StageId::Registration, plan.expected_input_id(StageId::Registration),
+                    [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
+                        auto out = run_registration(in, p, r);
+                        if (!out) return out.error();
+                        return StageValue(
+                            std::make_shared<const RegistrationOutput>(std::move(*out)));
+                    }};
+}
+
+json transform_json(const RegistrationOutput& r) {
+    return {{"matrix", matrix_json(r.ct_to_scan.matrix())},
+            {"rms_mm", r.rms_mm},
+            {"iterations", r.iterations},
+            {"overlap", r.overlap},
+            {"converged", r.converged},
+            {"normal_offset_mm", r.normal_offset_mm},
+            {"automatic", r.automatic},
+            {"landmark_rms_mm", r.landmark_rms_mm},
+            {"landmark_residuals_mm", r.landmark_residuals_mm}};
+}
+
+json figures(const Plan& plan) {
+    auto r = plan.output<RegistrationOutput>();
+    if (!r) return nullptr;
+    json j = transform_json(*r);
+    j.erase("matrix");
+    if (const auto& t = plan.truth()) {
+        const Eigen::Isometry3d e = t->ct_to_scan.inverse() * r->ct_to_scan;
+        j["vs_truth_deg"] = Eigen::AngleAxisd(e.linear()).angle() * 180.0 / M_PI;
+        // Displacement where it matters: at the tooth (the true axis origin, the CEJ centre).
+        const Eigen::Vector3d c = t->axis_origin;
+        j["vs_truth_at_tooth_mm"] = (r->ct_to_scan * (t->ct_to_scan.inverse() * c) - c).norm();
+    }
+    return j;
+}
+
+geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::string>& files) {
+    auto r = plan.output<RegistrationOutput>();
+    if (!r) return {};
+    if (auto w = write_json_file(dir / "ct_to_scan.json", transform_json(*r)); !w) return w;
+    files.push_back("ct_to_scan.json");
+    return {};
+}
+
+geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
+    auto j = read_json_file(dir / "ct_to_scan.json");
+    if (!j) return j.error();
+    auto T = isometry_from_json(j->value("matrix", json()), "ct_to_scan.json: matrix");
+    if (!T) return T.error();
+    RegistrationOutput out;
+    out.ct_to_scan = *T;
+    out.rms_mm = j->value("rms_mm", 0.0);
+    out.iterations = j->value("iterations", 0);
+    out.overlap = j->value("overlap", 0.0);
+    out.converged = j->value("converged", false);
+    out.normal_offset_mm = j->value("normal_offset_mm", 0.0);
+    out.automatic = j->value("automatic", false);
+    out.landmark_rms_mm = j->value("landmark_rms_mm", 0.0);
+    if (j->contains("landmark_residuals_mm") && (*j)["landmark_residuals_mm"].is_array())
+        for (const auto& v : (*j)["landmark_residuals_mm"])
+            if (v.is_number()) out.landmark_residuals_mm.push_back(v.get<double>());
+    out.history = {out.ct_to_scan};
+    return StageValue(std::make_shared<const RegistrationOutput>(std::move(out)));
+}
+
+}  // namespace
+
+const StageDef& registration_stage() {
+    static const StageDef def{StageId::Registration, deps, false, false, prepare, figures, write, read};
+    return def;
+}
+
+}  // namespace crownprep::app

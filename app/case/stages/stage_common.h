@@ -1,0 +1,64 @@
+#pragma once
+// What the stage files share: result-file helpers, JSON of points and matrices, "not yet" errors.
+// Internal to app/case/stages/.
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/case/stages.h"
+#include "geometry/core/mesh.h"
+#include "geometry/core/result.h"
+
+namespace crownprep::app::stages {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// "Stage X needs Y first: do Z" (NotFound: the stage cannot run yet).
+inline geo::Error needs(StageId s, const std::string& what) {
+    return geo::make_error(geo::ErrorCode::NotFound,
+                           std::string(stage_title(s)) + ": " + what);
+}
+
+/// The output of upstream stage T, or the "run it first" error.
+template <class T>
+geo::Result<std::shared_ptr<const T>> need_output(const Plan& plan, StageId self, StageId up) {
+    auto p = plan.output<T>();
+    if (!p) return needs(self, std::string("no ") + stage_title(up) + " yet: compute it first");
+    return p;
+}
+
+inline json point_json(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
+json points_json(const std::vector<Eigen::Vector3d>& pts);
+json matrix_json(const Eigen::Matrix4d& m);
+geo::Result<Eigen::Vector3d> point_from_json(const json& j, const std::string& what);
+geo::Result<std::vector<Eigen::Vector3d>> points_from_json(const json& j, const std::string& what);
+/// A rigid 4x4 row-major matrix. Errors: InvalidInput naming `what` (not 4x4, not finite, not a
+/// rotation + translation).
+geo::Result<Eigen::Isometry3d> isometry_from_json(const json& j, const std::string& what);
+
+/// Reads and parses a JSON file (at most 256 MiB). Errors: Io, InvalidInput naming the file.
+geo::Result<json> read_json_file(const fs::path& file);
+/// Writes `j` (indented) atomically. Errors: Io.
+geo::Result<void> write_json_file(const fs::path& file, const json& j);
+
+/// Writes a mesh result (binary STL) as dir/name and lists it. Errors: Io.
+geo::Result<void> write_mesh_result(const fs::path& dir, const std::string& name,
+                                    const geo::TriMesh& mesh, std::vector<std::string>& files);
+/// Reads a mesh result written by write_mesh_result. Errors: Io, InvalidInput.
+geo::Result<MeshPtr> read_mesh_result(const fs::path& dir, const std::string& name);
+
+/// The stored output of stage T (or null) of a plan, for figures/write.
+template <class T>
+std::shared_ptr<const T> stored(const Plan& plan) {
+    return plan.output<T>();
+}
+
+/// The parameters of a document as the stages read them.
+inline double param(const Plan& plan, ParamId id) { return plan.doc().parameters.get(id); }
+
+}  // namespace crownprep::app::stages
