@@ -143,7 +143,7 @@ Result<void> read_parameters(const json& pm, ParameterValues& p) {
                 return field_error(path, std::string("expected a number, found ") + type_name(v));
             set = p.set(s->id, v.get<double>());
         }
-        if (!set) return field_error("parameters", set.error().message);
+        if (!set) return Error{ErrorCode::InvalidInput, "parameters." + set.error().message};
     }
     return {};
 }

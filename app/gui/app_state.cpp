@@ -76,15 +76,5 @@ const ViewObject* AppState::find(const std::string& name) const {
     return nullptr;
 }
 
-const char* to_string(Tool t) {
-    switch (t) {
-        case Tool::View: return "view";
-        case Tool::Cbct: return "cbct";
-        case Tool::Register: return "register";
-        case Tool::Margin: return "margin";
-        case Tool::Axis: return "axis";
-    }
-    return "view";
-}
 
 }  // namespace crownprep::gui

@@ -1,20 +1,26 @@
 #pragma once
-// AppState: everything the window shows and edits, as plain data. Panels read and edit it; the
-// viewer loop runs the work (loads, picks, screenshots) and owns the GL objects inside it.
+// AppState: what the window shows and edits. The plan (the case document and its stage outputs)
+// is the model; the scene objects are a view of its outputs, rebuilt when an output's revision
+// changes (plan_view.h); the rest is view state (camera, section, log, picks).
 
 #include <glm/glm.hpp>
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "app/case/case_file.h"
+#include "app/case/history.h"
+#include "app/case/plan.h"
+#include "app/gui/display_mesh.h"
 #include "app/gui/load_job.h"
-#include "app/gui/workflow.h"
+#include "app/gui/playback.h"
+#include "app/gui/stage_runner.h"
 #include "geometry/core/mesh.h"
 #include "geometry/spatial/bvh.h"
 #include "render/mesh_renderable.h"
@@ -33,7 +39,7 @@ struct LogEntry {
 
 /// Messages for the Log panel and the status bar (GUI thread only). Never a blocking modal.
 class Log {
-public:
+  public:
     void info(std::string text) { add(LogLevel::Info, std::move(text)); }
     void warn(std::string text) { add(LogLevel::Warning, std::move(text)); }
     void error(std::string text) { add(LogLevel::Error, std::move(text)); }
@@ -44,80 +50,137 @@ public:
     const LogEntry* latest_problem() const;
     void dismiss_problems() { dismissed_ = entries_.size(); }
 
-private:
+  private:
     std::vector<LogEntry> entries_;
     std::size_t dismissed_ = 0;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-/// One mesh in the scene.
+/// Names of the scene objects that show plan outputs.
+inline constexpr const char* kScanObject = "scan";
+inline constexpr const char* kCtToothObject = "CT tooth";
+inline constexpr const char* kCtPulpObject = "CT pulp";
+inline constexpr const char* kScanCrownObject = "scan crown";
+inline constexpr const char* kGingivaObject = "gingiva";
+inline constexpr const char* kFusedObject = "fused tooth";
+inline constexpr const char* kPulpObject = "pulp";
+inline constexpr const char* kClinicalCrownObject = "clinical crown";
+inline constexpr const char* kRootObject = "root";
+inline constexpr const char* kTruthObject = "tooth (truth)";
+
+/// One mesh in the scene: a view of a plan output, or a mesh file opened on its own.
 struct ViewObject {
     std::string name;
     std::filesystem::path source;
     std::shared_ptr<const geo::TriMesh> mesh;
-    std::shared_ptr<const geo::TriangleBvh> bvh;
+    std::shared_ptr<const DisplayMesh> display;  ///< BVH + GPU arrays
     std::unique_ptr<render::MeshRenderable> gpu;
     render::Material material;
     bool visible = true;
-    /// Object frame → scene (scan) frame: the registration for the CT tooth, identity otherwise.
+    bool soft_tissue = false;
+    /// Object frame -> scene (scan) frame: the registration for CT-frame objects, else identity.
     Eigen::Isometry3d to_world = Eigen::Isometry3d::Identity();
-    render::FieldColoring field;  ///< how the GPU field (if any) colours it
+    render::FieldColoring field;
     std::size_t num_vertices = 0, num_triangles = 0;
     geo::BoundingBox bounds;  ///< object frame
+    /// The plan output it shows (nullopt: a loose mesh file) and that output's revision.
+    std::optional<app::StageId> stage;
+    std::uint64_t revision = 0;
+    /// Which per-vertex field the GPU holds (so a field is uploaded once, not every frame).
+    std::uint64_t field_key = 0;
     geo::BoundingBox world_bounds() const;
+    const geo::TriangleBvh* bvh() const { return display ? display->bvh.get() : nullptr; }
 };
 
 /// The last picked surface point.
 struct Pick {
-    glm::dvec3 point{0.0};   ///< mm, exact (BVH ray cast in double), scene frame
-    glm::dvec3 local{0.0};   ///< the same point in the hit object's own frame
-    std::string object;      ///< name of the hit object
+    glm::dvec3 point{0.0};     ///< mm, exact (BVH ray cast in double), scene (scan) frame
+    glm::dvec3 local{0.0};     ///< the same point in the hit object's own frame
+    std::string object;        ///< name of the hit object
     std::uint32_t triangle = 0;
-    glm::dvec2 pixel{0.0};   ///< window position that was clicked
+    glm::dvec2 pixel{0.0};     ///< window position that was clicked
     double distance_mm = 0.0;  ///< from the eye
+    Eigen::Vector3d scan() const { return {point.x, point.y, point.z}; }
+    Eigen::Vector3d object_frame() const { return {local.x, local.y, local.z}; }
 };
 
 struct ClipSettings {
     bool enabled = false;
-    int axis = 1;          ///< 0 = x (mesiodistal), 1 = y (buccolingual), 2 = z (occlusal)
-    bool flip = false;     ///< false: the half facing the camera is cut away
-    float position = 0.5f; ///< 0..1 across the scene bounds along the axis
+    int axis = 1;           ///< 0 = x (mesiodistal), 1 = y (buccolingual), 2 = z (occlusal)
+    bool flip = false;      ///< false: the half facing the camera is cut away
+    float position = 0.5f;  ///< 0..1 across the scene bounds along the axis
 };
 
 /// Work the panels ask for; the viewer runs it after ImGui::Render() (errors go to the log).
-/// Action: a workflow step named by `arg` (see run_workflow_action).
-enum class CommandKind { Open, OpenSample, Screenshot, ScreenshotWindow, Fit, SetView, ClearPicks, Action };
+enum class CommandKind {
+    Open,
+    OpenSample,
+    Save,
+    SaveAs,
+    Undo,
+    Redo,
+    Screenshot,
+    ScreenshotWindow,
+    Fit,
+    SetView,
+    ClearPicks,
+    Action,  ///< a tool action: arg = "name [args]"
+    Tool,    ///< switch tool: arg = key
+};
 
 struct UiCommand {
     CommandKind kind;
-    std::string arg;  ///< path or view name
+    std::string arg;
 };
 
 struct AppState {
+    // [SECTION] the document
+    app::Plan plan;
+    app::EditHistory history;
+    std::filesystem::path case_file;  ///< empty: nothing saved yet (meshes only)
+    bool has_case = false;
+    /// The document and output revisions as last saved / opened ("modified" compares with them).
+    app::Case saved_doc;
+    std::array<std::uint64_t, app::kStageCount> saved_revisions{};
+    /// Downstream stages that were computed before follow changes of their inputs by themselves.
+    bool auto_follow = true;
+    /// Per stage: the inputs whose run failed (not retried by itself) and why.
+    std::array<app::ContentId, app::kStageCount> failed_input{};
+    std::array<std::string, app::kStageCount> stage_error;
+
+    // [SECTION] jobs and animation
+    StageRunner jobs;
+    LoadJob load;  ///< opening a case or mesh files, the sample
+    Playback playback;
+    DisplayCache display_cache;
+
+    // [SECTION] the scene
     std::vector<ViewObject> objects;
+    std::map<std::string, bool> visibility;  ///< the user's show/hide per object name
     std::optional<Pick> last_pick;
-    std::vector<Pick> picks;  ///< all picks this session, newest last (markers)
+    std::vector<Pick> picks;  ///< plain picks this session (markers)
     render::Camera camera;
     ClipSettings clip;
     render::Background background;
     Log log;
-    LoadJob job;
-    std::string loaded_label;  ///< "case 'sample' (3 meshes)", for the status bar
-    std::filesystem::path case_file;
-    std::optional<app::Case> case_data;  ///< the open case (picks, parameters), when one is open
-    Workflow flow;
+    std::string loaded_label;
+    std::string active_tool = "view";
+    /// While an animation shows an intermediate registration: where the CT-frame objects are.
+    std::optional<Eigen::Isometry3d> ct_placement_override;
 
-    // UI fields (edited by panels).
+    // [SECTION] UI fields (edited by panels)
     std::string open_path;
+    std::string save_path;
     std::string screenshot_path = "crownprep-view.png";
     bool show_log = true;
-    bool show_demo_lights = false;
     float fps = 0.0f;
     float frame_ms = 0.0f;
 
     std::vector<UiCommand> pending;
     void queue(CommandKind kind, std::string arg = {}) { pending.push_back({kind, std::move(arg)}); }
 
+    /// The document or an output differs from what was last saved.
+    bool modified() const;
     /// Union of the visible objects' bounds (all objects when none is visible).
     geo::BoundingBox scene_bounds() const;
     /// The clip plane for the renderer from `clip` and the scene bounds.

@@ -11,7 +11,11 @@
 #include "app/gui/gl_context.h"
 #include "app/gui/image_file.h"
 #include "app/gui/load_job.h"
+#include "app/gui/plan_view.h"
+#include "app/gui/script.h"
+#include "app/gui/tools/tool.h"
 #include "app/gui/viewer.h"
+#include "app/case/stages.h"
 #include "render/renderer.h"
 
 namespace crownprep::gui {
@@ -25,10 +29,8 @@ constexpr const char* kGuiHelp =
     "\n"
     "Opens the viewer (no argument: the built-in sample case).\n"
     "  mouse: left-drag orbit, right/middle-drag or shift-drag pan, wheel zoom,\n"
-    "         click pick a surface point, double-click centre on it; keys: F fit, F12 screenshot\n"
-    "  planning tools (PLAN panel, right): CBCT slices + seed + segmentation, Register (paired\n"
-    "         points, align + animated ICP, deviation map, fusion), Margin (click/drag/right-click\n"
-    "         delete, live path, cut), Axis (geodesic layers, long axis)\n"
+    "         click pick a surface point, double-click centre on it\n"
+    "  keys:  F fit, F12 screenshot, Ctrl+S save, Ctrl+Z undo, Ctrl+Shift+Z (Ctrl+Y) redo\n"
     "\n"
     "scripted mode (tests, documentation):\n"
     "  --script FILE          run the commands in FILE, one per frame (see below)\n"
@@ -37,18 +39,9 @@ constexpr const char* kGuiHelp =
     "  --pick X,Y             pick at window pixel X,Y\n"
     "  --frames N             frames to wait before the screenshot (default 2)\n"
     "  --screenshot OUT.png   3D view to PNG;  --screenshot-window OUT.png  whole window\n"
-    "  --state-out FILE.json  reached state: objects, picks (mm), camera, log\n"
+    "  --state-out FILE.json  reached state: objects, picks (mm), camera, log, stages, tools\n"
     "  --quit                 close when done (exit 0, or 3 if a command failed)\n"
-    "\n"
-    "script commands: size W H | open PATH... | sample | view NAME | fit | orbit YAW PITCH |\n"
-    "  zoom F | pick X Y | focus X Y | clip off|x|y|z [POS] [flip] | visible NAME 0|1 |\n"
-    "  opacity NAME V | color NAME R G B | screenshot PATH | screenshot-window PATH |\n"
-    "  state PATH | wait N | quit     ('#' starts a comment)\n"
-    "  tool view|cbct|register|margin|axis | action segment|register|fuse|margin-tool|\n"
-    "  propose-margin|cut|axis|deviation|clear-margin|clear-registration |\n"
-    "  slice axial|coronal|sagittal INDEX | slice-click AXIS U V | window W L |\n"
-    "  volume on|off [teeth|bone] |\n"
-    "  drag X0 Y0 X1 Y1 | right-click X Y   (scripts wait for jobs and the ICP playback)\n";
+    "\n";
 
 constexpr const char* kRenderHelp =
     "usage: crownprep render CASE.json|MESH... --out PNG [--size WxH] [--view NAME] [--samples N]\n"
@@ -77,6 +70,7 @@ int gui_command(const cli::Args& args) {
     const auto& p = *parsed;
     if (p.has("--help") || p.has("-h")) {
         std::fputs(kGuiHelp, stdout);
+        std::fputs(script_help(ToolSet()).c_str(), stdout);
         return cli::kExitOk;
     }
     ViewerOptions options;
@@ -88,7 +82,7 @@ int gui_command(const cli::Args& args) {
         if (!in) return cli::fail("gui", "cannot read script '" + *file + "'", cli::kExitBadInput);
         std::stringstream text;
         text << in.rdbuf();
-        auto script = parse_script(text.str(), *file);
+        auto script = parse_script(text.str(), *file, ToolSet());
         if (!script) return cli::fail("gui", script.error().message, cli::kExitUsage);
         options.script = std::move(*script);
         // A script that opens something itself decides what is shown.
@@ -162,29 +156,43 @@ int render_command(const cli::Args& args) {
 
     std::vector<fs::path> paths(p.positional.begin(), p.positional.end());
     auto loaded = load_paths(paths);
-    if (!loaded) return cli::fail("render", loaded.error().message, cli::exit_code_for(loaded.error()));
+    if (!loaded) return cli::fail("render", loaded.error());
     for (const auto& warning : loaded->report.warnings) std::fprintf(stderr, "crownprep render: warning: %s\n", warning.c_str());
+    struct Item {
+        std::shared_ptr<const DisplayMesh> display;
+        glm::vec3 color;
+        bool soft;
+        bool visible;
+    };
+    std::vector<Item> items;
+    if (loaded->plan) {
+        // A case: its scan (read by the scan stage) and, with --all, every saved result too.
+        AppState st;
+        st.plan = std::move(*loaded->plan);
+        if (auto run = app::stage_def(app::StageId::Scan).prepare(st.plan); run)
+            if (auto ok = app::run_and_store(st.plan, std::move(*run)); !ok) return cli::fail("render", ok.error());
+        sync_scene(st);
+        for (const auto& o : st.objects)
+            items.push_back({o.display, o.material.color, o.soft_tissue, o.name == kScanObject || p.has("--all")});
+    }
+    for (const auto& o : loaded->objects) items.push_back({o.display, o.color, o.is_soft_tissue, !loaded->plan || p.has("--all")});
 
     auto context = OffscreenContext::create();
     if (!context) return cli::fail("render", context.error().message, cli::kExitFailure);
     auto renderer = render::Renderer::create();
     if (!renderer) return cli::fail("render", renderer.error().message, cli::kExitFailure);
 
-    const bool is_case = !loaded->case_file.empty();
     std::vector<std::unique_ptr<render::MeshRenderable>> meshes;
     render::RenderScene scene;
     geo::BoundingBox bounds;
-    for (auto& o : loaded->objects) {
+    for (const auto& it : items) {
         render::DrawObject d;
-        d.visible = !is_case || o.is_soft_tissue || p.has("--all");
-        d.material.color = o.color;
-        d.material.gloss = o.is_soft_tissue ? 0.35f : 0.62f;
-        d.material.specular = o.is_soft_tissue ? 0.22f : 0.50f;
-        if (d.visible) {
-            bounds.extend(Eigen::Vector3d(o.gpu.bounds_min.x, o.gpu.bounds_min.y, o.gpu.bounds_min.z));
-            bounds.extend(Eigen::Vector3d(o.gpu.bounds_max.x, o.gpu.bounds_max.y, o.gpu.bounds_max.z));
-        }
-        meshes.push_back(std::make_unique<render::MeshRenderable>(std::move(o.gpu)));
+        d.visible = it.visible;
+        d.material.color = it.color;
+        d.material.gloss = it.soft ? 0.35f : 0.62f;
+        d.material.specular = it.soft ? 0.22f : 0.50f;
+        if (d.visible) bounds.extend(it.display->bounds);
+        meshes.push_back(std::make_unique<render::MeshRenderable>(*it.display->gpu));
         d.mesh = meshes.back().get();
         scene.objects.push_back(d);
     }

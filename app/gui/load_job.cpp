@@ -4,7 +4,7 @@
 #include <cctype>
 #include <cmath>
 
-#include "app/case/case_file.h"
+#include "app/case/pipeline.h"
 #include "geometry/volume/volume_file.h"
 
 #include <nlohmann/json.hpp>
@@ -16,6 +16,10 @@
 namespace crownprep::gui {
 
 namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kTruthName = "tooth (truth)";
+}  // namespace
 
 // [SECTION] LoadJob
 
@@ -117,55 +121,22 @@ float linear_to_srgb(float c) {
 
 }  // namespace
 
-/// Ground truth is optional: a truth.json that does not parse only loses the read-outs.
-static void read_truth(const fs::path& file, LoadOutcome& out) {
-    std::ifstream in(file);
-    if (!in) return;
-    try {
-        const nlohmann::json j = nlohmann::json::parse(in);
-        if (j.contains("ct_to_scan")) {
-            Eigen::Matrix4d m;
-            for (int r = 0; r < 4; ++r)
-                for (int c = 0; c < 4; ++c) m(r, c) = j["ct_to_scan"].at(r).at(c).get<double>();
-            Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-            t.linear() = m.topLeftCorner<3, 3>();
-            t.translation() = m.topRightCorner<3, 1>();
-            out.truth_ct_to_scan = t;
-        }
-        if (j.contains("axis")) {
-            const auto& d = j["axis"].at("direction");
-            Eigen::Vector3d v(d.at(0).get<double>(), d.at(1).get<double>(), d.at(2).get<double>());
-            if (v.norm() > 0) out.truth_axis_direction = v.normalized();
-        }
-    } catch (const std::exception& e) {
-        out.report.warn(file.string() + ": ground truth not read (" + e.what() + ")");
-    }
-}
-
 geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const geo::Progress& progress) {
     if (paths.empty()) return geo::make_error(geo::ErrorCode::InvalidInput, "nothing to open: no path given");
     LoadOutcome out;
     std::vector<Input> inputs;
     if (paths.size() == 1 && is_case_file(paths[0])) {
         progress.report(0.0, "reading case");
-        auto c = app::load_case(paths[0]);
-        if (!c) return c.error();
+        std::vector<std::string> warnings;
+        auto plan = app::open_plan(paths[0], &warnings);
+        if (!plan) return plan.error();
+        for (auto& w : warnings) out.report.warn(std::move(w));
         out.case_file = paths[0];
-        out.label = "case '" + c->name + "'";
-        inputs.push_back({c->inputs.scan, Role::SoftTissue, "scan"});
-        if (!c->inputs.ct_mesh.empty()) inputs.push_back({c->inputs.ct_mesh, Role::Tooth, "CT tooth"});
+        out.label = "case '" + plan->doc().name + "'";
         fs::path truth = paths[0].parent_path() / "tooth_truth.stl";
         std::error_code ec;
-        if (fs::exists(truth, ec)) inputs.push_back({truth, Role::Tooth, "tooth (truth)"});
-        if (!c->inputs.cbct.empty()) {
-            progress.report(0.02, "reading the CBCT series");
-            auto volume = geo::read_volume(c->inputs.cbct, &out.report);
-            // A case whose CBCT does not read still opens its meshes; the log says why.
-            if (volume) out.volume = std::make_shared<geo::Volume>(std::move(*volume));
-            else out.report.warn("CBCT not shown: " + volume.error().message);
-        }
-        if (!c->inputs.truth.empty()) read_truth(c->inputs.truth, out);
-        out.case_data = *c;
+        if (fs::exists(truth, ec)) inputs.push_back({truth, Role::Tooth, kTruthName});
+        out.plan = std::move(*plan);
     } else {
         for (const auto& p : paths) {
             if (is_case_file(p))
@@ -208,12 +179,9 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
             const double sub = share / static_cast<double>(n_obj);
             const double at = base + sub * static_cast<double>(k);
             progress.report(at + 0.5 * sub, "indexing " + obj.name);
-            geo::MeshArrays arrays = geo::to_arrays(so.mesh);
-            obj.bvh = std::make_shared<geo::TriangleBvh>(arrays);
-            if (progress.cancelled()) return geo::make_error(geo::ErrorCode::Cancelled, "loading cancelled");
-            progress.report(at + 0.8 * sub, "shading " + obj.name);
-            obj.gpu = render::prepare_mesh_data(arrays);
-            obj.mesh = std::make_shared<geo::TriMesh>(std::move(so.mesh));
+            auto mesh = std::make_shared<const geo::TriMesh>(std::move(so.mesh));
+            obj.display = make_display_mesh(*mesh);
+            obj.mesh = std::move(mesh);
             out.objects.push_back(std::move(obj));
         }
     }

@@ -16,7 +16,8 @@
 #include <glm/glm.hpp>
 #include <Eigen/Geometry>
 
-#include "app/case/case_file.h"
+#include "app/case/plan.h"
+#include "app/gui/display_mesh.h"
 #include "geometry/core/mesh.h"
 #include "geometry/volume/volume.h"
 #include "geometry/core/progress.h"
@@ -31,27 +32,16 @@ namespace crownprep::gui {
 struct LoadedObject {
     std::string name;
     std::filesystem::path source;
-    std::shared_ptr<geo::TriMesh> mesh;
-    std::shared_ptr<geo::TriangleBvh> bvh;
-    render::MeshGpuData gpu;
+    std::shared_ptr<const geo::TriMesh> mesh;
+    std::shared_ptr<const DisplayMesh> display;
     glm::vec3 color{0.929f, 0.902f, 0.839f};  ///< sRGB
     bool is_soft_tissue = false;               ///< scan / gingiva: pink, less glossy
 };
 
-struct AppState;
-
 struct LoadOutcome {
-    std::vector<LoadedObject> objects;
-    /// Objects whose name is already in the scene replace it (a re-run segmentation, a new cut).
-    bool replace_same_name = false;
-    /// Runs on the GUI thread after the objects are added (results beyond meshes).
-    std::function<void(AppState&)> apply;
-    /// The open case and its CBCT, when a case was opened.
-    std::optional<app::Case> case_data;
-    std::shared_ptr<geo::Volume> volume;
-    /// From a sample case's truth.json: for accuracy read-outs in the window.
-    std::optional<Eigen::Isometry3d> truth_ct_to_scan;
-    std::optional<Eigen::Vector3d> truth_axis_direction;
+    std::vector<LoadedObject> objects;  ///< loose meshes (a case: its truth mesh, if any)
+    /// A case: its document and its saved results.
+    std::optional<app::Plan> plan;
     geo::Report report;
     std::string label;                ///< what was loaded, for the status bar
     bool replace_scene = true;        ///< a case replaces the scene; dropped meshes are added
@@ -93,7 +83,8 @@ private:
 };
 
 /// Reads `paths` (one case.json, or mesh files of any supported format) and prepares every mesh
-/// for display. A case shows its scan, its CT mesh and a tooth_truth.stl next to the case file.
+/// for display. A case: its plan with the saved results, and a tooth_truth.stl next to the case
+/// file as a loose object (sample cases).
 /// Errors: Io, InvalidInput, Unsupported (from the readers or the case), Cancelled.
 [[nodiscard]] geo::Result<LoadOutcome> load_paths(const std::vector<std::filesystem::path>& paths,
                                                   const geo::Progress& progress = {});

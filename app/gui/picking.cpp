@@ -12,7 +12,7 @@ std::optional<Pick> pick_surface(const AppState& state, const glm::dvec2& pixel,
 
     std::optional<Pick> best;
     for (const auto& o : state.objects) {
-        if (!o.visible || !o.bvh || o.material.opacity <= 0.0f) continue;
+        if (!o.visible || !o.bvh() || o.material.opacity <= 0.0f) continue;
         // Cast in the object's frame (rigid: distances are the same in both frames).
         const Eigen::Isometry3d to_local = o.to_world.inverse();
         const Eigen::Vector3d origin_local = to_local * origin;
@@ -21,7 +21,7 @@ std::optional<Pick> pick_surface(const AppState& state, const glm::dvec2& pixel,
         double t_start = 0.0;
         for (int step = 0; step < 64; ++step) {
             const Eigen::Vector3d from = origin_local + t_start * dir_local;
-            auto hit = o.bvh->intersect(from, dir_local);
+            auto hit = o.bvh()->intersect(from, dir_local);
             if (!hit) break;
             const double t = t_start + hit->t;
             if (best && t >= best->distance_mm) break;

@@ -6,23 +6,20 @@
 //   open PATH [PATH...]         open a case.json or meshes (waits until loaded)
 //   sample                      open the built-in sample case
 //   view iso|occlusal|buccal|lingual|mesial|distal
-//   fit                         fit the visible objects to the view
-//   orbit YAW_DEG PITCH_DEG     rotate the camera about the target
-//   zoom FACTOR                 < 1 zooms in
-//   pick X Y                    a left click at window pixel (X, Y), top-left origin: BVH pick
-//   focus X Y                   a double click at (X, Y): pick and centre the view on the point
-//   clip off | clip x|y|z POS [flip]   section plane at POS in [0, 1] across the scene bounds
-//   visible NAME 0|1            show or hide an object
-//   opacity NAME VALUE          0..1
-//   color NAME R G B            sRGB 0..1
-//   screenshot PATH             the 3D view, offscreen at the window's size (PNG, atomic)
-//   screenshot-window PATH      the whole window with its panels
-//   state PATH                  write the reached state as JSON (objects, picks, camera, log)
-//   wait N                      let N frames pass
-//   quit                        close the window (exit code 0, or 3 if a command failed)
+//   fit | orbit YAW PITCH | zoom FACTOR
+//   pick X Y | focus X Y        a left click / double click at window pixel (X, Y), top-left origin
+//   drag X0 Y0 X1 Y1 | right-click X Y
+//   clip off | clip x|y|z POS [flip]
+//   visible NAME 0|1 | opacity NAME VALUE | color NAME R G B
+//   screenshot PATH | screenshot-window PATH | state PATH
+//   wait N | quit
+//   tool KEY                    make a tool active (the PLAN panel's buttons)
+//   action NAME [ARGS]          a tool's action (also callable as NAME [ARGS])
+//   set KEY VALUE               any parameter of the table (one undo step)
+//   save [PATH] | undo | redo
 //
-// Every command waits until no load is running. A failing command is logged and the script goes
-// on; `quit` then returns exit code 3.
+// Every command waits until no load or stage job runs and no animation plays. A failing command
+// is logged and the script goes on; `quit` then returns exit code 3.
 
 #include <string>
 #include <string_view>
@@ -32,14 +29,21 @@
 
 namespace crownprep::gui {
 
+class ToolSet;
+
 struct ScriptCommand {
     std::string verb;
     std::vector<std::string> args;
     int line = 0;  ///< 1-based line in the script; 0 for commands from flags
 };
 
-/// Parses and checks verbs and argument counts. Errors: InvalidInput naming `source` and the line.
+/// Parses and checks verbs and argument counts (the tools' actions from `tools`).
+/// Errors: InvalidInput naming `source` and the line.
 [[nodiscard]] geo::Result<std::vector<ScriptCommand>> parse_script(std::string_view text,
-                                                                   std::string_view source);
+                                                                   std::string_view source,
+                                                                   const ToolSet& tools);
+
+/// The script commands and every tool's actions, for `crownprep gui --help`.
+std::string script_help(const ToolSet& tools);
 
 }  // namespace crownprep::gui

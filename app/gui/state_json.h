@@ -1,5 +1,6 @@
 #pragma once
-// The reached state as JSON, for scripted GUI tests: loaded objects, picks (mm), camera, log.
+// The window's reached state as JSON (`state PATH` in a script): objects, picks, camera, log, the
+// plan's stages and every tool's state. What the GUI tests check.
 
 #include <glm/glm.hpp>
 
@@ -9,7 +10,10 @@
 
 namespace crownprep::gui {
 
-std::string state_to_json(const AppState& state, const glm::ivec2& window_size,
-                          const glm::ivec2& framebuffer_size);
+class ToolSet;
+class ToolContext;
+
+std::string state_to_json(const AppState& state, const ToolSet& tools, const ToolContext& ctx,
+                          const glm::ivec2& window_size, const glm::ivec2& framebuffer_size);
 
 }  // namespace crownprep::gui

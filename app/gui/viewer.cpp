@@ -1,7 +1,8 @@
-// The interactive window.
+// The interactive window: the shell around the plan and its tools.
 //
+// [SECTION] Textures for the tools
 // [SECTION] Scene snapshot and screenshots
-// [SECTION] Loading (worker thread) and adopting results
+// [SECTION] Opening, saving, recovery
 // [SECTION] Commands (from panels, keys, drops and scripts)
 // [SECTION] Mouse and keyboard
 // [SECTION] The frame loop
@@ -23,16 +24,19 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/case/stages.h"
 #include "app/cli/commands.h"
 #include "app/gui/app_state.h"
 #include "app/gui/image_file.h"
 #include "app/gui/panels/panels.h"
 #include "app/gui/picking.h"
+#include "app/gui/plan_view.h"
 #include "app/gui/state_json.h"
-#include "app/gui/workflow_controller.h"
+#include "app/gui/tools/tool.h"
 #include "geometry/io/atomic_file.h"
 #include "render/gl/framebuffer.h"
 #include "render/gl/gl_check.h"
+#include "render/gl/texture.h"
 #include "render/renderer.h"
 
 namespace crownprep::gui {
@@ -46,6 +50,8 @@ constexpr const char* kFontPaths[] = {
     "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
     "/usr/share/fonts/TTF/DejaVuSans.ttf",
 };
+constexpr const char* kFitCbct = "@cbct";
+constexpr double kAutosaveSeconds = 30.0;
 
 std::string g_glfw_error;
 void on_glfw_error(int code, const char* text) {
@@ -66,8 +72,61 @@ std::string format_mm(const glm::dvec3& p) {
     return buf;
 }
 
+std::vector<std::string> split_words(const std::string& s) {
+    std::istringstream in(s);
+    std::vector<std::string> out;
+    for (std::string w; in >> w;) out.push_back(w);
+    return out;
+}
+
+// [SECTION] Textures for the tools
+
+class GlImages final : public GpuImages {
+  public:
+    unsigned texture(const std::string& key, const ImageRgba& image, std::uint64_t revision) override {
+        Slot& s = slots_[key];
+        if (s.revision != revision && image.width > 0) {
+            s.texture.upload(image.pixels, image.width, image.height);
+            s.revision = revision;
+        }
+        return s.texture.id();
+    }
+    unsigned volume_texture(const geo::Volume& v, glm::ivec3& dims, int& stride) override {
+        if (&v != volume_) {
+            // At most 256 samples along any axis: a chairside GPU (or llvmpipe) keeps its frame
+            // rate and the 3-D overview needs no more; the slices keep full resolution.
+            const int longest = std::max({v.dims[0], v.dims[1], v.dims[2]});
+            stride_ = std::max(1, (longest + 255) / 256);
+            const int s = stride_;
+            dims_ = glm::ivec3((v.dims[0] + s - 1) / s, (v.dims[1] + s - 1) / s, (v.dims[2] + s - 1) / s);
+            std::vector<std::uint16_t> samples(static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z);
+            std::size_t at = 0;
+            for (int k = 0; k < dims_.z; ++k)
+                for (int j = 0; j < dims_.y; ++j)
+                    for (int i = 0; i < dims_.x; ++i)
+                        samples[at++] = static_cast<std::uint16_t>(static_cast<int>(v.at(i * s, j * s, k * s)) + 32768);
+            volume_texture_.upload(samples, dims_.x, dims_.y, dims_.z);
+            volume_ = &v;
+        }
+        dims = dims_;
+        stride = stride_;
+        return volume_texture_.id();
+    }
+
+  private:
+    struct Slot {
+        render::gl::Texture2D texture;
+        std::uint64_t revision = 0;
+    };
+    std::map<std::string, Slot> slots_;
+    render::gl::Texture3D volume_texture_;
+    const geo::Volume* volume_ = nullptr;
+    glm::ivec3 dims_{0};
+    int stride_ = 1;
+};
+
 class Viewer {
-public:
+  public:
     explicit Viewer(const ViewerOptions& options) : options_(options), script_(options.script) {}
     ~Viewer();
     int run();
@@ -77,8 +136,14 @@ public:
         for (int i = 0; i < count; ++i) joined += std::string(paths[i]) + "\n";
         state_.queue(CommandKind::Open, joined);
     }
+    void on_close_request() {
+        if (state_.modified() && !discard_confirmed_) {
+            glfwSetWindowShouldClose(window_, GLFW_FALSE);
+            ask_close_ = true;
+        }
+    }
 
-private:
+  private:
     bool init_window();
     void init_imgui();
     void frame();
@@ -91,14 +156,20 @@ private:
     void start_sample();
     void adopt_load_result();
     void fit(const std::string& object_name = {});
+    void check_recovery();
+    void autosave();
 
     void run_commands();
     bool run_script_step();
     geo::Result<void> execute(const ScriptCommand& cmd);
+    geo::Result<void> run_tool_action(const std::string& name, const std::vector<std::string>& args);
+    void set_tool(const std::string& key);
+    geo::Result<void> save(const fs::path& path);
     void record_pick(const glm::dvec2& window_px, bool focus);
     std::optional<Pick> pick_at(const glm::dvec2& window_px) const;
-    glm::dvec2 window_of(const glm::dvec3& scene_point) const;
+    glm::dvec2 window_of(const Eigen::Vector3d& scene_point) const;
     void click_in_view(const glm::dvec2& window_px, int button);
+    bool busy_for_script() const;
 
     void handle_input();
     glm::ivec2 framebuffer_size() const;
@@ -111,25 +182,37 @@ private:
     int wait_frames_ = 0;
     bool script_failed_ = false;
     bool quit_ = false;
-    bool fit_after_load_ = true;
 
     GLFWwindow* window_ = nullptr;
     bool imgui_ready_ = false;
     AppState state_;
-    std::unique_ptr<WorkflowController> flow_ = std::make_unique<WorkflowController>();
+    ToolSet tools_;
+    std::unique_ptr<GlImages> images_ = std::make_unique<GlImages>();
+    std::unique_ptr<ToolContext> ctx_;
+    std::string activated_tool_;
     PanelLayout layout_;
     std::unique_ptr<render::Renderer> renderer_;
     std::optional<render::gl::Framebuffer> view_fb_;
     bool drag_in_view_ = false;
     int drag_button_ = -1;
+    bool tool_holds_mouse_ = false;
+    bool ask_close_ = false, discard_confirmed_ = false;
+    bool fit_pending_ = false;
+    std::optional<app::Case> recovered_;
+    std::string recovered_label_;
+    Eigen::Vector3d camera_frame_up_ = Eigen::Vector3d::Zero();
+    std::string title_;
     std::chrono::steady_clock::time_point last_frame_ = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point last_autosave_ = std::chrono::steady_clock::now();
 };
 
 Viewer::~Viewer() {
-    state_.job.cancel_and_join();
+    state_.load.cancel_and_join();
+    state_.jobs.cancel_all();
+    state_.jobs.join_all();
     // GL objects die while the context is still current.
     state_.objects.clear();
-    flow_.reset();
+    images_.reset();
     view_fb_.reset();
     renderer_.reset();
     if (imgui_ready_) {
@@ -162,6 +245,9 @@ bool Viewer::init_window() {
     glfwSetWindowUserPointer(window_, this);
     glfwSetDropCallback(window_, [](GLFWwindow* w, int count, const char** paths) {
         static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_drop(count, paths);
+    });
+    glfwSetWindowCloseCallback(window_, [](GLFWwindow* w) {
+        static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_close_request();
     });
     return true;
 }
@@ -218,7 +304,7 @@ render::RenderScene Viewer::snapshot() const {
         scene.objects.push_back(d);
     }
     const float r = std::max(0.012f * state_.camera.scene_radius(), 0.03f);
-    flow_->add_to_scene(state_, scene, r);
+    for (const auto& t : tools_.tools()) t->add_to_scene(*ctx_, scene, r);
     for (std::size_t i = 0; i < state_.picks.size(); ++i) {
         const bool last = i + 1 == state_.picks.size();
         render::Marker m;
@@ -254,27 +340,27 @@ geo::Result<void> Viewer::screenshot_window(const fs::path& path) {
     return write_png(path, flipped, size.x, size.y);
 }
 
-// [SECTION] Loading (worker thread) and adopting results
+// [SECTION] Opening, saving, recovery
 
 void Viewer::start_load(const std::vector<fs::path>& paths) {
     if (paths.empty()) return;
-    if (state_.job.running()) {
+    if (state_.load.running()) {
         state_.log.warn("still loading: wait for it or cancel it, then open again");
         return;
     }
     std::string title = "Opening " + (paths.size() == 1 ? paths[0].filename().string()
                                                          : std::to_string(paths.size()) + " files");
     state_.log.info(title);
-    state_.job.start(title, [paths](const geo::Progress& p) { return load_paths(paths, p); });
+    state_.load.start(title, [paths](const geo::Progress& p) { return load_paths(paths, p); });
 }
 
 void Viewer::start_sample() {
-    if (state_.job.running()) {
+    if (state_.load.running()) {
         state_.log.warn("still loading: wait for it or cancel it, then open again");
         return;
     }
     state_.log.info("Opening the built-in sample case");
-    state_.job.start("Preparing the sample case", [](const geo::Progress& p) -> geo::Result<LoadOutcome> {
+    state_.load.start("Preparing the sample case", [](const geo::Progress& p) -> geo::Result<LoadOutcome> {
         p.report(0.02, "generating the sample (first run only)");
         std::string file = cli::ensure_default_sample();
         if (file.empty())
@@ -287,8 +373,8 @@ void Viewer::start_sample() {
 }
 
 void Viewer::adopt_load_result() {
-    if (state_.job.running() || !state_.job.has_result()) return;
-    auto result = state_.job.take_result();
+    if (state_.load.running() || !state_.load.has_result()) return;
+    auto result = state_.load.take_result();
     if (!result) return;
     if (!*result) {
         const auto& e = result->error();
@@ -299,71 +385,117 @@ void Viewer::adopt_load_result() {
     }
     LoadOutcome& out = **result;
     for (const auto& w : out.report.warnings) state_.log.warn(w);
-    if (out.replace_same_name)
-        for (const auto& lo : out.objects)
-            std::erase_if(state_.objects, [&](const ViewObject& o) { return o.name == lo.name; });
-    const bool workflow_step = out.replace_same_name || out.apply;
     if (out.replace_scene) {
         state_.objects.clear();
         state_.picks.clear();
         state_.last_pick.reset();
         state_.loaded_label = out.label;
-        state_.case_file = out.case_file;
-        state_.case_data = out.case_data;
-    } else if (!workflow_step) {
+    } else {
         state_.loaded_label = state_.objects.empty() ? out.label : state_.loaded_label + " + " + out.label;
     }
-    const bool is_case = !out.case_file.empty();
+    if (out.plan) {
+        adopt_plan(state_, std::move(*out.plan), fs::absolute(out.case_file));
+        activated_tool_.clear();
+        check_recovery();
+    }
     for (auto& lo : out.objects) {
         ViewObject o;
         o.name = lo.name;
         o.source = lo.source;
-        o.num_vertices = lo.gpu.num_vertices();
-        o.num_triangles = lo.gpu.num_triangles();
-        o.bounds = geo::bounding_box(*lo.mesh);
         o.mesh = lo.mesh;
-        o.bvh = lo.bvh;
+        o.display = lo.display;
+        o.gpu = std::make_unique<render::MeshRenderable>(*lo.display->gpu);
+        o.num_vertices = o.display->gpu->num_vertices();
+        o.num_triangles = o.display->gpu->num_triangles();
+        o.bounds = o.display->bounds;
+        o.soft_tissue = lo.is_soft_tissue;
         o.material.color = lo.color;
         o.material.gloss = lo.is_soft_tissue ? 0.35f : 0.62f;
         o.material.specular = lo.is_soft_tissue ? 0.22f : 0.50f;
-        // A case opens on the scan; the other meshes are listed, one click away.
-        o.visible = !is_case || lo.is_soft_tissue;
-        if (o.name == kCtToothObject) o.to_world = state_.flow.registration.ct_to_scan;
-        o.gpu = std::make_unique<render::MeshRenderable>(std::move(lo.gpu));
+        // A case's ground truth is listed, one click away; dropped meshes show.
+        o.visible = !out.plan;
         state_.log.info("loaded " + o.name + ": " + std::to_string(o.num_triangles) + " triangles");
         state_.objects.push_back(std::move(o));
     }
-    flow_->on_loaded(state_, out);
-    if (out.apply) out.apply(state_);
-    if (out.replace_scene || (fit_after_load_ && !workflow_step)) fit();
+    fit_pending_ = true;
+}
+
+void Viewer::check_recovery() {
+    recovered_.reset();
+    if (state_.case_file.empty()) return;
+    const fs::path rec = recovery_file(state_.case_file);
+    std::error_code ec;
+    if (!fs::exists(rec, ec)) return;
+    if (fs::last_write_time(rec, ec) < fs::last_write_time(state_.case_file, ec)) {
+        remove_recovery(state_.case_file);
+        return;
+    }
+    std::ifstream in(rec);
+    std::stringstream text;
+    text << in.rdbuf();
+    auto c = app::parse_case(text.str(), state_.case_file.parent_path());
+    if (!c || c->same_document(state_.plan.doc())) {
+        remove_recovery(state_.case_file);
+        return;
+    }
+    recovered_ = *c;
+    recovered_label_ = "Unsaved changes to " + state_.case_file.filename().string() +
+                       " were kept when crownprep last stopped.";
+    state_.log.warn(recovered_label_ + " Restore them with the banner at the top.");
+}
+
+void Viewer::autosave() {
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_autosave_).count() < kAutosaveSeconds) return;
+    last_autosave_ = now;
+    if (!state_.modified() || state_.case_file.empty()) return;
+    if (auto r = write_recovery(state_); !r) state_.log.warn("autosave: " + r.error().message);
+}
+
+geo::Result<void> Viewer::save(const fs::path& path) {
+    auto r = save_case_file(state_, path);
+    if (!r) state_.log.error("save failed: " + r.error().message);
+    return r;
 }
 
 void Viewer::fit(const std::string& object_name) {
     geo::BoundingBox b;
     if (object_name == kFitCbct) {
-        // The CBCT's box as placed in the scene (it sits in its own frame until registered).
-        if (!state_.flow.cbct.volume) return;
-        const geo::BoundingBox grid = state_.flow.cbct.volume->grid().bounds();
+        // The CBCT's box as placed in the scene (in its own frame until registered).
+        auto v = state_.plan.output<app::VolumeOutput>();
+        if (!v) return;
+        const geo::BoundingBox grid = v->volume->grid().bounds();
+        const Eigen::Isometry3d T = state_.plan.frames().ct_to_scan;
         for (int c = 0; c < 8; ++c)
-            b.extend(state_.flow.registration.ct_to_scan *
-                     Eigen::Vector3d((c & 1) ? grid.max.x() : grid.min.x(), (c & 2) ? grid.max.y() : grid.min.y(),
-                                     (c & 4) ? grid.max.z() : grid.min.z()));
+            b.extend(T * Eigen::Vector3d((c & 1) ? grid.max.x() : grid.min.x(), (c & 2) ? grid.max.y() : grid.min.y(),
+                                         (c & 4) ? grid.max.z() : grid.min.z()));
     } else if (!object_name.empty()) {
         for (const auto& o : state_.objects)
-            if (o.name == object_name) b.extend(o.bounds);
+            if (o.name == object_name) b.extend(o.world_bounds());
     } else {
         b = state_.scene_bounds();
     }
     if (b.empty()) return;
     const Eigen::Vector3d c = b.center();
     state_.camera.fit(glm::vec3(c.x(), c.y(), c.z()), static_cast<float>(0.5 * b.size().norm()));
-    // Keep near/far planes for the whole scene even when framing one object.
     geo::BoundingBox all = state_.scene_bounds();
-    state_.camera.set_scene_radius(std::max(state_.camera.scene_radius(),
-                                            static_cast<float>(0.5 * all.size().norm())));
+    state_.camera.set_scene_radius(std::max(state_.camera.scene_radius(), static_cast<float>(0.5 * all.size().norm())));
 }
 
 // [SECTION] Commands (from panels, keys, drops and scripts)
+
+void Viewer::set_tool(const std::string& key) {
+    if (!tools_.find(key)) return;
+    state_.active_tool = key;
+}
+
+geo::Result<void> Viewer::run_tool_action(const std::string& name, const std::vector<std::string>& args) {
+    Tool* t = tools_.owner_of_action(name);
+    if (!t) return geo::make_error(geo::ErrorCode::InvalidInput, "no tool has the action '" + name + "'");
+    auto r = t->run_action(*ctx_, name, args);
+    if (!r) state_.log.warn(r.error().message);
+    return r;
+}
 
 void Viewer::run_commands() {
     auto pending = std::move(state_.pending);
@@ -373,11 +505,23 @@ void Viewer::run_commands() {
             switch (cmd.kind) {
                 case CommandKind::Open: start_load(split_paths(cmd.arg)); break;
                 case CommandKind::OpenSample: start_sample(); break;
+                case CommandKind::Save:
+                    if (!state_.case_file.empty()) (void)save(state_.case_file);
+                    else state_.log.warn("this scene has no case file yet: use Save As");
+                    break;
+                case CommandKind::SaveAs: (void)save(cmd.arg); break;
+                case CommandKind::Undo: undo(state_); break;
+                case CommandKind::Redo: redo(state_); break;
                 case CommandKind::Fit: fit(cmd.arg); break;
                 case CommandKind::SetView:
                     if (auto v = render::parse_named_view(cmd.arg)) state_.camera.set_view(*v);
                     break;
-                case CommandKind::Action: (void)flow_->run_action(state_, cmd.arg); break;
+                case CommandKind::Tool: set_tool(cmd.arg); break;
+                case CommandKind::Action: {
+                    auto words = split_words(cmd.arg);
+                    if (!words.empty()) (void)run_tool_action(words[0], {words.begin() + 1, words.end()});
+                    break;
+                }
                 case CommandKind::ClearPicks:
                     state_.picks.clear();
                     state_.last_pick.reset();
@@ -402,10 +546,11 @@ std::optional<Pick> Viewer::pick_at(const glm::dvec2& window_px) const {
     return pick;
 }
 
-glm::dvec2 Viewer::window_of(const glm::dvec3& p) const {
+glm::dvec2 Viewer::window_of(const Eigen::Vector3d& p) const {
     const glm::ivec2 win = window_size();
     const float aspect = static_cast<float>(framebuffer_size().x) / static_cast<float>(framebuffer_size().y);
-    const glm::vec4 clip = state_.camera.projection_matrix(aspect) * state_.camera.view_matrix() * glm::vec4(glm::vec3(p), 1.0f);
+    const glm::vec4 clip = state_.camera.projection_matrix(aspect) * state_.camera.view_matrix() *
+                           glm::vec4(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 1.0f);
     if (clip.w <= 0.0f) return {-1e9, -1e9};
     const glm::vec2 ndc = glm::vec2(clip) / clip.w;
     return {(0.5 * ndc.x + 0.5) * win.x, (0.5 - 0.5 * ndc.y) * win.y};
@@ -413,7 +558,7 @@ glm::dvec2 Viewer::window_of(const glm::dvec3& p) const {
 
 void Viewer::click_in_view(const glm::dvec2& window_px, int button) {
     auto pick = pick_at(window_px);
-    if (flow_->on_click(state_, pick, button)) return;
+    if (tools_.active(state_).click(*ctx_, pick, button)) return;
     if (button == 0) record_pick(window_px, false);
 }
 
@@ -423,12 +568,18 @@ void Viewer::record_pick(const glm::dvec2& window_px, bool focus) {
         if (focus) state_.log.info("double-click on a surface to centre the view there");
         return;
     }
-    pick->pixel = window_px;
     state_.last_pick = *pick;
     state_.picks.push_back(*pick);
     if (state_.picks.size() > 64) state_.picks.erase(state_.picks.begin());
     if (focus) state_.camera.focus(glm::vec3(pick->point));
     state_.log.info("pick " + format_mm(pick->point) + " on " + pick->object);
+}
+
+bool Viewer::busy_for_script() const {
+    if (state_.load.running() || state_.load.has_result() || state_.jobs.any_running()) return true;
+    for (const auto& t : tools_.tools())
+        if (t->busy(*ctx_)) return true;
+    return false;
 }
 
 geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
@@ -444,10 +595,13 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
         return geo::make_error(geo::ErrorCode::InvalidInput,
                                "script line " + std::to_string(cmd.line) + ": " + cmd.verb + ": " + why);
     };
-    auto find = [&](const std::string& name) -> ViewObject* {
-        for (auto& o : state_.objects)
-            if (o.name == name) return &o;
-        return nullptr;
+    auto hover = [&](const glm::dvec2& p, bool down, bool pressed) {
+        HoverEvent e;
+        e.pick = pick_at(p);
+        e.cursor = p;
+        e.left_down = down;
+        e.left_pressed = pressed;
+        return tools_.active(state_).hover(*ctx_, e);
     };
     if (cmd.verb == "size") {
         const double w = num(0), h = num(1);
@@ -455,8 +609,7 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
         glfwSetWindowSize(window_, static_cast<int>(w), static_cast<int>(h));
         wait_frames_ = 3;
     } else if (cmd.verb == "open") {
-        std::vector<fs::path> paths(a.begin(), a.end());
-        start_load(paths);
+        start_load(std::vector<fs::path>(a.begin(), a.end()));
     } else if (cmd.verb == "sample") {
         start_sample();
     } else if (cmd.verb == "view") {
@@ -476,10 +629,10 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
     } else if (cmd.verb == "pick" || cmd.verb == "focus") {
         const double x = num(0), y = num(1);
         if (!std::isfinite(x) || !std::isfinite(y)) return bad("expects pixel coordinates X Y");
-        if (cmd.verb == "focus") record_pick({x, y}, true);
-        else {
-            flow_->on_hover(state_, pick_at({x, y}), false, false, {x, y},
-                            [this](const glm::dvec3& q) { return window_of(q); });
+        if (cmd.verb == "focus") {
+            record_pick({x, y}, true);
+        } else {
+            hover({x, y}, false, false);
             click_in_view({x, y}, 0);  // the active tool gets the click, as with the mouse
         }
     } else if (cmd.verb == "clip") {
@@ -498,9 +651,12 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
         }
         state_.clip.flip = a.size() > 2 && a[2] == "flip";
     } else if (cmd.verb == "visible" || cmd.verb == "opacity" || cmd.verb == "color") {
-        ViewObject* o = find(a[0]);
+        ViewObject* o = state_.find(a[0]);
         if (!o) return bad("no object named '" + a[0] + "'");
-        if (cmd.verb == "visible") o->visible = a[1] != "0" && a[1] != "off" && a[1] != "false";
+        if (cmd.verb == "visible") {
+            o->visible = a[1] != "0" && a[1] != "off" && a[1] != "false";
+            state_.visibility[o->name] = o->visible;
+        }
         if (cmd.verb == "opacity") {
             const double v = num(1);
             if (!(v >= 0 && v <= 1)) return bad("opacity must be in [0, 1]");
@@ -519,82 +675,59 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
     } else if (cmd.verb == "screenshot-window") {
         state_.queue(CommandKind::ScreenshotWindow, a[0]);  // taken after the UI is drawn
     } else if (cmd.verb == "state") {
-        auto r = geo::write_text_atomically(a[0], state_to_json(state_, window_size(), framebuffer_size()));
-        if (!r) return r;
+        return geo::write_text_atomically(a[0], state_to_json(state_, tools_, *ctx_, window_size(), framebuffer_size()));
     } else if (cmd.verb == "wait") {
         const double n = num(0);
         if (!(n >= 0 && n <= 100000)) return bad("frame count must be 0..100000");
         wait_frames_ = static_cast<int>(n);
     } else if (cmd.verb == "tool") {
-        const std::string& t = a[0];
-        Tool tool = Tool::View;
-        if (t == "view") tool = Tool::View;
-        else if (t == "cbct") tool = Tool::Cbct;
-        else if (t == "register") tool = Tool::Register;
-        else if (t == "margin") tool = Tool::Margin;
-        else if (t == "axis") tool = Tool::Axis;
-        else return bad("unknown tool '" + t + "' (view, cbct, register, margin, axis)");
-        state_.flow.tool = tool;
-        if (tool == Tool::Margin) (void)flow_->run_action(state_, "margin-tool");
-        if (tool == Tool::Cbct && !state_.flow.registration.registered) fit(kFitCbct);
-    } else if (cmd.verb == "action") {
-        return flow_->run_action(state_, a[0]);
-    } else if (cmd.verb == "slice" || cmd.verb == "slice-click") {
-        const int axis = a[0] == "axial" ? 0 : a[0] == "coronal" ? 1 : a[0] == "sagittal" ? 2 : -1;
-        if (axis < 0) return bad("axis must be axial, coronal or sagittal");
-        if (!state_.flow.cbct.volume) return bad("no CBCT is loaded");
-        if (cmd.verb == "slice") {
-            const double i = num(1);
-            if (!std::isfinite(i)) return bad("expects a slice index");
-            const int n = state_.flow.cbct.volume->dims[geo::fixed_index_of(geo::SliceAxis(axis))];
-            state_.flow.cbct.slice[axis] = std::clamp(static_cast<int>(i), 0, n - 1);
-            state_.flow.cbct.revision++;
-        } else {
-            const double u = num(1), v = num(2);
-            if (!std::isfinite(u) || !std::isfinite(v)) return bad("expects slice pixel coordinates U V");
-            flow_->on_slice_click(state_, geo::SliceAxis(axis), u, v);
+        if (!tools_.find(a[0])) {
+            std::string keys;
+            for (const auto& t : tools_.tools()) keys += std::string(keys.empty() ? "" : ", ") + t->key();
+            return bad("unknown tool '" + a[0] + "' (" + keys + ")");
         }
-    } else if (cmd.verb == "volume") {
-        if (a[0] != "on" && a[0] != "off") return bad("expects on or off, then optionally teeth or bone");
-        state_.flow.cbct.volume_render = a[0] == "on";
-        if (a.size() > 1) {
-            if (a[1] != "teeth" && a[1] != "bone") return bad("preset must be teeth or bone");
-            state_.flow.cbct.volume_preset = a[1] == "bone" ? 1 : 0;
-        }
-    } else if (cmd.verb == "window") {
-        const double w = num(0), l = num(1);
-        if (!(w >= 1 && w <= 20000) || !std::isfinite(l)) return bad("expects WINDOW (1..20000) and LEVEL in HU");
-        state_.flow.cbct.window = static_cast<float>(w);
-        state_.flow.cbct.level = static_cast<float>(l);
-        state_.flow.cbct.revision++;
+        set_tool(a[0]);
+    } else if (cmd.verb == "set") {
+        const app::ParameterSpec* s = app::find_parameter(a[0]);
+        if (!s) return bad("unknown parameter '" + a[0] + "' (see 'crownprep case params')");
+        app::ParameterValues v = state_.plan.doc().parameters;
+        if (auto ok = v.set(s->id, a[1]); !ok) return bad(ok.error().message);
+        edit_document(state_, std::string("set ") + s->key, [&](app::Case& c) { c.parameters = v; });
+    } else if (cmd.verb == "save") {
+        if (a.empty() && state_.case_file.empty()) return bad("this scene has no case file yet: give a PATH");
+        return save(a.empty() ? state_.case_file : fs::path(a[0]));
+    } else if (cmd.verb == "undo") {
+        undo(state_);
+    } else if (cmd.verb == "redo") {
+        redo(state_);
     } else if (cmd.verb == "drag") {
         const glm::dvec2 p0(num(0), num(1)), p1(num(2), num(3));
         if (!std::isfinite(p0.x + p0.y + p1.x + p1.y)) return bad("expects X0 Y0 X1 Y1 in window pixels");
         // Press on the handle, move in 8 steps, release: what a hand does, one event per step.
-        auto screen = [this](const glm::dvec3& p) { return window_of(p); };
-        flow_->on_hover(state_, pick_at(p0), true, true, p0, screen);
-        if (!flow_->dragging(state_)) return bad("no point to drag at (" + a[0] + ", " + a[1] + ")");
+        if (!hover(p0, true, true)) return bad("no point to drag at (" + a[0] + ", " + a[1] + ")");
         for (int k = 1; k <= 8; ++k) {
-            const glm::dvec2 p = p0 + (p1 - p0) * (k / 8.0);
-            flow_->on_hover(state_, pick_at(p), true, false, p, screen);
-            flow_->update(state_);
+            hover(p0 + (p1 - p0) * (k / 8.0), true, false);
+            drive_plan(state_, tools_, *ctx_);  // the margin re-traces as it moves
         }
-        flow_->on_hover(state_, pick_at(p1), false, false, p1, screen);
+        hover(p1, false, false);
     } else if (cmd.verb == "right-click") {
         const glm::dvec2 p(num(0), num(1));
         if (!std::isfinite(p.x + p.y)) return bad("expects X Y in window pixels");
-        flow_->on_hover(state_, pick_at(p), false, false, p, [this](const glm::dvec3& q) { return window_of(q); });
+        hover(p, false, false);
         click_in_view(p, 1);
     } else if (cmd.verb == "quit") {
         quit_ = true;
+    } else {
+        const bool via_action = cmd.verb == "action";
+        const std::string name = via_action ? a[0] : cmd.verb;
+        return run_tool_action(name, std::vector<std::string>(a.begin() + (via_action ? 1 : 0), a.end()));
     }
     return {};
 }
 
 bool Viewer::run_script_step() {
     if (script_pos_ >= script_.size()) return false;
-    if (state_.job.running() || state_.job.has_result()) return true;  // wait for loads
-    if (state_.flow.registration.history_frame >= 0) return true;     // and for the ICP playback
+    if (busy_for_script()) return true;
     if (wait_frames_ > 0) {
         --wait_frames_;
         return true;
@@ -635,21 +768,19 @@ glm::dvec2 Viewer::window_to_framebuffer(const glm::dvec2& p) const {
 
 void Viewer::handle_input() {
     ImGuiIO& io = ImGui::GetIO();
-    const glm::ivec2 fb = framebuffer_size();
     const glm::dvec2 cursor(io.MousePos.x, io.MousePos.y);
-    // The tools see the cursor first: hovering a handle highlights it, pressing on one drags it.
-    bool tool_has_mouse = false;
-    const bool in_view = !io.WantCaptureMouse || flow_->dragging(state_);
-    if (in_view && (state_.flow.tool == Tool::Margin || state_.flow.tool == Tool::Register) &&
-        (io.MouseDelta.x != 0.0f || io.MouseDelta.y != 0.0f || ImGui::IsMouseClicked(0) || flow_->dragging(state_))) {
-        const auto pick = pick_at(cursor);
-        tool_has_mouse = flow_->on_hover(state_, pick, ImGui::IsMouseDown(0), ImGui::IsMouseClicked(0), cursor,
-                                         [this](const glm::dvec3& p) { return window_of(p); });
-    } else if (!in_view && !flow_->dragging(state_)) {
-        state_.flow.margin.preview.clear();
+    // The tool sees the cursor first: hovering a handle highlights it, pressing on one drags it.
+    const bool in_view = !io.WantCaptureMouse || tool_holds_mouse_;
+    if (in_view && (io.MouseDelta.x != 0.0f || io.MouseDelta.y != 0.0f || ImGui::IsMouseClicked(0) || tool_holds_mouse_)) {
+        HoverEvent e;
+        e.pick = pick_at(cursor);
+        e.cursor = cursor;
+        e.left_down = ImGui::IsMouseDown(0);
+        e.left_pressed = ImGui::IsMouseClicked(0);
+        tool_holds_mouse_ = tools_.active(state_).hover(*ctx_, e);
     }
     for (int b = 0; b < 3; ++b)
-        if (ImGui::IsMouseClicked(b) && !io.WantCaptureMouse && !tool_has_mouse) {
+        if (ImGui::IsMouseClicked(b) && !io.WantCaptureMouse && !tool_holds_mouse_) {
             drag_in_view_ = true;
             drag_button_ = b;
         }
@@ -666,16 +797,25 @@ void Viewer::handle_input() {
             drag_button_ = -1;
         }
     }
-    (void)fb;
+    if (!io.WantCaptureMouse && io.MouseWheel != 0.0f) state_.camera.zoom(std::pow(0.88f, io.MouseWheel));
+    if (ImGui::IsMouseDoubleClicked(0) && !io.WantCaptureMouse && !tool_holds_mouse_) record_pick(cursor, true);
     if (!io.WantCaptureKeyboard) {
 #if IMGUI_VERSION_NUM >= 18700
-        const bool key_f = ImGui::IsKeyPressed(ImGuiKey_F, false);
-        const bool key_f12 = ImGui::IsKeyPressed(ImGuiKey_F12, false);
+        auto pressed = [](ImGuiKey k) { return ImGui::IsKeyPressed(k, false); };
+        const bool key_f = pressed(ImGuiKey_F), key_f12 = pressed(ImGuiKey_F12), key_s = pressed(ImGuiKey_S),
+                   key_z = pressed(ImGuiKey_Z), key_y = pressed(ImGuiKey_Y);
 #else
-        const bool key_f = ImGui::IsKeyPressed(GLFW_KEY_F, false);
-        const bool key_f12 = ImGui::IsKeyPressed(GLFW_KEY_F12, false);
+        auto pressed = [](int k) { return ImGui::IsKeyPressed(k, false); };
+        const bool key_f = pressed(GLFW_KEY_F), key_f12 = pressed(GLFW_KEY_F12), key_s = pressed(GLFW_KEY_S),
+                   key_z = pressed(GLFW_KEY_Z), key_y = pressed(GLFW_KEY_Y);
 #endif
-        if (key_f) state_.queue(CommandKind::Fit);
+        if (io.KeyCtrl) {
+            if (key_s) state_.queue(CommandKind::Save);
+            if (key_z) state_.queue(io.KeyShift ? CommandKind::Redo : CommandKind::Undo);
+            if (key_y) state_.queue(CommandKind::Redo);
+        } else if (key_f) {
+            state_.queue(CommandKind::Fit);
+        }
         if (key_f12) {
             char name[64];
             std::time_t now = std::time(nullptr);
@@ -689,26 +829,68 @@ void Viewer::handle_input() {
 
 void Viewer::frame() {
     const bool scripted = script_pos_ < script_.size();
-    const bool animating = state_.flow.registration.history_frame >= 0;
-    const bool busy = (scripted && !state_.job.running()) || drag_in_view_ || state_.job.has_result() || animating ||
-                      flow_->dragging(state_);
+    const bool animating = state_.playback.playing();
+    const bool busy = (scripted && !busy_for_script()) || drag_in_view_ || state_.load.has_result() || animating ||
+                      tool_holds_mouse_;
     if (busy) glfwPollEvents();
     // A worker is computing: redraw the progress ~10 times a second and leave it the CPU.
-    else if (state_.job.running()) glfwWaitEventsTimeout(0.1);
+    else if (state_.load.running() || state_.jobs.any_running()) glfwWaitEventsTimeout(0.1);
     else glfwWaitEventsTimeout(0.25);  // idle: no busy loop, still wakes for input at once
 
+    const auto now = std::chrono::steady_clock::now();
+    const double dt = std::chrono::duration<double>(now - last_frame_).count();
+    last_frame_ = now;
+
     adopt_load_result();
+    // The plan: finished jobs stored, stale stages restarted, tools follow, the scene follows.
+    drive_plan(state_, tools_, *ctx_);
+    state_.playback.update(dt);
+    if (activated_tool_ != state_.active_tool) {
+        activated_tool_ = state_.active_tool;
+        tools_.active(state_).activate(*ctx_);
+    }
+    const Eigen::Vector3d up = state_.plan.occlusal();
+    if (!up.isApprox(camera_frame_up_)) {
+        camera_frame_up_ = up;
+        state_.camera.set_frame(glm::vec3(up.x(), up.y(), up.z()), glm::vec3(1, 0, 0));
+    }
+    sync_scene(state_, state_.ct_placement_override ? &*state_.ct_placement_override : nullptr);
+    for (const auto& t : tools_.tools()) t->update(*ctx_);
+    if (fit_pending_ && !state_.objects.empty()) {
+        fit_pending_ = false;
+        state_.camera.set_view(render::NamedView::Iso);
+        if (!state_.plan.doc().view.has_camera) fit();
+    }
+
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     handle_input();
     sidebar_panel(state_, layout_);
-    workflow_panel(state_, layout_);
-    slice_panes(state_, layout_);
-    view_overlay(state_, layout_);
+    plan_panel(state_, tools_, *ctx_, layout_);
+    for (const auto& t : tools_.tools()) t->overlay(*ctx_);
     status_bar(state_, layout_);
     log_panel(state_, layout_);
     progress_overlay(state_, layout_);
+    if (recovered_) {
+        const RecoveryChoice c = recovery_banner(recovered_label_, layout_);
+        if (c == RecoveryChoice::Restore) {
+            edit_document(state_, "restore the recovered changes", [&](app::Case& doc) { doc = *recovered_; });
+            state_.log.info("restored the recovered changes");
+        }
+        if (c != RecoveryChoice::Undecided) {
+            recovered_.reset();
+            remove_recovery(state_.case_file);
+        }
+    }
+    const CloseChoice close = close_dialog(state_, ask_close_);
+    ask_close_ = false;
+    if (close == CloseChoice::Save && save(state_.case_file)) quit_ = true;
+    if (close == CloseChoice::Discard) {
+        discard_confirmed_ = true;
+        if (!state_.case_file.empty()) remove_recovery(state_.case_file);
+        quit_ = true;
+    }
     ImGui::Render();
 
     // Window screenshots must see this frame's UI: run them after drawing.
@@ -727,8 +909,16 @@ void Viewer::frame() {
     run_commands();
     run_script_step();
     defer_window_screenshots();
+    autosave();
 
-    flow_->update(state_);
+    char title[512];
+    std::snprintf(title, sizeof title, "crownprep - %s%s", state_.has_case ? state_.plan.doc().name.c_str() : "no case",
+                  state_.modified() ? "  (unsaved)" : "");
+    if (title_ != title) {
+        title_ = title;
+        glfwSetWindowTitle(window_, title);
+    }
+
     const glm::ivec2 fb = framebuffer_size();
     if (!view_fb_) {
         auto f = render::gl::Framebuffer::create(fb.x, fb.y, 4);
@@ -755,11 +945,8 @@ void Viewer::frame() {
     }
     glfwSwapBuffers(window_);
 
-    const auto now = std::chrono::steady_clock::now();
-    const float dt = std::chrono::duration<float>(now - last_frame_).count();
-    last_frame_ = now;
-    state_.frame_ms = 1000.0f * dt;
-    if (dt > 0) state_.fps = state_.fps == 0.0f ? 1.0f / dt : 0.9f * state_.fps + 0.1f / dt;
+    state_.frame_ms = static_cast<float>(1000.0 * dt);
+    if (dt > 0) state_.fps = state_.fps == 0.0f ? static_cast<float>(1.0 / dt) : 0.9f * state_.fps + 0.1f / static_cast<float>(dt);
 }
 
 int Viewer::run() {
@@ -771,13 +958,17 @@ int Viewer::run() {
         return cli::kExitFailure;
     }
     renderer_ = std::move(*renderer);
+    ctx_ = std::make_unique<ToolContext>(state_, *images_);
+    ctx_->screen_of = [this](const Eigen::Vector3d& p) { return window_of(p); };
+    ctx_->pick_at = [this](const glm::dvec2& p) { return pick_at(p); };
     state_.log.info("OpenGL: " + render::gl::context_description());
     state_.camera.set_view(render::NamedView::Iso);
     if (!options_.open.empty()) start_load(options_.open);
     else if (options_.open_sample) start_sample();
 
     while (!quit_ && !glfwWindowShouldClose(window_)) frame();
-    state_.job.cancel_and_join();
+    if (!state_.modified() && !state_.case_file.empty()) remove_recovery(state_.case_file);
+    state_.load.cancel_and_join();
     return script_failed_ ? cli::kExitFailure : cli::kExitOk;
 }
 

@@ -1,5 +1,7 @@
 #include "geometry/mesh_ops/components.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>

@@ -29,8 +29,22 @@ const char* to_string(NamedView v) {
     return "iso";
 }
 
+void Camera::set_frame(const glm::vec3& occlusal, const glm::vec3& mesial) {
+    if (glm::length(occlusal) < 1e-6f) return;
+    const glm::vec3 z = glm::normalize(occlusal);
+    glm::vec3 x = mesial - glm::dot(mesial, z) * z;
+    if (glm::length(x) < 1e-4f) {
+        // Any direction perpendicular to the occlusal one.
+        x = std::abs(z.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+        x = x - glm::dot(x, z) * z;
+    }
+    frame_x_ = glm::normalize(x);
+    frame_z_ = z;
+    frame_y_ = glm::cross(frame_z_, frame_x_);
+}
+
 void Camera::orbit(float yaw_rad, float pitch_rad) {
-    glm::quat yaw = glm::angleAxis(yaw_rad, glm::vec3(0, 0, 1));
+    glm::quat yaw = glm::angleAxis(yaw_rad, frame_z_);
     glm::quat pitch = glm::angleAxis(pitch_rad, right());
     orientation_ = glm::normalize(yaw * pitch * orientation_);
 }
@@ -65,14 +79,14 @@ void Camera::look_from(const glm::vec3& eye_direction, const glm::vec3& up_hint)
 }
 
 void Camera::set_view(NamedView v) {
-    const glm::vec3 z(0, 0, 1);
+    const glm::vec3 x = frame_x_, y = frame_y_, z = frame_z_;
     switch (v) {
-        case NamedView::Iso: look_from({0.55f, -1.0f, 0.85f}, z); break;
-        case NamedView::Occlusal: look_from({0, 0, 1}, {0, 1, 0}); break;  // lingual at the top
-        case NamedView::Buccal: look_from({0, -1, 0}, z); break;
-        case NamedView::Lingual: look_from({0, 1, 0}, z); break;
-        case NamedView::Mesial: look_from({1, 0, 0}, z); break;
-        case NamedView::Distal: look_from({-1, 0, 0}, z); break;
+        case NamedView::Iso: look_from(0.55f * x - 1.0f * y + 0.85f * z, z); break;
+        case NamedView::Occlusal: look_from(z, y); break;  // lingual at the top
+        case NamedView::Buccal: look_from(-y, z); break;
+        case NamedView::Lingual: look_from(y, z); break;
+        case NamedView::Mesial: look_from(x, z); break;
+        case NamedView::Distal: look_from(-x, z); break;
     }
 }
 

@@ -25,7 +25,12 @@ struct Ray {
 
 class Camera {
 public:
-    /// Rotates about the target: `yaw` about world +z (the occlusal axis), `pitch` about the
+    /// The tooth frame the named views and the orbit's yaw follow: `occlusal` up, `mesial` to
+    /// the right of the buccal view (made perpendicular). Default: the sample's +z occlusal, +x
+    /// mesial. A real scan in another frame sets its occlusal direction here.
+    void set_frame(const glm::vec3& occlusal, const glm::vec3& mesial);
+    glm::vec3 frame_up() const { return frame_z_; }
+    /// Rotates about the target: `yaw` about the frame's occlusal axis, `pitch` about the
     /// camera's right axis; radians.
     void orbit(float yaw_rad, float pitch_rad);
     /// Moves target and eye in the view plane so that the point under the cursor follows it;
@@ -58,6 +63,10 @@ public:
     glm::dvec2 project(const glm::dvec3& world, const glm::ivec2& viewport) const;
 
     const glm::vec3& target() const { return target_; }
+    void set_target(const glm::vec3& t) { target_ = t; }
+    /// Camera-to-world rotation (the camera looks down its -z).
+    const glm::quat& orientation() const { return orientation_; }
+    void set_orientation(const glm::quat& q) { orientation_ = glm::normalize(q); }
     float distance() const { return distance_; }
     float fov_y() const { return fov_y_; }
     float scene_radius() const { return scene_radius_; }
@@ -70,6 +79,7 @@ private:
     float fov_y_ = glm::radians(30.0f);
     float scene_radius_ = 10.0f;
     glm::quat orientation_{1.0f, 0.0f, 0.0f, 0.0f};  ///< camera-to-world rotation (camera looks down -z)
+    glm::vec3 frame_x_{1, 0, 0}, frame_y_{0, 1, 0}, frame_z_{0, 0, 1};  ///< mesial, lingual, occlusal
 };
 
 }  // namespace crownprep::render

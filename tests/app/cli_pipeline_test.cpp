@@ -57,6 +57,14 @@ Isometry3d isometry(const nlohmann::json& rows) {
     return Isometry3d(m);
 }
 
+/// The points (mm) of typed case picks.
+template <class P>
+std::vector<Vector3d> mm_of(const std::vector<P>& pts) {
+    std::vector<Vector3d> out;
+    for (const auto& p : pts) out.push_back(p.mm);
+    return out;
+}
+
 /// "x,y,z;x,y,z;..." at full precision.
 std::string points_arg(const std::vector<Vector3d>& pts) {
     std::string s;
@@ -234,7 +242,8 @@ class CliPipeline : public ::testing::Test {
 
     /// CT tooth: `crownprep reconstruct` at the case's segmentation seed (CT frame).
     static fs::path ct_mesh() {
-        const Vector3d seed = sample_case().picks.segmentation_seed.value_or(Vector3d::Zero());
+        const auto& pick = sample_case().picks.segmentation_seed;
+        const Vector3d seed = pick ? pick->mm : Vector3d::Zero();
         char s[128];
         std::snprintf(s, sizeof s, "%.17g,%.17g,%.17g", seed.x(), seed.y(), seed.z());
         const auto d =
@@ -247,7 +256,7 @@ class CliPipeline : public ::testing::Test {
     static fs::path margin_dir() {
         return cached("margin",
                       "margin --mesh " + sh_quote((sample() / "scan.stl").string()) + " --points " +
-                          sh_quote(points_arg(sample_case().picks.margin)) +
+                          sh_quote(points_arg(mm_of(sample_case().picks.margin))) +
                           " --out OUT/margin.json --crown OUT/crown.stl --rest OUT/rest.stl");
     }
 
@@ -279,7 +288,8 @@ class CliPipeline : public ::testing::Test {
     static fs::path axis_dir() {
         const fs::path f = fuse_dir();
         if (f.empty()) return {};
-        const Vector3d o = sample_case().picks.axis_origin.value_or(Vector3d::Zero());
+        const auto& pick = sample_case().picks.axis_origin;
+        const Vector3d o = pick ? pick->mm : Vector3d::Zero();
         char s[128];
         std::snprintf(s, sizeof s, "%.17g,%.17g,%.17g", o.x(), o.y(), o.z());
         return cached("axis", "axis --mesh " + sh_quote((f / "fused.stl").string()) + " --origin " +
@@ -515,7 +525,7 @@ TEST_F(CliPipeline, FuseRefusesBadInputWithoutWritingTheMesh) {
     expect_refused(args(ct), out, "not a rigid motion", 2);
     // The identity leaves the CT tooth in its own frame, far from the scan crown.
     write_t(identity);
-    expect_refused(args(ct), out, "check the registration transform", 3);
+    expect_refused(args(ct), out, "check the registration transform", 2);  // NotFound: bad input (one mapping for every command)
 }
 
 // ---- margin --------------------------------------------------------------------------------
@@ -592,7 +602,7 @@ TEST_F(CliPipeline, MarginRefusesBadInputWithoutWritingAnything) {
         return "margin --mesh " + mesh + " --points " + points + " --out " +
                sh_quote(out.string()) + " --crown " + sh_quote(crown.string());
     };
-    const auto& picks = sample_case().picks.margin;
+    const std::vector<Vector3d> picks = mm_of(sample_case().picks.margin);
     expect_refused(
         args(sh_quote((scratch() / "no_such_scan.stl").string()), sh_quote(points_arg(picks))), out,
         "no_such_scan.stl", 2);

@@ -26,8 +26,8 @@ geo::Result<void> check_on_surface(const std::vector<Eigen::Vector3d>& picks,
         if (!cp || cp->distance > kMaxPickDistanceMm) {
             char text[256];
             std::snprintf(text, sizeof text,
-                          "Registration: %s point %zu (%.3f, %.3f, %.3f) is %.2f mm from its "
-                          "surface (at most %.0f mm); pick points on that mesh, in its frame",
+                          "Registration: %s point %zu (%.3f, %.3f, %.3f) is %.2f mm from the surface "
+                          "of its mesh (at most %.0f mm); pick points on that mesh, in its frame",
                           what, i + 1, picks[i].x(), picks[i].y(), picks[i].z(),
                           cp ? cp->distance : 0.0, kMaxPickDistanceMm);
             return geo::make_error(geo::ErrorCode::InvalidInput, text);

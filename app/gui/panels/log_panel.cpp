@@ -36,17 +36,17 @@ void log_panel(AppState& state, const PanelLayout& layout) {
 }
 
 void progress_overlay(AppState& state, const PanelLayout& layout) {
-    if (!state.job.running()) return;
+    if (!state.load.running()) return;
     const ImGuiViewport* vp = ImGui::GetMainViewport();
     ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + 0.5f * vp->WorkSize.x, vp->WorkPos.y + 0.5f * vp->WorkSize.y),
                             ImGuiCond_Always, ImVec2(0.5f, 0.5f));
     ImGui::SetNextWindowSize(ImVec2(380.0f * layout.scale, 0));
     ImGui::Begin("##progress", nullptr,
                  ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings);
-    ImGui::TextUnformatted(state.job.title().c_str());
-    ImGui::TextDisabled("%s", state.job.phase().c_str());
-    ImGui::ProgressBar(state.job.progress(), ImVec2(-1, 0));
-    if (ImGui::Button("Cancel", ImVec2(-1, 0))) state.job.cancel();
+    ImGui::TextUnformatted(state.load.title().c_str());
+    ImGui::TextDisabled("%s", state.load.phase().c_str());
+    ImGui::ProgressBar(state.load.progress(), ImVec2(-1, 0));
+    if (ImGui::Button("Cancel", ImVec2(-1, 0))) state.load.cancel();
     ImGui::End();
 }
 

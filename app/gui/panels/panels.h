@@ -17,12 +17,16 @@ void sidebar_panel(AppState& state, const PanelLayout& layout);   ///< open, sce
 void status_bar(AppState& state, const PanelLayout& layout);
 void log_panel(AppState& state, const PanelLayout& layout);
 void progress_overlay(AppState& state, const PanelLayout& layout);
-/// The planning tools (right column): CBCT, registration, margin, axis.
-void workflow_panel(AppState& state, const PanelLayout& layout);
-/// The three CBCT slice panes with contour overlays (bottom strip) when a CBCT is loaded.
-void slice_panes(AppState& state, const PanelLayout& layout);
-/// Numbers on registration points and the deviation legend, drawn over the 3-D view.
-void view_overlay(AppState& state, const PanelLayout& layout);
+class ToolSet;
+class ToolContext;
+/// The PLAN panel (right column): the tools, the active tool's panel, the stages' status.
+void plan_panel(AppState& state, ToolSet& tools, ToolContext& ctx, const PanelLayout& layout);
+/// The dialog asking whether to save before closing; returns the choice once made.
+enum class CloseChoice { Undecided, Save, Discard, Cancel };
+CloseChoice close_dialog(AppState& state, bool open_now);
+/// The banner offering a recovered document after a crash; returns true when the user chose.
+enum class RecoveryChoice { Undecided, Restore, Discard };
+RecoveryChoice recovery_banner(const std::string& what, const PanelLayout& layout);
 
 /// The calm dark theme (slate, rounded, teal accent) and the nicer font when it is installed.
 void apply_theme(float scale);

@@ -13,6 +13,7 @@ namespace {
 /// Text fields need stable char buffers in ImGui 1.86 (no std::string overload without imgui_stdlib).
 struct TextFields {
     std::array<char, 1024> open{};
+    std::array<char, 1024> save{};
     std::array<char, 1024> screenshot{};
     bool initialised = false;
 };
@@ -37,7 +38,7 @@ void open_section(AppState& state) {
                                           g_fields.open.data(), g_fields.open.size(),
                                           ImGuiInputTextFlags_EnterReturnsTrue);
     state.open_path = g_fields.open.data();
-    const bool busy = state.job.running();
+    const bool busy = state.load.running();
     if (busy) ImGui::BeginDisabled();
     if ((ImGui::Button("Open") || enter) && !state.open_path.empty()) state.queue(CommandKind::Open, state.open_path);
     ImGui::SameLine();
@@ -45,6 +46,38 @@ void open_section(AppState& state) {
     if (busy) ImGui::EndDisabled();
     ImGui::SameLine();
     ImGui::TextDisabled("or drop files here");
+}
+
+void case_section(AppState& state) {
+    section_title("CASE");
+    if (!state.has_case && state.case_file.empty()) {
+        ImGui::TextDisabled("No case file: Save As makes one from what is open.");
+    } else {
+        ImGui::TextUnformatted(state.plan.doc().name.c_str());
+        ImGui::TextDisabled("%s%s", state.case_file.filename().string().c_str(),
+                            state.modified() ? "  (unsaved changes)" : "");
+    }
+    if (ImGui::Button("Save  (Ctrl+S)") && !state.case_file.empty()) state.queue(CommandKind::Save);
+    ImGui::SameLine();
+    const bool can_undo = state.history.can_undo(), can_redo = state.history.can_redo();
+    if (!can_undo) ImGui::BeginDisabled();
+    if (ImGui::Button("Undo")) state.queue(CommandKind::Undo);
+    if (ImGui::IsItemHovered() && can_undo) ImGui::SetTooltip("Ctrl+Z: %s", state.history.undo_label().c_str());
+    if (!can_undo) ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (!can_redo) ImGui::BeginDisabled();
+    if (ImGui::Button("Redo")) state.queue(CommandKind::Redo);
+    if (ImGui::IsItemHovered() && can_redo) ImGui::SetTooltip("Ctrl+Shift+Z: %s", state.history.redo_label().c_str());
+    if (!can_redo) ImGui::EndDisabled();
+    ImGui::SetNextItemWidth(-ImGui::CalcTextSize("Save As").x - 3 * ImGui::GetStyle().FramePadding.x);
+    const bool enter = ImGui::InputTextWithHint("##save_path", "save as: /path/case.json", g_fields.save.data(),
+                                                g_fields.save.size(), ImGuiInputTextFlags_EnterReturnsTrue);
+    state.save_path = g_fields.save.data();
+    ImGui::SameLine();
+    if ((ImGui::Button("Save As") || enter) && !state.save_path.empty()) state.queue(CommandKind::SaveAs, state.save_path);
+    ImGui::Checkbox("Results follow their inputs", &state.auto_follow);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("A stage computed before is computed again by itself when its inputs change");
 }
 
 void scene_section(AppState& state) {
@@ -56,7 +89,7 @@ void scene_section(AppState& state) {
     for (std::size_t i = 0; i < state.objects.size(); ++i) {
         ViewObject& o = state.objects[i];
         ImGui::PushID(static_cast<int>(i));
-        ImGui::Checkbox("##visible", &o.visible);
+        if (ImGui::Checkbox("##visible", &o.visible)) state.visibility[o.name] = o.visible;
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("Show or hide");
         ImGui::SameLine();
         ImGui::ColorEdit3("##color", &o.material.color.x,
@@ -135,6 +168,7 @@ void screenshot_section(AppState& state) {
 void sidebar_panel(AppState& state, const PanelLayout& layout) {
     if (!g_fields.initialised) {
         copy_to(g_fields.open, state.open_path);
+        copy_to(g_fields.save, state.save_path);
         copy_to(g_fields.screenshot, state.screenshot_path);
         g_fields.initialised = true;
     }
@@ -152,6 +186,7 @@ void sidebar_panel(AppState& state, const PanelLayout& layout) {
     ImGui::SameLine();
     ImGui::TextDisabled("full-crown preparation viewer");
     open_section(state);
+    case_section(state);
     scene_section(state);
     view_section(state);
     section_section(state);

@@ -1,5 +1,6 @@
 #include <imgui.h>
 
+#include "app/case/stages.h"
 #include "app/gui/panels/panels.h"
 
 namespace crownprep::gui {
@@ -29,13 +30,27 @@ void status_bar(AppState& state, const PanelLayout& layout) {
                     state.objects.size() == 1 ? "" : "s", thousands(state.total_triangles()).c_str());
 
     ImGui::SameLine(0, 28.0f * layout.scale);
-    if (state.job.running()) {
-        ImGui::TextUnformatted(state.job.phase().c_str());
+    bool shown_job = false;
+    if (state.load.running()) {
+        ImGui::TextUnformatted(state.load.phase().c_str());
         ImGui::SameLine();
-        ImGui::ProgressBar(state.job.progress(), ImVec2(180.0f * layout.scale, 0));
+        ImGui::ProgressBar(state.load.progress(), ImVec2(180.0f * layout.scale, 0));
         ImGui::SameLine();
-        if (ImGui::SmallButton("Cancel")) state.job.cancel();
-    } else if (state.last_pick) {
+        if (ImGui::SmallButton("Cancel")) state.load.cancel();
+        shown_job = true;
+    }
+    for (app::StageId s : app::all_stages()) {
+        if (shown_job || !state.jobs.running(s)) continue;
+        ImGui::Text("%s: %s", state.jobs.label(s).c_str(), state.jobs.phase(s).c_str());
+        ImGui::SameLine();
+        ImGui::ProgressBar(state.jobs.progress(s), ImVec2(180.0f * layout.scale, 0));
+        ImGui::SameLine();
+        ImGui::PushID(static_cast<int>(app::index(s)));
+        if (ImGui::SmallButton("Cancel")) state.jobs.cancel(s);
+        ImGui::PopID();
+        shown_job = true;
+    }
+    if (!shown_job && state.last_pick) {
         const Pick& p = *state.last_pick;
         ImGui::Text("Pick  x %.3f  y %.3f  z %.3f mm  on %s", p.point.x, p.point.y, p.point.z, p.object.c_str());
     }
