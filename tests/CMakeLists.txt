@@ -2,15 +2,29 @@ include(GoogleTest)
 set(CROWNPREP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 get_filename_component(CROWNPREP_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
 
+# The sample cases the app and GUI tests read (seeds 1-3), generated once per test run by the
+# crownprep binary: a CTest fixture, so each test process does not make its own.
+set(CROWNPREP_TEST_SAMPLE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixture_samples)
+foreach(seed 1 2 3)
+    add_test(NAME sample_case_seed_${seed}
+             COMMAND crownprep sample --out ${CROWNPREP_TEST_SAMPLE_DIR}/sample-seed-${seed} --seed ${seed} --force)
+    set_tests_properties(sample_case_seed_${seed} PROPERTIES FIXTURES_SETUP sample_cases LABELS app)
+endforeach()
+
 function(crownprep_add_test_exe name label)
     add_executable(${name} ${ARGN})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE
         CROWNPREP_TEST_DATA_DIR="${CROWNPREP_TEST_DATA_DIR}"
         CROWNPREP_SHARED_DATA_DIR="${CROWNPREP_SHARED_DATA_DIR}"
+        CROWNPREP_TEST_SAMPLE_DIR="${CROWNPREP_TEST_SAMPLE_DIR}"
         CROWNPREP_BINARY="$<TARGET_FILE:crownprep>")
     crownprep_set_warnings(${name})
-    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    set(fixture_props)
+    if(NOT label STREQUAL "geometry")
+        set(fixture_props FIXTURES_REQUIRED sample_cases)
+    endif()
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60 ${fixture_props})
 endfunction()
 
 # Geometry: every *_test.cpp under tests/geometry in one executable.
@@ -20,7 +34,7 @@ target_link_libraries(crownprep_geometry_tests PRIVATE crownprep_geometry GTest:
 
 # App (case file, CLI): headless.
 file(GLOB_RECURSE APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_test.cpp)
-list(FILTER APP_TESTS EXCLUDE REGEX "_gl_test\\.cpp$")
+list(FILTER APP_TESTS EXCLUDE REGEX "_(gl|gui)_test\\.cpp$")
 crownprep_add_test_exe(crownprep_app_tests app ${APP_TESTS} fixtures/fixtures.cpp)
 target_link_libraries(crownprep_app_tests PRIVATE crownprep_cli GTest::gtest_main nlohmann_json::nlohmann_json)
 # Sample-case outputs the CLI pipeline tests share across their processes (cli_pipeline_test.cpp).
@@ -29,6 +43,13 @@ target_compile_definitions(crownprep_app_tests PRIVATE
 add_dependencies(crownprep_app_tests crownprep)
 
 if(CROWNPREP_BUILD_GUI)
+    # The window's logic (tools, plan view, playback) without a window: no display needed.
+    file(GLOB_RECURSE GUI_LOGIC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_gui_test.cpp)
+    if(GUI_LOGIC_TESTS)
+        crownprep_add_test_exe(crownprep_gui_logic_tests app ${GUI_LOGIC_TESTS} fixtures/fixtures.cpp)
+        target_link_libraries(crownprep_gui_logic_tests PRIVATE crownprep_gui GTest::gtest_main)
+        add_dependencies(crownprep_gui_logic_tests crownprep)
+    endif()
     file(GLOB_RECURSE GL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*_test.cpp
         ${CMAKE_CURRENT_SOURCE_DIR}/app/*_gl_test.cpp)
     if(GL_TESTS)
@@ -37,6 +58,13 @@ if(CROWNPREP_BUILD_GUI)
         add_dependencies(crownprep_gl_tests crownprep)
     endif()
 endif()
+
+# Packaging: every header and library the build used comes from a package the list installs.
+add_test(NAME debian_packages COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_debian_packages.sh ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR}/scripts/debian-packages.txt)
+add_test(NAME debian_packages_detects_a_missing_one
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_packages_detects_missing.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(debian_packages debian_packages_detects_a_missing_one PROPERTIES LABELS packaging TIMEOUT 600)
 
 # Layering: geometry/ never includes GL, GLFW, ImGui, glm, render/ or app/; render/ no GLFW or ImGui.
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${PROJECT_SOURCE_DIR})

@@ -172,6 +172,16 @@ geo::Result<void> write_results(const Plan& plan, const fs::path& dir_in,
                                     "cannot move the results into '" + dir.string() + "'"));
     }
     if (had) fs::remove_all(old, ec);
+    // What saves killed half-way left beside it (their new results or their old ones): the
+    // results in place are whole now, so the leftovers go.
+    const std::string stem = dir.filename().string();
+    for (const auto& e : fs::directory_iterator(dir.parent_path(), ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.rfind(stem + ".partial-", 0) == 0 || name.rfind(stem + ".old-", 0) == 0) {
+            std::error_code ignore;
+            fs::remove_all(e.path(), ignore);
+        }
+    }
     return {};
 }
 

@@ -237,7 +237,7 @@ Result<void> write_mesh(const fs::path& path, const TriMesh& mesh,
             bytes = stl_bytes(soup, options.binary);
             break;
         case MeshFormat::Ply:
-            bytes = ply_bytes(soup, options.binary);
+            bytes = ply_bytes(soup, options.binary, options.double_precision);
             break;
         case MeshFormat::Obj:
             bytes = obj_bytes(soup);

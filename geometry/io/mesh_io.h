@@ -80,6 +80,9 @@ struct MeshWriteOptions {
     /// STL and PLY: binary (float32, little endian) or ASCII. OBJ/OFF are always text (shortest
     /// round-trip decimal of the double); glTF/GLB always store float32.
     bool binary = true;
+    /// Binary PLY only: store the coordinates as float64, exactly as computed (a saved plan reads
+    /// back what it computed; float32 can make neighbouring vertices of a fine cut coincide).
+    bool double_precision = false;
 };
 
 /// Writes a mesh, the format chosen by extension (.stl .ply .obj .off .gltf .glb), atomically.

@@ -69,7 +69,7 @@ void append_text_body(std::string& out, const MeshArrays& soup, std::string_view
                       std::string_view face_prefix, std::uint32_t index_base);
 
 std::string stl_bytes(const MeshArrays& soup, bool binary);
-std::string ply_bytes(const MeshArrays& soup, bool binary);
+std::string ply_bytes(const MeshArrays& soup, bool binary, bool double_precision = false);
 std::string obj_bytes(const MeshArrays& soup);
 std::string off_bytes(const MeshArrays& soup);
 [[nodiscard]] Result<std::string> gltf_bytes(const std::vector<RawObject>& objects, bool glb);

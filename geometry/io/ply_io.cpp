@@ -332,12 +332,12 @@ Result<MeshArrays> parse_ply(std::string_view bytes, Report& report) {
     return soup;
 }
 
-std::string ply_bytes(const MeshArrays& soup, bool binary) {
+std::string ply_bytes(const MeshArrays& soup, bool binary, bool double_precision) {
     std::string out = "ply\nformat ";
     out += binary ? "binary_little_endian 1.0\n" : "ascii 1.0\n";
     out += "comment written by crownprep, units mm\n";
     out += "element vertex " + std::to_string(soup.positions.size()) + "\n";
-    const char* scalar = binary ? "float" : "double";
+    const char* scalar = binary && !double_precision ? "float" : "double";
     for (const char* axis : {"x", "y", "z"})
         out += std::string("property ") + scalar + " " + axis + "\n";
     out += "element face " + std::to_string(soup.triangles.size()) + "\n";
@@ -345,11 +345,16 @@ std::string ply_bytes(const MeshArrays& soup, bool binary) {
     if (binary) {
         static_assert(std::endian::native == std::endian::little,
                       "binary writers assume little endian");
-        out.reserve(out.size() + 12 * soup.positions.size() + 13 * soup.triangles.size());
+        out.reserve(out.size() + 24 * soup.positions.size() + 13 * soup.triangles.size());
         for (const auto& p : soup.positions)
             for (int k = 0; k < 3; ++k) {
-                const float f = static_cast<float>(p[k]);
-                out.append(reinterpret_cast<const char*>(&f), 4);
+                if (double_precision) {
+                    const double d = p[k];
+                    out.append(reinterpret_cast<const char*>(&d), 8);
+                } else {
+                    const float f = static_cast<float>(p[k]);
+                    out.append(reinterpret_cast<const char*>(&f), 4);
+                }
             }
         for (const auto& t : soup.triangles) {
             out += '\3';

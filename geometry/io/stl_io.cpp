@@ -183,9 +183,21 @@ void put_f32(std::string& out, float f) {
     out.append(b, 4);
 }
 
+/// x rounded to float precision. Through a volatile: GCC 12 at -O3 vectorises the pair of
+/// conversions in `v.cast<float>().cast<double>()` into a no-op for two of three lanes.
+double as_stored(double x) {
+    volatile float f = static_cast<float>(x);
+    return f;
+}
+
+// The normal of the triangle as stored (float corners), so a mesh read back from the file and
+// written again gives the same bytes.
 Eigen::Vector3d facet_normal(const MeshArrays& soup, const std::array<std::uint32_t, 3>& t) {
-    const Eigen::Vector3d n = (soup.positions[t[1]] - soup.positions[t[0]])
-                                  .cross(soup.positions[t[2]] - soup.positions[t[0]]);
+    auto stored = [&](int c) {
+        const Eigen::Vector3d& p = soup.positions[t[c]];
+        return Eigen::Vector3d(as_stored(p.x()), as_stored(p.y()), as_stored(p.z()));
+    };
+    const Eigen::Vector3d n = (stored(1) - stored(0)).cross(stored(2) - stored(0));
     const double len = n.norm();
     return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
 }

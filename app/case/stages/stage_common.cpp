@@ -99,15 +99,31 @@ geo::Result<void> write_json_file(const fs::path& file, const json& j) {
     return geo::write_text_atomically(file, j.dump(1) + "\n");
 }
 
+namespace {
+
+/// The exact (float64) copy of a mesh result, which reopening reads: STL is float32.
+fs::path exact_copy(const fs::path& dir, const std::string& name) {
+    return dir / "exact" / fs::path(name).replace_extension(".ply");
+}
+
+}  // namespace
+
 geo::Result<void> write_mesh_result(const fs::path& dir, const std::string& name,
                                     const geo::TriMesh& mesh, std::vector<std::string>& files) {
     if (auto w = geo::write_mesh(dir / name, mesh); !w) return w;
+    std::error_code ec;
+    fs::create_directories(dir / "exact", ec);
+    geo::MeshWriteOptions exact;
+    exact.double_precision = true;
+    if (auto w = geo::write_mesh(exact_copy(dir, name), mesh, exact); !w) return w;
     files.push_back(name);
     return {};
 }
 
 geo::Result<MeshPtr> read_mesh_result(const fs::path& dir, const std::string& name) {
-    auto m = geo::read_mesh(dir / name);
+    std::error_code ec;
+    const fs::path exact = exact_copy(dir, name);
+    auto m = geo::read_mesh(fs::exists(exact, ec) ? exact : dir / name);
     if (!m) return m.error();
     return MeshPtr(std::make_shared<geo::TriMesh>(std::move(*m)));
 }

@@ -15,7 +15,7 @@ namespace {
 
 TEST(LongAxisSample, GeodesicLayersAgainstTheTrueAxis) {
     auto a = make_molar(molar_params_from_seed(1));
-    if (!a) GTEST_SKIP() << "the sample generator failed: " << a.error().message;
+    ASSERT_TRUE(a) << "the sample generator failed: " << a.error().message;
     const TriangleBvh bvh(a->tooth);
     const Eigen::Vector3d dir = a->axis_direction.normalized();
     auto hit = bvh.intersect(a->axis_origin + 40.0 * dir, -dir);  // the occlusal point on the axis

@@ -39,7 +39,7 @@ std::vector<Eigen::Vector3d> at_arc_lengths(const std::vector<Eigen::Vector3d>& 
 
 TEST(MarginSample, EightPicksNearTheTrueMargin) {
     const Sample* s = sample();
-    if (!s) GTEST_SKIP() << "the sample generator failed";
+    ASSERT_NE(s, nullptr) << "the sample generator failed";
     const auto& truth = s->anatomy.gingival_margin;
     ASSERT_GE(truth.size(), 10u);
     const TriangleBvh bvh(s->scan);
@@ -80,7 +80,7 @@ TEST(MarginSample, EightPicksNearTheTrueMargin) {
 
 TEST(MarginSample, ProposalFromAHint) {
     const Sample* s = sample();
-    if (!s) GTEST_SKIP() << "the sample generator failed";
+    ASSERT_NE(s, nullptr) << "the sample generator failed";
     const TriangleBvh bvh(s->scan);
     const Eigen::Vector3d top = s->anatomy.axis_origin + 20.0 * s->anatomy.axis_direction;
     auto hit = bvh.intersect(top, -s->anatomy.axis_direction);

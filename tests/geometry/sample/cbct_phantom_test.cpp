@@ -229,7 +229,7 @@ TEST(CbctPhantom, BadInputIsAnError) {
 
 TEST(CbctPhantom, GeneratedMolarTiming) {
     auto molar = geo::make_molar(geo::molar_params_from_seed(1));
-    if (!molar) GTEST_SKIP() << "make_molar failed: " << molar.error().message;
+    ASSERT_TRUE(molar) << "make_molar failed: " << molar.error().message;
     const auto t0 = std::chrono::steady_clock::now();
     auto v = geo::synthesize_cbct(*molar, scan_to_ct(), {});
     const auto t1 = std::chrono::steady_clock::now();
