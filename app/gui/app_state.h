@@ -139,7 +139,8 @@ struct AppState {
     app::EditHistory history;
     std::filesystem::path case_file;  ///< empty: nothing saved yet (meshes only)
     bool has_case = false;
-    /// The document and output revisions as last saved / opened ("modified" compares with them).
+    /// The document and, per stage, the inputs id of its output as last saved / opened
+    /// ("modified" compares with them).
     app::Case saved_doc;
     std::array<std::uint64_t, app::kStageCount> saved_revisions{};
     /// Downstream stages that were computed before follow changes of their inputs by themselves.

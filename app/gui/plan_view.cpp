@@ -86,14 +86,12 @@ ViewObject make_object(const ObjectSpec& spec, const app::MeshPtr& mesh,
     return o;
 }
 
-std::array<std::uint64_t, app::kStageCount> revisions(const app::Plan& plan) {
+/// What the saved case holds of each output: the inputs it was computed from (0: none).
+std::array<std::uint64_t, app::kStageCount> saved_inputs(const app::Plan& plan) {
     std::array<std::uint64_t, app::kStageCount> r{};
-    for (StageId s : app::all_stages()) r[app::index(s)] = plan.slot(s).revision;
+    for (StageId s : app::all_stages()) r[app::index(s)] = plan.has(s) ? plan.slot(s).input_id : 0;
     return r;
 }
-
-/// Stages whose output is an input re-read on opening (not saved): not a modification.
-bool is_input_stage(StageId s) { return s == StageId::Scan || s == StageId::Cbct; }
 
 }  // namespace
 
@@ -258,7 +256,7 @@ void adopt_plan(AppState& state, app::Plan plan, const fs::path& case_file) {
     state.case_file = case_file;
     state.has_case = !case_file.empty();
     state.saved_doc = state.plan.doc();
-    state.saved_revisions = revisions(state.plan);
+    state.saved_revisions = saved_inputs(state.plan);
     state.failed_input.fill(0);
     for (auto& e : state.stage_error) e.clear();
     const app::CaseView& view = state.plan.doc().view;
@@ -304,7 +302,7 @@ geo::Result<void> save_case_file(AppState& state, const fs::path& file_in) {
     state.case_file = file;
     state.has_case = true;
     state.saved_doc = state.plan.doc();
-    state.saved_revisions = revisions(state.plan);
+    state.saved_revisions = saved_inputs(state.plan);
     state.log.info("saved " + file.string() + " (results in " + state.plan.doc().outputs.dir.string() + ")");
     return {};
 }
@@ -313,8 +311,14 @@ bool AppState::modified() const {
     app::Case a = plan.doc(), b = saved_doc;
     a.view = b.view = app::CaseView{};  // looking around is not an edit
     if (!a.same_document(b)) return true;
-    for (StageId s : app::all_stages())
-        if (!is_input_stage(s) && plan.slot(s).revision != saved_revisions[app::index(s)]) return true;
+    // A result the user made (a stage run by hand) that the saved case does not hold; outputs the
+    // window recomputes by itself from unchanged inputs (the scan read again, the margin traced
+    // again) are no change.
+    for (StageId s : app::all_stages()) {
+        if (app::stage_def(s).auto_run) continue;
+        const std::uint64_t now = plan.has(s) ? plan.slot(s).input_id : 0;
+        if (now != saved_revisions[app::index(s)]) return true;
+    }
     return false;
 }
 

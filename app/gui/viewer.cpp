@@ -858,8 +858,11 @@ void Viewer::frame() {
     for (const auto& t : tools_.tools()) t->update(*ctx_);
     if (fit_pending_ && !state_.objects.empty()) {
         fit_pending_ = false;
-        state_.camera.set_view(render::NamedView::Iso);
-        if (!state_.plan.doc().view.has_camera) fit();
+        // A saved case comes back as it was looked at; anything else opens on the iso view.
+        if (!state_.plan.doc().view.has_camera) {
+            state_.camera.set_view(render::NamedView::Iso);
+            fit();
+        }
     }
 
     ImGui_ImplOpenGL3_NewFrame();

@@ -41,10 +41,8 @@ class GuiWorkflowTest : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
         if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) return;
-        case_dir = new fs::path(fixtures::temp_dir("gui_workflow") / "case");
-        const std::string cmd = std::string(CROWNPREP_BINARY) + " sample --out " +
-                                case_dir->string() + " --force > /dev/null 2>&1";
-        ASSERT_EQ(run(cmd), 0);
+        // The sample case the test fixture made, copied: the window saves into it.
+        case_dir = new fs::path(fixtures::copy_of_sample_case("gui_workflow"));
         std::ifstream in(*case_dir / "truth.json");
         truth = new nlohmann::json(nlohmann::json::parse(in));
     }
@@ -61,10 +59,11 @@ class GuiWorkflowTest : public ::testing::Test {
     }
     /// Runs `body` after opening the case; returns the states written by `state NAME` lines.
     void run_script(const std::string& name, const std::string& body,
-                              int expected_exit = 0) {
+                              int expected_exit = 0, const fs::path& case_file = {}) {
         const fs::path dir = case_dir->parent_path();
         const fs::path script = dir / (name + ".txt"), log = dir / (name + ".log");
-        std::ofstream(script) << "size 1600 1000\nopen " << (*case_dir / "case.json").string()
+        std::ofstream(script) << "size 1600 1000\nopen "
+                              << (case_file.empty() ? *case_dir / "case.json" : case_file).string()
                               << "\n"
                               << body << "quit\n";
         EXPECT_EQ(run("timeout 300 " + std::string(CROWNPREP_BINARY) + " gui --script " +
@@ -105,6 +104,8 @@ TEST_F(GuiWorkflowTest, SlicePanesFollowAClickAndSegmentTheToothFromIt) {
     run_script("cbct", body.str());
     const auto s0 = state("cbct0");
     ASSERT_FALSE(s0["cbct"].is_null());
+    // The seed clicked on a slice is the case's segmentation seed, in the CT frame.
+    EXPECT_EQ(s0["undo_label"], "place the segmentation seed");
     EXPECT_EQ(s0["cbct"]["dims"][0].get<int>(), volume->dims[0]);
     // The click moved the coronal (j) and sagittal (i) slices through the clicked voxel.
     EXPECT_EQ(s0["cbct"]["slice"][1].get<long>(), std::lround(ijk.y()));
@@ -221,6 +222,82 @@ TEST_F(GuiWorkflowTest, RegistrationFusionAndAxisAgainstTheTruth) {
                 axis["axis"]["angle_to_truth_deg"].get<double>());
     EXPECT_GE(axis["axis"]["angle_to_truth_deg"].get<double>(), 0.0);
     EXPECT_TRUE(axis["errors"].empty()) << axis["errors"].dump();
+}
+
+}  // namespace
+}  // namespace crownprep
+
+namespace crownprep {
+namespace {
+
+TEST_F(GuiWorkflowTest, SavedInTheWindowReopensTheSameAndRunReplaysIt) {
+    const fs::path copy = fixtures::copy_of_sample_case("gui_save");
+    const std::string s0 = state_path("save0"), s1 = state_path("save1");
+    std::ostringstream body;
+    body << "set axis_layers 12\nset convergence_deg 8\n"
+         << "tool cbct\naction segment\ntool margin\nwait 1\naction cut\n"
+         << "tool register\naction register\naction fuse\nwait 1\n"
+         << "tool axis\naction axis\nwait 1\norbit 30 10\nvisible gingiva 0\n"
+         << "save\nwait 1\nstate " << s0 << "\n";
+    run_script("save", body.str(), 0, copy / "case.json");
+    run_script("reopen", "wait 3\nstate " + s1 + "\n", 0, copy / "case.json");
+    const auto a = state("save0"), b = state("save1");
+    EXPECT_FALSE(a["modified"].get<bool>()) << "saved: no unsaved changes";
+    EXPECT_FALSE(b["modified"].get<bool>());
+    EXPECT_EQ(b["tool"], "axis");
+    EXPECT_EQ(b["parameters"]["axis_layers"], 12);
+    EXPECT_EQ(b["parameters"]["convergence_deg"], 8.0);
+    EXPECT_EQ(b["margin"]["picks"], a["margin"]["picks"]);
+    EXPECT_EQ(b["registration"]["ct_to_scan"], a["registration"]["ct_to_scan"]);
+    EXPECT_EQ(b["axis"]["direction"], a["axis"]["direction"]);
+    for (const char* st : {"registration", "fusion", "axis", "clinical_crown", "scan_crown"})
+        EXPECT_EQ(b["stages"][st]["status"], "current") << st << " after reopening";
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(b["camera"]["eye_mm"][k].get<double>(), a["camera"]["eye_mm"][k].get<double>(), 1e-3);
+        EXPECT_NEAR(b["camera"]["target_mm"][k].get<double>(), a["camera"]["target_mm"][k].get<double>(), 1e-3);
+    }
+    for (const auto& o : b["objects"]) {
+        if (o["name"] == "gingiva") {
+            EXPECT_FALSE(o["visible"].get<bool>());
+        }
+    }
+    // `crownprep run` on the case the window saved gives the same results.
+    const fs::path replay = copy.parent_path() / "replay";
+    ASSERT_EQ(run("timeout 300 " + std::string(CROWNPREP_BINARY) + " run " + (copy / "case.json").string() +
+                  " --out " + replay.string() + " --force --quiet --until clinical_crown > /dev/null 2>&1"),
+              0);
+    auto bytes = [](const fs::path& p) {
+        std::ifstream in(p, std::ios::binary);
+        return std::string((std::istreambuf_iterator<char>(in)), {});
+    };
+    for (const char* f : {"ct_tooth.stl", "margin.json", "scan_crown.stl", "ct_to_scan.json", "fused_tooth.stl",
+                          "axis.json", "clinical_crown.stl", "root.stl"})
+        EXPECT_TRUE(bytes(copy / "out" / f) == bytes(replay / f)) << f << ": the window and run disagree";
+}
+
+TEST_F(GuiWorkflowTest, UndoAndRedoInTheWindow) {
+    const std::string look = "tool margin\nview buccal\norbit 0 -20\nfit\nwait 2\n";
+    run_script("undo0", look + "state " + state_path("undo0") + "\n");
+    const auto s0 = state("undo0");
+    const auto px = s0["margin"]["picks_px"];
+    ASSERT_GE(px.size(), 3u);
+    std::ostringstream body;
+    body << look << "drag " << px[0][0] << " " << px[0][1] << " " << px[0][0].get<double>() - 12 << " "
+         << px[0][1].get<double>() - 5 << "\n"
+         << "set shoulder_width_mm 0.5\n"
+         << "state " << state_path("undo1") << "\nundo\nstate " << state_path("undo2") << "\nundo\n"
+         << "state " << state_path("undo3") << "\nredo\nredo\nstate " << state_path("undo4") << "\n";
+    run_script("undo", body.str());
+    const auto s1 = state("undo1"), s2 = state("undo2"), s3 = state("undo3"), s4 = state("undo4");
+    EXPECT_NE(s1["margin"]["picks"], s0["margin"]["picks"]) << "the drag moved nothing";
+    EXPECT_EQ(s1["parameters"]["shoulder_width_mm"], 0.5);
+    EXPECT_EQ(s2["parameters"]["shoulder_width_mm"], 1.0);
+    EXPECT_EQ(s2["margin"]["picks"], s1["margin"]["picks"]);
+    EXPECT_EQ(s3["margin"]["picks"], s0["margin"]["picks"]) << "undo goes back to the exact picks";
+    EXPECT_EQ(s4["margin"]["picks"], s1["margin"]["picks"]);
+    EXPECT_EQ(s4["parameters"]["shoulder_width_mm"], 0.5);
+    EXPECT_TRUE(s1["modified"].get<bool>());
+    EXPECT_FALSE(s3["modified"].get<bool>()) << "undone back to the opened case: nothing to save";
 }
 
 }  // namespace
