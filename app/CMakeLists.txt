@@ -5,6 +5,9 @@ add_library(crownprep::case ALIAS crownprep_case)
 target_include_directories(crownprep_case PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crownprep_case PUBLIC crownprep_geometry nlohmann_json::nlohmann_json)
 crownprep_set_warnings(crownprep_case)
+include(EmbedAssets)
+file(GLOB_RECURSE CROWNPREP_ASSET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/*.json)
+crownprep_embed_assets(crownprep_case FILES ${CROWNPREP_ASSET_FILES} BASE ${PROJECT_SOURCE_DIR}/assets)
 
 # crownprep_cli: the subcommands that never need a display.
 file(GLOB_RECURSE CROWNPREP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

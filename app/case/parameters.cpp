@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
+#include "app/case/assets.h"
 #include "app/case/stage_id.h"
 
 namespace crownprep::app {
@@ -87,27 +90,6 @@ const ParameterSpec kTable[] = {
 };
 static_assert(std::size(kTable) == kParamCount, "one table row per ParamId");
 
-// Textbook preparation values. The paper's two standards are the study's; the materials follow
-// the manufacturers' preparation guidelines and Rosenstiel, Contemporary Fixed Prosthodontics
-// (5th ed., ch. 9-11) / Shillingburg, Fundamentals of Fixed Prosthodontics (4th ed.).
-const DesignPreset kPresets[] = {
-    {"paper-1", "Paper standard 1 (2 / 1 / 6)", 2.0, 1.0, 6.0, MarginType::Shoulder, 0.0,
-     "Liang & Yuan: occlusal 2 mm, shoulder 1 mm, convergence 6 deg"},
-    {"paper-2", "Paper standard 2 (1 / 0.5 / 4)", 1.0, 0.5, 4.0, MarginType::Shoulder, 0.0,
-     "Liang & Yuan: occlusal 1 mm, shoulder 0.5 mm, convergence 4 deg"},
-    {"zirconia", "Monolithic zirconia", 1.0, 0.5, 8.0, MarginType::Chamfer, 0.5,
-     "monolithic zirconia: 1.0-1.5 mm occlusal, 0.5 mm chamfer, 6-10 deg (manufacturer "
-     "guidelines)"},
-    {"lithium-disilicate", "Lithium disilicate", 1.5, 1.0, 8.0, MarginType::RoundedShoulder, 0.5,
-     "lithium disilicate (IPS e.max CAD guide): 1.5 mm occlusal, 1.0 mm rounded shoulder, 6-10 "
-     "deg"},
-    {"metal-ceramic", "Metal-ceramic", 2.0, 1.2, 6.0, MarginType::Shoulder, 0.0,
-     "metal-ceramic (Shillingburg): 1.5-2 mm occlusal, 1.0-1.5 mm facial shoulder, ~6 deg"},
-    {"full-metal", "Full metal (gold)", 1.5, 0.5, 6.0, MarginType::Chamfer, 0.5,
-     "cast gold (Shillingburg): 1.5 mm functional / 1.0 mm non-functional cusps, 0.5 mm chamfer, "
-     "~6 deg"},
-};
-
 std::string number_text(double v) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.10g", v);
@@ -180,20 +162,64 @@ std::string ParameterValues::text(ParamId id) const {
     return number_text(get(id));
 }
 
-std::span<const DesignPreset> design_presets() { return kPresets; }
+std::optional<double> ParameterPreset::get(ParamId id) const {
+    for (const auto& [k, v] : values)
+        if (k == id) return v;
+    return std::nullopt;
+}
 
-const DesignPreset* find_design_preset(std::string_view key) {
-    for (const auto& p : kPresets)
-        if (key == p.key) return &p;
+namespace {
+
+std::vector<ParameterPreset> parse_presets(std::string_view asset) {
+    std::vector<ParameterPreset> out;
+    const nlohmann::json j = nlohmann::json::parse(asset_text(asset), nullptr, false);
+    if (!j.is_object() || !j.contains("presets") || !j["presets"].is_array()) return out;
+    for (const auto& e : j["presets"]) {
+        if (!e.is_object()) continue;
+        ParameterPreset p;
+        p.key = e.value("key", "");
+        p.label = e.value("label", p.key);
+        p.source = e.value("source", "");
+        bool ok = !p.key.empty();
+        for (auto it = e.begin(); it != e.end() && ok; ++it) {
+            if (it.key() == "key" || it.key() == "label" || it.key() == "source") continue;
+            const ParameterSpec* s = find_parameter(it.key());
+            if (!s) {
+                ok = false;
+                break;
+            }
+            ParameterValues probe;
+            auto set = it.value().is_string() ? probe.set(s->id, it.value().get<std::string>())
+                       : it.value().is_number() ? probe.set(s->id, it.value().get<double>())
+                                                : geo::Result<void>(geo::make_error(geo::ErrorCode::InvalidInput, ""));
+            if (!set) ok = false;
+            else p.values.emplace_back(s->id, probe.get(s->id));
+        }
+        if (ok) out.push_back(std::move(p));
+    }
+    return out;
+}
+
+}  // namespace
+
+const std::vector<ParameterPreset>& presets(PresetKind kind) {
+    static const std::vector<ParameterPreset> design = parse_presets("presets/design.json");
+    static const std::vector<ParameterPreset> laser = parse_presets("presets/laser.json");
+    return kind == PresetKind::Design ? design : laser;
+}
+
+const ParameterPreset* find_preset(PresetKind kind, std::string_view key) {
+    for (const auto& p : presets(kind))
+        if (p.key == key) return &p;
     return nullptr;
 }
 
-void apply_preset(const DesignPreset& p, ParameterValues& v) {
-    (void)v.set(ParamId::OcclusalReductionMm, p.occlusal_reduction_mm);
-    (void)v.set(ParamId::ShoulderWidthMm, p.shoulder_width_mm);
-    (void)v.set(ParamId::ConvergenceDeg, p.convergence_deg);
-    (void)v.set(ParamId::MarginType, static_cast<double>(p.margin_type));
-    (void)v.set(ParamId::ShoulderRadiusMm, p.shoulder_radius_mm);
+geo::Result<void> apply_preset(const ParameterPreset& preset, ParameterValues& values) {
+    ParameterValues next = values;
+    for (const auto& [id, v] : preset.values)
+        if (auto ok = next.set(id, v); !ok) return ok;
+    values = next;
+    return {};
 }
 
 }  // namespace crownprep::app

@@ -9,6 +9,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "geometry/core/result.h"
 
@@ -95,18 +97,24 @@ class ParameterValues {
 /// range [min, max] UNIT" (or "must be a whole number").
 [[nodiscard]] geo::Result<void> check_value(const ParameterSpec& s, double value);
 
-/// Named parameter sets (the paper's two standards, crown materials) that fill the design keys.
-struct DesignPreset {
-    const char* key;    ///< "paper-1", "zirconia"
-    const char* label;  ///< "Paper standard 1 (2 / 1 / 6)"
-    double occlusal_reduction_mm, shoulder_width_mm, convergence_deg;
-    MarginType margin_type;
-    double shoulder_radius_mm;
-    const char* source;  ///< where the values come from
+/// A named set of parameter values (assets/presets/*.json, embedded): the paper's two standards
+/// and the crown materials for the design, the published system for the laser.
+struct ParameterPreset {
+    std::string key;     ///< "paper-1", "zirconia", "published"
+    std::string label;   ///< "Paper standard 1 (2 / 1 / 6)"
+    std::string source;  ///< where the values come from
+    std::vector<std::pair<ParamId, double>> values;
+    /// The preset's value of `id`, or nullopt when it does not set it.
+    std::optional<double> get(ParamId id) const;
 };
-std::span<const DesignPreset> design_presets();
-const DesignPreset* find_design_preset(std::string_view key);
-/// Writes a preset's values into `values`.
-void apply_preset(const DesignPreset& preset, ParameterValues& values);
+
+enum class PresetKind { Design, Laser };
+/// The presets of a kind, in file order. The assets are checked by the tests: a malformed one
+/// is a build error in practice, but at run time it only leaves the list shorter.
+const std::vector<ParameterPreset>& presets(PresetKind kind);
+const ParameterPreset* find_preset(PresetKind kind, std::string_view key);
+/// Writes a preset's values into `values` (each checked against the table).
+/// Errors: InvalidInput (a value outside the table's range).
+[[nodiscard]] geo::Result<void> apply_preset(const ParameterPreset& preset, ParameterValues& values);
 
 }  // namespace crownprep::app

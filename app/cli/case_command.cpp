@@ -29,11 +29,20 @@ void print_parameters() {
         std::printf("%-24s %-8s %-22s %-10s %-18s %s\n      %s\n", s.key, s.unit, range, def,
                     s.cli_flag ? s.cli_flag : "", app::stage_key(s.stage), s.help);
     }
-    std::printf("\ndesign presets (--preset NAME):\n");
-    for (const app::DesignPreset& p : app::design_presets())
-        std::printf("  %-20s occlusal %.2f mm, shoulder %.2f mm, convergence %.1f deg, %s\n      %s\n",
-                    p.key, p.occlusal_reduction_mm, p.shoulder_width_mm, p.convergence_deg,
-                    app::to_string(p.margin_type), p.source);
+    for (auto [kind, title] : {std::pair{app::PresetKind::Design, "design presets (design --preset NAME)"},
+                               std::pair{app::PresetKind::Laser, "laser presets (laser --preset NAME)"}}) {
+        std::printf("\n%s:\n", title);
+        for (const app::ParameterPreset& p : app::presets(kind)) {
+            std::string values;
+            for (const auto& [id, v] : p.values) {
+                app::ParameterValues pv;
+                (void)pv.set(id, v);
+                values += std::string(values.empty() ? "" : ", ") + app::spec(id).key + "=" + pv.text(id);
+            }
+            std::printf("  %-20s %s\n      %s\n      %s\n", p.key.c_str(), p.label.c_str(), values.c_str(),
+                        p.source.c_str());
+        }
+    }
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "geometry/deform/laplacian_deformer.h"
 
+#include "geometry/mesh_ops/cotangent.h"
+
 #include <Eigen/CholmodSupport>
 
 #include <Eigen/Geometry>
@@ -47,12 +49,6 @@ Result<Eigen::SparseMatrix<double>> mesh_laplacian(const TriMesh& mesh, Laplacia
     const auto n = static_cast<Eigen::Index>(a.positions.size());
     std::vector<Eigen::Triplet<double>> trip;
     trip.reserve(a.triangles.size() * 12);
-    auto add_edge = [&](std::uint32_t i, std::uint32_t j, double w) {
-        trip.emplace_back(static_cast<int>(i), static_cast<int>(j), -w);
-        trip.emplace_back(static_cast<int>(j), static_cast<int>(i), -w);
-        trip.emplace_back(static_cast<int>(i), static_cast<int>(i), w);
-        trip.emplace_back(static_cast<int>(j), static_cast<int>(j), w);
-    };
     for (const auto& t : a.triangles) {
         const Eigen::Vector3d& p0 = a.positions[t[0]];
         const Eigen::Vector3d& p1 = a.positions[t[1]];
@@ -65,12 +61,10 @@ Result<Eigen::SparseMatrix<double>> mesh_laplacian(const TriMesh& mesh, Laplacia
             const std::uint32_t i = t[static_cast<std::size_t>((k + 1) % 3)], j = t[static_cast<std::size_t>((k + 2) % 3)];
             double w = 0.5;
             if (weights == LaplacianWeights::Cotangent && !degenerate) {
-                const Eigen::Vector3d& c = a.positions[t[static_cast<std::size_t>(k)]];
-                const Eigen::Vector3d e1 = a.positions[i] - c, e2 = a.positions[j] - c;
-                const double cot = e1.dot(e2) / e1.cross(e2).norm();
-                w = 0.5 * std::clamp(cot, 0.0, 1e4);
+                w = std::clamp(half_cotangent(a.positions[t[static_cast<std::size_t>(k)]], a.positions[i], a.positions[j]),
+                               0.0, 0.5e4);
             }
-            add_edge(i, j, std::max(w, 0.5e-6));
+            add_edge_weight(trip, static_cast<int>(i), static_cast<int>(j), std::max(w, 0.5e-6));
         }
     }
     Eigen::SparseMatrix<double> L(n, n);

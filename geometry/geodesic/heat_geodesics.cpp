@@ -1,5 +1,7 @@
 #include "geometry/geodesic/heat_geodesics.h"
 
+#include "geometry/mesh_ops/cotangent.h"
+
 #include <Eigen/SparseCore>
 
 #include <algorithm>
@@ -68,13 +70,10 @@ Result<HeatGeodesics> HeatGeodesics::create(const MeshArrays& m, const HeatOptio
         for (int k = 0; k < 3; ++k) {
             const int i = static_cast<int>(t[k]), j = static_cast<int>(t[(k + 1) % 3]),
                       l = static_cast<int>(t[(k + 2) % 3]);
-            const Eigen::Vector3d u = m.positions[static_cast<std::size_t>(j)] - m.positions[static_cast<std::size_t>(i)];
-            const Eigen::Vector3d v = m.positions[static_cast<std::size_t>(l)] - m.positions[static_cast<std::size_t>(i)];
-            const double w = 0.5 * u.dot(v) / dbl_area;  // ½ cot of the angle at i, weighs edge (j, l)
-            lt.emplace_back(j, l, -w);
-            lt.emplace_back(l, j, -w);
-            lt.emplace_back(j, j, w);
-            lt.emplace_back(l, l, w);
+            const Eigen::Vector3d& pi = m.positions[static_cast<std::size_t>(i)];
+            const Eigen::Vector3d u = m.positions[static_cast<std::size_t>(j)] - pi;
+            // ½ cot of the angle at i weighs edge (j, l).
+            add_edge_weight(lt, j, l, half_cotangent(pi, m.positions[static_cast<std::size_t>(j)], m.positions[static_cast<std::size_t>(l)]));
             g.mass_[i] += dbl_area / 6.0;
             edge_sum += u.norm();
             ++edge_count;

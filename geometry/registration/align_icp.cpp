@@ -1,5 +1,7 @@
 #include "geometry/registration/align_icp.h"
 
+#include "geometry/core/parallel.h"
+
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -31,27 +33,6 @@ IcpTarget& IcpTarget::operator=(IcpTarget&&) noexcept = default;
 IcpTarget::~IcpTarget() = default;
 
 namespace {
-
-// Runs body(begin, end) over [0, n) in contiguous chunks on up to `threads` threads. Each index
-// writes only its own slot, so the result is independent of the thread count.
-template <class Body>
-void parallel_for(std::size_t n, int threads, const Body& body) {
-    unsigned hw = threads > 0 ? static_cast<unsigned>(threads)
-                              : std::max(1u, std::thread::hardware_concurrency());
-    hw = std::min<unsigned>(hw, 16);
-    if (n < 4096 || hw <= 1) {
-        body(std::size_t{0}, n);
-        return;
-    }
-    std::vector<std::thread> pool;
-    const std::size_t chunk = (n + hw - 1) / hw;
-    for (unsigned t = 1; t < hw; ++t) {
-        const std::size_t b = t * chunk, e = std::min(n, b + chunk);
-        if (b < e) pool.emplace_back([&body, b, e] { body(b, e); });
-    }
-    body(0, std::min(n, chunk));
-    for (auto& th : pool) th.join();
-}
 
 bool all_finite(const std::vector<Eigen::Vector3d>& v, std::size_t* bad) {
     for (std::size_t i = 0; i < v.size(); ++i)

@@ -1,5 +1,7 @@
 #include "geometry/sample/molar_polygonize.h"
 
+#include "geometry/core/parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <thread>
@@ -11,15 +13,6 @@ namespace {
 double signed_volume(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                      const Eigen::Vector3d& d) {
     return (b - a).dot((c - a).cross(d - a));
-}
-
-// Runs body(begin, end) on two threads over [0, n) (the work is deterministic per index).
-template <class Body>
-void parallel_for(std::size_t n, const Body& body) {
-    const std::size_t half = n / 2;
-    std::thread worker([&] { body(half, n); });
-    body(0, half);
-    worker.join();
 }
 
 Eigen::Vector3d newton_step(const ImplicitFn& f, const Eigen::Vector3d& p, double max_step) {
@@ -57,7 +50,7 @@ MeshArrays polygonize(const ImplicitFn& f, const Eigen::AlignedBox3d& box, doubl
     };
     const std::size_t n_nodes = static_cast<std::size_t>(nx) * ny * nz;
     std::vector<double> val(n_nodes);
-    parallel_for(static_cast<std::size_t>(nz), [&](std::size_t k0, std::size_t k1) {
+    parallel_for(static_cast<std::size_t>(nz), 2, [&](std::size_t k0, std::size_t k1) {
         for (std::size_t k = k0; k < k1; ++k)
             for (int j = 0; j < ny; ++j)
                 for (int i = 0; i < nx; ++i) {
@@ -70,7 +63,7 @@ MeshArrays polygonize(const ImplicitFn& f, const Eigen::AlignedBox3d& box, doubl
                     if (std::abs(v) < 1e-9) v = 1e-9;
                     val[(k * ny + j) * nx + i] = v;
                 }
-    });
+    }, 1);  // slices are heavy: two threads whatever their number
     if (cancel && cancel()) return out;
 
     std::unordered_map<std::uint64_t, std::uint32_t> edge_vertex;
@@ -189,10 +182,10 @@ MeshArrays polygonize(const ImplicitFn& f, const Eigen::AlignedBox3d& box, doubl
                 out.positions[v] += 0.6 * d;
             }
         }
-        parallel_for(nv, [&](std::size_t v0, std::size_t v1) {
+        parallel_for(nv, 2, [&](std::size_t v0, std::size_t v1) {
             for (std::size_t v = v0; v < v1; ++v)
                 out.positions[v] = newton_step(f, out.positions[v], max_step);
-        });
+        }, 1);
     }
     return out;
 }

@@ -213,21 +213,28 @@ TEST(ParameterTable, CaseFileRefusesWhatTheTableRefuses) {
     }
 }
 
-TEST(ParameterTable, PresetsFillTheDesignKeys) {
-    const app::DesignPreset* p = app::find_design_preset("paper-2");
+TEST(ParameterTable, PresetsFromTheAssetsFillTheirKeys) {
+    // assets/presets/*.json are embedded at build time; every entry must read (a typo would drop it).
+    EXPECT_EQ(app::presets(app::PresetKind::Design).size(), 6u);
+    EXPECT_EQ(app::presets(app::PresetKind::Laser).size(), 2u);
+    const app::ParameterPreset* p = app::find_preset(app::PresetKind::Design, "paper-2");
     ASSERT_NE(p, nullptr);
     app::ParameterValues v;
-    app::apply_preset(*p, v);
+    ASSERT_TRUE(app::apply_preset(*p, v));
     EXPECT_DOUBLE_EQ(v.get(app::ParamId::OcclusalReductionMm), 1.0);
     EXPECT_DOUBLE_EQ(v.get(app::ParamId::ShoulderWidthMm), 0.5);
     EXPECT_DOUBLE_EQ(v.get(app::ParamId::ConvergenceDeg), 4.0);
-    for (const auto& preset : app::design_presets()) {
-        app::ParameterValues w;
-        app::apply_preset(preset, w);
-        EXPECT_DOUBLE_EQ(w.get(app::ParamId::OcclusalReductionMm), preset.occlusal_reduction_mm) << preset.key;
-        EXPECT_DOUBLE_EQ(w.get(app::ParamId::ShoulderWidthMm), preset.shoulder_width_mm) << preset.key;
-        EXPECT_DOUBLE_EQ(w.get(app::ParamId::ConvergenceDeg), preset.convergence_deg) << preset.key;
+    for (const auto& preset : app::presets(app::PresetKind::Design)) {
+        for (app::ParamId id : {app::ParamId::OcclusalReductionMm, app::ParamId::ShoulderWidthMm,
+                                app::ParamId::ConvergenceDeg, app::ParamId::MarginType})
+            EXPECT_TRUE(preset.get(id).has_value()) << preset.key << " lacks " << app::spec(id).key;
+        EXPECT_FALSE(preset.source.empty()) << preset.key;
     }
+    // The table's laser defaults are the published system's preset.
+    const app::ParameterPreset* published = app::find_preset(app::PresetKind::Laser, "published");
+    ASSERT_NE(published, nullptr);
+    for (const auto& [id, value] : published->values)
+        EXPECT_DOUBLE_EQ(app::spec(id).default_value, value) << app::spec(id).key;
 }
 
 TEST(CaseFile, VersionOneFilesStillRead) {
