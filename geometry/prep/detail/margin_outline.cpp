@@ -1,0 +1,260 @@
+#include "geometry/prep/detail/margin_outline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <unordered_map>
+
+#include "geometry/cut/cut_along_polyline.h"
+#include "geometry/spatial/bvh.h"
+
+namespace crownprep::geo::prep_detail {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxBackStepMm = 0.05;
+
+std::string fmt(double v, const char* f = "%.2f") {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+/// Point at arc length s (wrapped) of a closed polyline with cumulative lengths `cum`
+/// (cum[0] = 0, cum[n] = total).
+Eigen::Vector2d at_arc(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& cum,
+                       double s) {
+    const double total = cum.back();
+    s = std::fmod(s, total);
+    if (s < 0) s += total;
+    const auto it = std::upper_bound(cum.begin(), cum.end(), s);
+    std::size_t i = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - cum.begin()) - 1));
+    const std::size_t n = p.size();
+    if (i >= n) i = n - 1;
+    const double len = cum[i + 1] - cum[i];
+    const double t = len > 0 ? (s - cum[i]) / len : 0.0;
+    return (1 - t) * p[i] + t * p[(i + 1) % n];
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>& outline,
+                                             double half_window_mm) {
+    const std::size_t n = outline.size();
+    std::vector<double> cum(n + 1, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+        cum[i + 1] = cum[i] + (outline[(i + 1) % n] - outline[i]).norm();
+    std::vector<Eigen::Vector2d> normals(n, Eigen::Vector2d::UnitX());
+    const double h = std::min(half_window_mm, 0.25 * cum.back());
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector2d t =
+            at_arc(outline, cum, cum[i] + h) - at_arc(outline, cum, cum[i] - h);
+        if (t.norm() > 0) normals[i] = Eigen::Vector2d(t.y(), -t.x()).normalized();
+    }
+    return normals;
+}
+
+int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
+                    double allow_back_mm) {
+    bad_index = -1;
+    const std::size_t n = outline.size();
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector2d& a = outline[i];
+        const Eigen::Vector2d& b = outline[(i + 1) % n];
+        const double d = std::atan2(cross2(a, b), a.dot(b));
+        total += d;
+        const bool back =
+            allow_back_mm > 0.0 ? -d * std::min(a.norm(), b.norm()) > allow_back_mm : !(d > 0.0);
+        if (back && bad_index < 0) bad_index = static_cast<int>(i);
+    }
+    const int turns = static_cast<int>(std::lround(total / (2 * kPi)));
+    return turns;
+}
+
+double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
+                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad) {
+    const std::size_t n = xy.size();
+    double max_shift = 0.0;
+    auto step = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+        return std::atan2(cross2(a, b), a.dot(b));
+    };
+    for (std::size_t k = 1; k < n; ++k) {
+        const Eigen::Vector2d& prev = xy[k - 1];
+        if (step(prev, xy[k]) >= min_step_rad) continue;
+        // Newton on s: step(prev, p + s·t) = min_step (the angle grows ~ t·e_θ / ρ per mm).
+        const Eigen::Vector2d p0 = xy[k];
+        double s = 0.0;
+        for (int it = 0; it < 8; ++it) {
+            const Eigen::Vector2d p = p0 + s * tangents[k];
+            const double f = step(prev, p) - min_step_rad;
+            const double rho2 = std::max(p.squaredNorm(), 1e-18);
+            const double df = cross2(p, tangents[k]) / rho2;
+            if (!(df > 1e-12)) return 1e300;  // the tangent does not advance the angle
+            s -= f / df;
+            if (std::abs(f) < 1e-14) break;
+        }
+        xy[k] = p0 + s * tangents[k];
+        max_shift = std::max(max_shift, std::abs(s));
+    }
+    if (n > 1 && step(xy[n - 1], xy[0]) < min_step_rad) return 1e300;
+    return max_shift;
+}
+
+std::string describe_azimuth(const Eigen::Vector2d& direction, const Eigen::Vector2d* mesial,
+                             const Eigen::Vector2d* lingual) {
+    if (mesial && lingual) {
+        const double a = direction.dot(*mesial), b = direction.dot(*lingual);
+        double phi = std::atan2(b, a) * 180.0 / kPi;  // 0 mesial, 90 lingual
+        if (phi < 0) phi += 360.0;
+        static const char* names[8] = {"mesial", "mesio-lingual", "lingual", "disto-lingual",
+                                       "distal", "disto-buccal",  "buccal",  "mesio-buccal"};
+        return names[static_cast<int>(std::floor((phi + 22.5) / 45.0)) % 8];
+    }
+    double phi = std::atan2(direction.y(), direction.x()) * 180.0 / kPi;
+    if (phi < 0) phi += 360.0;
+    return "at azimuth " + fmt(phi, "%.0f") + "°";
+}
+
+Result<MarginOutline> make_margin_outline(const TriMesh& tooth,
+                                          const std::vector<Eigen::Vector3d>& margin,
+                                          const AxisFrame& frame, double top_z,
+                                          double normal_half_window_mm) {
+    CutOptions co;
+    co.crown_point = frame.to_world(Eigen::Vector3d(0, 0, top_z + 10.0));
+    auto cut = cut_along_polyline(tooth, margin, co);
+    if (!cut)
+        return make_error(
+            cut.error().code,
+            "preparation: cutting the tooth along the margin failed: " + cut.error().message);
+    MarginOutline out;
+    out.root = to_arrays(cut->rest);
+    // The root's boundary: directed edges whose reverse is absent.
+    std::unordered_map<std::uint64_t, char> edges;
+    edges.reserve(out.root.triangles.size() * 3);
+    auto key = [](std::uint32_t a, std::uint32_t b) {
+        return (static_cast<std::uint64_t>(a) << 32) | b;
+    };
+    for (const auto& t : out.root.triangles)
+        for (int k = 0; k < 3; ++k)
+            edges[key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])] =
+                1;
+    std::unordered_map<std::uint32_t, std::uint32_t> next;  // boundary: a -> b
+    for (const auto& t : out.root.triangles)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = t[static_cast<std::size_t>(k)],
+                                b = t[static_cast<std::size_t>((k + 1) % 3)];
+            if (!edges.count(key(b, a))) {
+                if (next.count(a))
+                    return make_error(
+                        ErrorCode::InvalidInput,
+                        "preparation: the root part below the margin is not manifold at "
+                        "its boundary (the margin touches itself?)");
+                next[a] = b;
+            }
+        }
+    if (next.empty())
+        return make_error(ErrorCode::InvalidInput,
+                          "preparation: the cut left the root without a boundary");
+    std::vector<std::uint32_t> loop;
+    {
+        const std::uint32_t start = next.begin()->first;
+        std::uint32_t v = start;
+        do {
+            loop.push_back(v);
+            auto it = next.find(v);
+            if (it == next.end() || loop.size() > next.size())
+                return make_error(ErrorCode::InvalidInput,
+                                  "preparation: the root's boundary is not one loop");
+            v = it->second;
+        } while (v != start);
+        if (loop.size() != next.size())
+            return make_error(
+                ErrorCode::InvalidInput,
+                "preparation: the root part below the margin has " +
+                    std::string("more than one boundary loop (is the tooth closed?)"));
+    }
+    // The root runs its boundary clockwise seen from occlusal; the crown side counter-clockwise.
+    std::reverse(loop.begin(), loop.end());
+    std::vector<Eigen::Vector2d> xy(loop.size());
+    out.local.resize(loop.size());
+    out.min_z = 1e300;
+    out.max_z = -1e300;
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+        out.local[i] = frame.to_local(out.root.positions[loop[i]]);
+        xy[i] = out.local[i].head<2>();
+        out.min_z = std::min(out.min_z, out.local[i].z());
+        out.max_z = std::max(out.max_z, out.local[i].z());
+    }
+    int bad = -1;
+    // The cut snaps to mesh vertices, so where the margin runs steeply along the axis its
+    // projection may step back by a few µm; the design smooths that out (make_star_shaped).
+    const int turns = outline_winding(xy, bad, kMaxBackStepMm);
+    if (turns == 0)
+        return make_error(ErrorCode::InvalidInput,
+                          "preparation: the axis does not pass through the margin loop (the margin "
+                          "projected on the plane perpendicular to the axis does not surround it); "
+                          "check the axis origin");
+    if (turns < 0)
+        return make_error(
+            ErrorCode::InvalidInput,
+            "preparation: the margin runs the wrong way round the axis: the tooth mesh "
+            "is inside out or the axis points apically (it must point occlusally)");
+    if (turns != 1 || bad >= 0)
+        return make_error(
+            ErrorCode::InvalidInput,
+            "preparation: the margin outline is not star-shaped about the axis (it "
+            "turns back near margin point " +
+                std::to_string(std::max(bad, 0)) + ", " +
+                describe_azimuth(xy[static_cast<std::size_t>(std::max(bad, 0))].normalized(),
+                                 nullptr, nullptr) +
+                "); check the axis and the margin");
+    out.loop = std::move(loop);
+    out.normal = outline_normals(xy, normal_half_window_mm);
+    return out;
+}
+
+Result<std::vector<Eigen::Vector3d>> shift_margin(const TriangleBvh& bvh, const AxisFrame& frame,
+                                                  const std::vector<Eigen::Vector3d>& margin,
+                                                  double dh_mm) {
+    std::vector<Eigen::Vector2d> xy(margin.size());
+    for (std::size_t i = 0; i < margin.size(); ++i) xy[i] = frame.to_local(margin[i]).head<2>();
+    // outline_normals wants counter-clockwise order; map back when the input runs clockwise.
+    int bad = -1;
+    const bool reversed = outline_winding(xy, bad) < 0;
+    if (reversed) std::reverse(xy.begin(), xy.end());
+    std::vector<Eigen::Vector2d> normals = outline_normals(xy, 0.5);
+    if (reversed) std::reverse(normals.begin(), normals.end());
+    std::vector<Eigen::Vector3d> out(margin.size());
+    for (std::size_t i = 0; i < margin.size(); ++i) {
+        const Eigen::Vector3d q = margin[i] + dh_mm * frame.ez();
+        const Eigen::Vector3d n =
+            frame.dir_to_world(Eigen::Vector3d(normals[i].x(), normals[i].y(), 0.0));
+        double best = 1e300;
+        for (double sgn : {1.0, -1.0}) {
+            const auto hit = bvh.intersect(q, sgn * n, 3.0);
+            if (hit && hit->t < best) {
+                best = hit->t;
+                out[i] = hit->point;
+            }
+        }
+        // Exactly on the surface already (a zero shift, or a ray starting on a face).
+        if (best > 1e299) {
+            const auto cp = bvh.closest_point(q);
+            if (cp && cp->distance < 1e-9) {
+                out[i] = cp->point;
+                best = 0;
+            }
+        }
+        if (best > 1e299)
+            return make_error(
+                ErrorCode::InvalidInput,
+                "preparation: the margin cannot move " + fmt(dh_mm) +
+                    " mm along the axis at margin point " + std::to_string(i) +
+                    ": no tooth surface within 3 mm of there; use a smaller margin height");
+    }
+    return out;
+}
+
+}  // namespace crownprep::geo::prep_detail

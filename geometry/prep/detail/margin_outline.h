@@ -1,0 +1,73 @@
+#pragma once
+// Internal to geometry/prep: the root part below the margin and the margin outline the design
+// stands on. The tooth is cut along the margin (geo::cut_along_polyline); the root part's
+// boundary vertices are the margin points the prepared crown re-uses, and their projection on the
+// plane perpendicular to the axis is the margin outline, with a smoothed outward normal per point.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/core/mesh.h"
+#include "geometry/core/result.h"
+#include "geometry/prep/detail/axis_frame.h"
+
+namespace crownprep::geo {
+class TriangleBvh;
+}
+
+namespace crownprep::geo::prep_detail {
+
+struct MarginOutline {
+    MeshArrays root;                     ///< the tooth below the margin (world, mm, unchanged)
+    std::vector<std::uint32_t> loop;     ///< root boundary vertices, counter-clockwise seen from +z
+    std::vector<Eigen::Vector3d> local;  ///< the loop's points in the axis frame
+    std::vector<Eigen::Vector2d> normal;  ///< outward unit outline normal per loop point (smoothed)
+    double min_z = 0.0, max_z = 0.0;      ///< height range of the loop (axis frame)
+};
+
+/// Outward normals of a closed counter-clockwise outline (#P points in the plane), each the
+/// perpendicular of the chord between the points `half_window_mm` of arc length before and
+/// after it: a central difference that averages out the cut's snapping wiggles.
+std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>& outline,
+                                             double half_window_mm);
+
+/// Checks that `outline` (closed, in the plane) winds once counter-clockwise around the origin
+/// with strictly increasing polar angle (star-shaped about the axis), or, with allow_back_mm > 0,
+/// never stepping back by more than that (tangentially). Returns the winding in turns (+1 when
+/// fine, -1 when clockwise, 0 when the origin is outside) and sets `bad_index` to the first point
+/// where the angle goes back (or -1).
+int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
+                    double allow_back_mm = 0.0);
+
+/// Makes a closed counter-clockwise row of points strictly star-shaped about the origin (each
+/// polar angle at least `min_step_rad` past the previous one) by moving points along their
+/// tangents (unit, counter-clockwise), i.e. perpendicular to the section plane of their generator.
+/// Returns the largest move (mm); 1e300 when it cannot (the row folds back on itself).
+double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
+                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad);
+
+/// Cuts `tooth` along `margin` (world) and builds the outline.
+/// Errors: InvalidInput (the cut's messages: margin off the surface, not closed, self-touching;
+/// the axis not through the margin loop; the outline not star-shaped about the axis; the tooth
+/// inside out), Internal.
+[[nodiscard]] Result<MarginOutline> make_margin_outline(const TriMesh& tooth,
+                                                        const std::vector<Eigen::Vector3d>& margin,
+                                                        const AxisFrame& frame, double top_z,
+                                                        double normal_half_window_mm);
+
+/// The margin moved by `dh_mm` along the axis on the tooth surface: each point goes to where the
+/// horizontal line through p + dh·axis, along the outline normal, meets the surface (the nearer
+/// crossing). Errors: InvalidInput (no surface there, naming the point).
+[[nodiscard]] Result<std::vector<Eigen::Vector3d>> shift_margin(
+    const TriangleBvh& tooth_bvh, const AxisFrame& frame,
+    const std::vector<Eigen::Vector3d>& margin, double dh_mm);
+
+/// A readable place on the tooth for messages: "mesio-buccal" etc. when the anatomical
+/// directions are known (axis frame, unit, perpendicular to the axis), else "at azimuth 123°".
+std::string describe_azimuth(const Eigen::Vector2d& direction, const Eigen::Vector2d* mesial,
+                             const Eigen::Vector2d* lingual);
+
+}  // namespace crownprep::geo::prep_detail
