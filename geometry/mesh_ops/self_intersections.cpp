@@ -36,20 +36,18 @@ bool segments_meet_2d(const V2& p, const V2& q, const V2& r, const V2& s, double
     const V2 d1 = q - p, d2 = s - r;
     const double l1 = d1.norm(), l2 = d2.norm();
     if (!(l1 > 0) || !(l2 > 0)) return false;
-    const double o1 = cross2(d1, r - p) / l1,
-                 o2 = cross2(d1, s - p) / l1;  // distances of r, s from pq
-    const double o3 = cross2(d2, p - r) / l2, o4 = cross2(d2, q - r) / l2;  // of p, q from rs
-    if ((o1 > tol && o2 > tol) || (o1 < -tol && o2 < -tol)) return false;
-    if ((o3 > tol && o4 > tol) || (o3 < -tol && o4 < -tol)) return false;
-    if (std::abs(o1) <= tol && std::abs(o2) <= tol) {
-        // Collinear: overlap of the projections on the line, beyond tol.
+    const double den = cross2(d1, d2);
+    if (std::abs(den) <= 1e-12 * l1 * l2) {
+        // Parallel: they meet only if the lines are within tol and the projections overlap.
+        if (std::abs(cross2(d1, r - p)) / l1 > tol) return false;
         const V2 u = d1 / l1;
-        const double a0 = 0, a1 = l1;
         double b0 = (r - p).dot(u), b1 = (s - p).dot(u);
         if (b0 > b1) std::swap(b0, b1);
-        return std::min(a1, b1) - std::max(a0, b0) >= -tol;
+        return std::min(l1, b1) - std::max(0.0, b0) >= -tol;
     }
-    return true;
+    // The crossing of the lines, as fractions along each segment (slack tol at the ends).
+    const double t = cross2(r - p, d2) / den, u = cross2(r - p, d1) / den;
+    return t >= -tol / l1 && t <= 1 + tol / l1 && u >= -tol / l2 && u <= 1 + tol / l2;
 }
 
 /// Is p inside the closed triangle (a, b, c) in the plane, or within tol of it?

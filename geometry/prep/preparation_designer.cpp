@@ -55,10 +55,14 @@ constexpr double kArcSagittaMm = 0.002;  ///< chord error allowed on the roundin
 constexpr double kDensifyToleranceMm = 1e-3;
 constexpr int kDensifyDepth = 4;
 constexpr double kMinStraightWallMm = 0.05;
+/// Margin points closer than this (mm) to the previous one are dropped before the cut.
+constexpr double kMarginMinSpacingMm = 0.02;
 /// Rows of the wall are made strictly star-shaped with this least polar-angle step (rad) ...
 constexpr double kMinAngleStepRad = 2e-6;
 /// ... moving points along the outline by at most this (mm); more means a real fold.
 constexpr double kMaxTangentialMoveMm = 0.05;
+/// Corners closer than this in the plane (mm) form one stack (see design()).
+constexpr double kStackMm = 0.005;
 
 std::string fmt(double v, const char* f = "%.2f") {
     char buf[64];
@@ -210,6 +214,10 @@ struct PreparationDesigner::Impl {
             if (!moved) return moved.error();
             loop = std::move(*moved);
         }
+        // No crowded points for the cut: a level set's edge crossings are µm apart in places, and
+        // after a move along the axis such neighbours can swap order; the root's boundary would
+        // then zigzag along the axis and the ledge fold there.
+        loop = prep_detail::thin_loop(loop, kMarginMinSpacingMm);
         auto outline = prep_detail::make_margin_outline(tooth, loop, frame, top_z, 0.5);
         if (!outline) {
             Error e = outline.error();
@@ -290,6 +298,25 @@ Result<PreparationDesigner> PreparationDesigner::create(const PreparationInput& 
         return make_error(ErrorCode::InvalidInput,
                           "preparation: the axis needs a finite origin and a non-zero direction");
 
+    {
+        // The axis must be the tooth's long axis: roughly along the normal of the margin loop
+        // (its vector area, Σ ½ (p_i - c) × (p_i+1 - c)).
+        Eigen::Vector3d c = Eigen::Vector3d::Zero(), area = Eigen::Vector3d::Zero();
+        for (const auto& m : input.margin) c += m;
+        c /= static_cast<double>(input.margin.size());
+        for (std::size_t i = 0; i < input.margin.size(); ++i)
+            area +=
+                0.5 * (input.margin[i] - c).cross(input.margin[(i + 1) % input.margin.size()] - c);
+        const double cosang =
+            area.norm() > 0 ? std::abs(area.normalized().dot(input.axis.direction.normalized()))
+                            : 0.0;
+        if (cosang < std::cos(45.0 * kPi / 180.0))
+            return make_error(
+                ErrorCode::InvalidInput,
+                "preparation: the axis is " + fmt(std::acos(cosang) * 180.0 / kPi, "%.0f") +
+                    "° away from the normal of the margin loop (at most 45°); it must be "
+                    "the tooth's long axis, pointing occlusally");
+    }
     PreparationDesigner d;
     d.impl_ = std::unique_ptr<Impl>(new Impl());
     Impl& im = *d.impl_;
@@ -399,6 +426,42 @@ Result<PreparationDesign> design_preparation(const PreparationInput& input,
 
 // ---------------------------------------------------------------------------------------------
 // [SECTION] design(): generators and the Δl search
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+struct TidyOutcome {
+    bool ok = true;
+    std::size_t error_index = 0;
+    explicit operator bool() const { return ok; }
+};
+
+/// One row of the wall (axis frame, one point per generator) made into a simple star-shaped
+/// loop: swallowtails collapse (prep_detail::remove_swallowtails), then µm back-steps move along
+/// the tangents (prep_detail::make_star_shaped). Fails where the row still turns back by more
+/// than kMaxTangentialMoveMm, naming the point.
+TidyOutcome tidy_row(std::vector<Eigen::Vector3d>& pts,
+                     const std::vector<Eigen::Vector2d>& tangents) {
+    prep_detail::remove_swallowtails(pts);
+    std::vector<Eigen::Vector2d> xy(pts.size());
+    for (std::size_t k = 0; k < pts.size(); ++k) xy[k] = pts[k].head<2>();
+    const double moved = prep_detail::make_star_shaped(xy, tangents, kMinAngleStepRad);
+    TidyOutcome out;
+    if (moved > kMaxTangentialMoveMm) {
+        int bad = -1;
+        (void)prep_detail::outline_winding(xy, bad, kMaxTangentialMoveMm);
+        out.ok = false;
+        out.error_index = static_cast<std::size_t>(std::max(bad, 0));
+        return out;
+    }
+    for (std::size_t k = 0; k < pts.size(); ++k) pts[k].head<2>() = xy[k];
+    return out;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] design(): generators and the Δl search (continued)
 // ---------------------------------------------------------------------------------------------
 
 namespace {
@@ -566,38 +629,69 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
 
     std::vector<Generator> gens;
     gens.reserve(nm * 2);
+    const std::vector<Eigen::Vector2d>& normals = outline.normal;
     std::vector<Eigen::Vector3d> corners(nm);
     for (std::size_t i = 0; i < nm; ++i) {
         const Eigen::Vector3d& m = outline.local[i];
-        const Eigen::Vector2d& n = outline.normal[i];
+        const Eigen::Vector2d& n = normals[i];
         corners[i] = Eigen::Vector3d(m.x() - w * n.x(), m.y() - w * n.y(), m.z());
     }
-    // Where the margin runs steeply along the axis its projection can step back by a few µm (the
-    // cut snaps to mesh vertices); the corners then move along the outline (not across it, so
-    // the width stays exact) until their polar angle increases.
+    // The inner shoulder line: at outline corners sharper than the shoulder width the offset
+    // folds over (a swallowtail); its loop collapses onto the crossing, the true offset's corner,
+    // so the ledge keeps its width along the sides and widens at the corner. Where the margin runs
+    // steeply along the axis its projection can also step back by a few µm (the cut snaps to
+    // mesh vertices); those corners move along the outline (not across it: the width stays
+    // exact) until their polar angle increases.
     {
-        std::vector<Eigen::Vector2d> xy(nm), tangents(nm);
-        for (std::size_t i = 0; i < nm; ++i) {
-            xy[i] = corners[i].head<2>();
-            tangents[i] = Eigen::Vector2d(-outline.normal[i].y(), outline.normal[i].x());
+        std::vector<Eigen::Vector2d> tangents(nm);
+        for (std::size_t i = 0; i < nm; ++i)
+            tangents[i] = Eigen::Vector2d(-normals[i].y(), normals[i].x());
+        if (auto ok = tidy_row(corners, tangents); !ok) {
+            return make_error(
+                ErrorCode::InvalidInput,
+                "preparation: a " + fmt(w) + " mm shoulder is wider than the tooth allows " +
+                    where(corners[ok.error_index]) +
+                    ": the inner shoulder outline folds over there; use a narrower shoulder");
         }
-        const double moved = prep_detail::make_star_shaped(xy, tangents, kMinAngleStepRad);
-        if (moved > kMaxTangentialMoveMm) {
-            int bad = -1;
-            (void)prep_detail::outline_winding(xy, bad, kMaxTangentialMoveMm);
-            const Eigen::Vector3d at = corners[static_cast<std::size_t>(std::max(bad, 0))];
-            return make_error(ErrorCode::InvalidInput,
-                              "preparation: a " + fmt(w) +
-                                  " mm shoulder is wider than the tooth allows " + where(at) +
-                                  ": the inner shoulder outline folds over there; use a "
-                                  "narrower shoulder");
+    }
+    // Where the margin runs (nearly) along the axis, consecutive corners stack up at one place
+    // in the plane at different heights. The wall rising from a lower corner leans inward by
+    // tan(β) per mm; if that corner is not at least that much inward of the one above, its wall
+    // runs into the ledge above. Such a stack gets one generator, from its highest corner; the
+    // ledge then fans from it down to the stack's margin points. (Where the margin runs down a
+    // cervical constriction the lower corners lie well inward and keep their own generators.)
+    std::vector<Eigen::Vector2d> gen_normals = normals;
+    {
+        std::size_t i = 0;
+        while (i < nm) {
+            std::size_t top = i, j = i + 1;
+            while (j < nm) {
+                const Eigen::Vector3d& up =
+                    corners[top].z() >= corners[j].z() ? corners[top] : corners[j];
+                const Eigen::Vector3d& low =
+                    corners[top].z() >= corners[j].z() ? corners[j] : corners[top];
+                const Eigen::Vector2d& n_up =
+                    corners[top].z() >= corners[j].z() ? normals[top] : normals[j];
+                const Eigen::Vector2d d = low.head<2>() - up.head<2>();
+                const Eigen::Vector2d t(-n_up.y(), n_up.x());
+                const bool stacked =
+                    std::abs(d.dot(t)) < kStackMm && d.dot(n_up) > -0.5 * tb * (up.z() - low.z());
+                if (!stacked) break;
+                if (corners[j].z() > corners[top].z()) top = j;
+                ++j;
+            }
+            if (j - i > 1)
+                for (std::size_t k = i; k < j; ++k) {
+                    corners[k] = corners[top];
+                    gen_normals[k] = normals[top];
+                }
+            i = j;
         }
-        for (std::size_t i = 0; i < nm; ++i) corners[i].head<2>() = xy[i];
     }
     // Originals first, then the inserted ones strip by strip (recursive midpoints).
     std::vector<Generator> originals(nm);
     for (std::size_t i = 0; i < nm; ++i)
-        if (auto ok = make_generator(static_cast<double>(i), corners[i], outline.normal[i], true,
+        if (auto ok = make_generator(static_cast<double>(i), corners[i], gen_normals[i], true,
                                      originals[i]);
             !ok)
             return ok.error();
@@ -611,8 +705,7 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
         const std::size_t j = (i + 1) % nm;
         const double t = tm;
         const Eigen::Vector3d corner = (1 - t) * corners[i] + t * corners[j];
-        const Eigen::Vector2d n =
-            ((1 - t) * outline.normal[i] + t * outline.normal[j]).normalized();
+        const Eigen::Vector2d n = ((1 - t) * gen_normals[i] + t * gen_normals[j]).normalized();
         Generator g;
         if (auto ok = make_generator(static_cast<double>(i) + t, corner, n, false, g); !ok)
             return ok;
@@ -632,25 +725,65 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
     // Rows per generator: B, the straight wall, the line-angle rounding, then O on the cap.
     const Eigen::Vector2d u(sb, cb);
     const bool round_line_angle = params.line_angle_radius_mm > 1e-3;
+    const double rho2 = params.line_angle_radius_mm;
+    // The axio-occlusal rounding: in each generator's section, the circle of radius rho2 tangent
+    // to the wall line and to the reduced occlusal surface. The cap is curved, so the circle is
+    // found against the cap's tangent line at the contact point, which is iterated (start: the
+    // tangent at A'; a few rounds converge to 1e-9 mm on a smooth cap).
+    struct Fillet {
+        Eigen::Vector2d centre = Eigen::Vector2d::Zero(), w = Eigen::Vector2d::Zero();
+        Eigen::Vector2d t = Eigen::Vector2d::Zero();  ///< contact on the cap (section coords)
+        OcclusalField::Hit hit;
+        double a0 = 0.0, a1 = 0.0;
+    };
+    std::vector<Fillet> fillets(round_line_angle ? ng : 0);
     int k2 = 0;
-    std::vector<double> d2(ng, 0.0), theta(ng, 0.0);
     if (round_line_angle) {
+        const Eigen::Vector2d nw(cb, -sb);  // into the prepared tooth from the wall
         double max_turn = 0.0;
         for (std::size_t k = 0; k < ng; ++k) {
-            const double gslope = gens[k].cap_gradient;
-            const Eigen::Vector2d v = Eigen::Vector2d(1.0, gslope).normalized();
-            theta[k] = std::acos(std::clamp((-u).dot(v), -1.0, 1.0));
-            max_turn = std::max(max_turn, kPi - theta[k]);
-            d2[k] = params.line_angle_radius_mm / std::tan(0.5 * theta[k]);
+            const Generator& g = gens[k];
+            Fillet& f = fillets[k];
+            Eigen::Vector2d P = g.lambda_top * u;  // A'
+            double slope = g.cap_gradient;
+            OcclusalField::Hit hit = g.hit;
+            for (int it = 0; it < 8; ++it) {
+                const Eigen::Vector2d v = Eigen::Vector2d(1.0, slope).normalized();
+                const Eigen::Vector2d nl(v.y(), -v.x());  // into the tooth from the cap line
+                Eigen::Matrix2d M;
+                M << nw.x(), nw.y(), nl.x(), nl.y();
+                const double det = M.determinant();
+                if (!(std::abs(det) > 1e-9)) break;  // cap parallel to the wall: nothing to round
+                f.centre = M.inverse() * Eigen::Vector2d(rho2, rho2 + P.dot(nl));
+                f.w = f.centre - rho2 * nw;
+                const Eigen::Vector2d t_line = f.centre - rho2 * nl;
+                const Eigen::Vector3d tl = g.at(t_line);
+                const auto h = field.locate(tl.head<2>());
+                if (!h)
+                    return make_error(ErrorCode::InvalidInput,
+                                      "preparation: the line-angle rounding reaches past the "
+                                      "occlusal surface " +
+                                          where(tl) + "; use a smaller radius");
+                hit = *h;
+                const Eigen::Vector2d t_cap(t_line.x(), field.height(hit, zr) - g.corner.z());
+                slope = field.gradient(hit.triangle, zr).dot(-g.n);
+                const bool done = (t_cap - f.t).norm() < 1e-9;
+                f.t = t_cap;
+                P = t_cap;
+                if (done) break;
+            }
+            f.hit = hit;
+            f.a0 = std::atan2(f.w.y() - f.centre.y(), f.w.x() - f.centre.x());
+            f.a1 = std::atan2(f.t.y() - f.centre.y(), f.t.x() - f.centre.x());
+            max_turn = std::max(max_turn, std::abs(f.a0 - f.a1));
         }
-        k2 = arc_segments(params.line_angle_radius_mm, max_turn);
+        k2 = arc_segments(rho2, max_turn);
     }
     for (std::size_t k = 0; k < ng; ++k) {
         Generator& g = gens[k];
         const Eigen::Vector2d B = shoulder.bottom;
         const double lambda_b = shoulder.d1;  // B = C + d1·u (0 for a sharp shoulder)
-        double lambda_w = g.lambda_top;
-        if (round_line_angle) lambda_w = g.lambda_top - d2[k];
+        const double lambda_w = round_line_angle ? fillets[k].w.dot(u) : g.lambda_top;
         if (lambda_w - lambda_b < kMinStraightWallMm) {
             const Eigen::Vector3d at = g.at(B);
             if (round_line_angle || shoulder.d1 > 0)
@@ -670,69 +803,50 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
         g.rows.push_back(g.at(B));
         g.wall_bottom_z = g.rows.back().z();
         if (round_line_angle) {
-            const Eigen::Vector2d W = lambda_w * u;
-            g.rows.push_back(g.at(W));
+            const Fillet& f = fillets[k];
+            g.rows.push_back(g.at(f.w));
             g.wall_top_z = g.rows.back().z();
-            const Eigen::Vector2d centre =
-                W + params.line_angle_radius_mm * Eigen::Vector2d(cb, -sb);
-            const double a0 = kPi - beta;
-            const Eigen::Vector2d v = Eigen::Vector2d(1.0, g.cap_gradient).normalized();
-            const Eigen::Vector2d A = g.lambda_top * u;
-            const Eigen::Vector2d o_lin = A + d2[k] * v;
-            const double a1 = std::atan2(o_lin.y() - centre.y(), o_lin.x() - centre.x());
             for (int s = 1; s < k2; ++s) {
-                const double a = a0 + (a1 - a0) * s / k2;
-                g.rows.push_back(g.at(centre + params.line_angle_radius_mm *
-                                                   Eigen::Vector2d(std::cos(a), std::sin(a))));
+                const double a = f.a0 + (f.a1 - f.a0) * s / k2;
+                g.rows.push_back(g.at(f.centre + rho2 * Eigen::Vector2d(std::cos(a), std::sin(a))));
             }
-            // O: the cap point under the arc's end.
-            const Eigen::Vector3d ol = g.at(o_lin);
-            const auto hit = field.locate(ol.head<2>());
-            if (!hit)
-                return make_error(ErrorCode::InvalidInput,
-                                  "preparation: the line-angle rounding reaches past the occlusal "
-                                  "surface " +
-                                      where(ol) + "; use a smaller radius");
-            g.hit = *hit;
-            g.o = Eigen::Vector3d(ol.x(), ol.y(), field.height(*hit, zr));
+            g.hit = f.hit;
+            g.o = g.at(f.t);  // on the cap
         } else {
             g.wall_top_z = g.o.z();
         }
     }
-    // Every row of the wall star-shaped about the axis (see the corners above); the occlusal
-    // boundary points stay on the cap.
+    // Every row of the wall without swallowtails and star-shaped about the axis (see the corners
+    // above); the occlusal boundary points stay on the cap.
     {
-        std::vector<Eigen::Vector2d> xy(ng), tangents(ng);
+        std::vector<Eigen::Vector2d> tangents(ng);
         for (std::size_t k = 0; k < ng; ++k)
             tangents[k] = Eigen::Vector2d(-gens[k].n.y(), gens[k].n.x());
         const std::size_t nrows = gens[0].rows.size();
+        std::vector<Eigen::Vector3d> pts(ng);
         for (std::size_t row = 0; row <= nrows; ++row) {
             for (std::size_t k = 0; k < ng; ++k)
-                xy[k] = row < nrows ? gens[k].rows[row].head<2>() : gens[k].o.head<2>();
-            const double moved = prep_detail::make_star_shaped(xy, tangents, kMinAngleStepRad);
-            if (moved > kMaxTangentialMoveMm) {
-                int bad = -1;
-                (void)prep_detail::outline_winding(xy, bad, kMaxTangentialMoveMm);
-                const Generator& g = gens[static_cast<std::size_t>(std::max(bad, 0))];
+                pts[k] = row < nrows ? gens[k].rows[row] : gens[k].o;
+            if (auto ok = tidy_row(pts, tangents); !ok) {
                 return make_error(
                     ErrorCode::InvalidInput,
-                    "preparation: the axial wall folds over " + where(g.corner) +
+                    "preparation: the axial wall folds over " + where(pts[ok.error_index]) +
                         " (the convergence or the shoulder is too large for the "
                         "tooth's outline there); use a smaller convergence or shoulder");
             }
             for (std::size_t k = 0; k < ng; ++k) {
                 Generator& g = gens[k];
                 if (row < nrows) {
-                    g.rows[row].head<2>() = xy[k];
-                } else if ((xy[k] - g.o.head<2>()).squaredNorm() > 0.0) {
-                    const auto hit = field.locate(xy[k]);
+                    g.rows[row] = pts[k];
+                } else if ((pts[k].head<2>() - g.o.head<2>()).squaredNorm() > 0.0) {
+                    const auto hit = field.locate(pts[k].head<2>());
                     if (!hit)
                         return make_error(ErrorCode::InvalidInput,
                                           "preparation: the occlusal boundary leaves the occlusal "
                                           "surface " +
                                               where(g.o));
                     g.hit = *hit;
-                    g.o = Eigen::Vector3d(xy[k].x(), xy[k].y(), field.height(*hit, zr));
+                    g.o = Eigen::Vector3d(pts[k].x(), pts[k].y(), field.height(*hit, zr));
                 }
             }
         }
@@ -834,7 +948,12 @@ Result<PreparationDesign> PreparationDesigner::Impl::assemble(
         const Eigen::Vector3d top = g.rows.size() > 1 ? g.rows[1] : g.o;
         for (double f : {0.5, 0.95}) {
             const Eigen::Vector3d x = (1 - f) * g.rows[0] + f * top;
-            const Eigen::Vector3d dir = frame.dir_to_world(Eigen::Vector3d(g.n.x(), g.n.y(), 0.0));
+            // Along the outline normal, a little off it: a ray exactly through a mesh edge (a
+            // symmetric tooth) could slip between two triangles.
+            const Eigen::Vector2d tg(-g.n.y(), g.n.x());
+            const Eigen::Vector3d dir = frame.dir_to_world(
+                Eigen::Vector3d(g.n.x() + 0.0123 * tg.x(), g.n.y() + 0.0123 * tg.y(), 0.00567)
+                    .normalized());
             const auto hit = tooth_bvh.intersect(frame.to_world(x), dir);
             bool exits = false;
             if (hit) {
@@ -890,21 +1009,56 @@ Result<PreparationDesign> PreparationDesigner::Impl::assemble(
     for (std::size_t i = 0; i < nm; ++i)
         out.inner_shoulder_loop[i] = frame.to_world(gens[original_index[i]].corner);
 
+    // A row's vertices; equal consecutive points (collapsed swallowtails) share one vertex.
+    auto add_row = [&](const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& par) {
+        const std::size_t n = pts.size();
+        std::size_t tail = n;  // the run at the end equal to the first point joins it
+        while (tail > 1 && pts[tail - 1] == pts[0]) --tail;
+        std::vector<ChainPoint> row(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            if (k >= tail && k > 0)
+                row[k] = {row[0].id, par[k]};
+            else if (k > 0 && pts[k] == pts[k - 1])
+                row[k] = {row[k - 1].id, par[k]};
+            else
+                row[k] = {add_local(pts[k]), par[k]};
+        }
+        return row;
+    };
     // Shoulder rows (margin points only), then the wall rows (every generator).
-    for (const Eigen::Vector2d& sh : shoulder.rows) {
-        std::vector<ChainPoint> row(nm);
-        for (std::size_t i = 0; i < nm; ++i)
-            row[i] = {add_local(gens[original_index[i]].at(sh)), static_cast<double>(i)};
-        zipper(prev, row, period, PrepRegion::Shoulder, out.mesh, out.face_regions);
-        prev.swap(row);
+    {
+        std::vector<Eigen::Vector2d> tangents(nm);
+        std::vector<double> par(nm);
+        for (std::size_t i = 0; i < nm; ++i) {
+            const Eigen::Vector2d& n = gens[original_index[i]].n;
+            tangents[i] = Eigen::Vector2d(-n.y(), n.x());
+            par[i] = static_cast<double>(i);
+        }
+        for (const Eigen::Vector2d& sh : shoulder.rows) {
+            std::vector<Eigen::Vector3d> pts(nm);
+            for (std::size_t i = 0; i < nm; ++i) pts[i] = gens[original_index[i]].at(sh);
+            if (auto ok = tidy_row(pts, tangents); !ok)
+                return make_error(ErrorCode::InvalidInput,
+                                  "preparation: the shoulder rounding folds over " +
+                                      where(pts[ok.error_index]) +
+                                      "; use a narrower shoulder or a smaller radius");
+            std::vector<ChainPoint> row = add_row(pts, par);
+            zipper(prev, row, period, PrepRegion::Shoulder, out.mesh, out.face_regions);
+            prev.swap(row);
+        }
     }
     const std::size_t nrows = gens[0].rows.size();
-    for (std::size_t r = 0; r < nrows; ++r) {
-        std::vector<ChainPoint> row(ng);
-        for (std::size_t k = 0; k < ng; ++k) row[k] = {add_local(gens[k].rows[r]), gens[k].param};
-        zipper(prev, row, period, r == 0 ? PrepRegion::Shoulder : PrepRegion::Axial, out.mesh,
-               out.face_regions);
-        prev.swap(row);
+    {
+        std::vector<double> par(ng);
+        for (std::size_t k = 0; k < ng; ++k) par[k] = gens[k].param;
+        std::vector<Eigen::Vector3d> pts(ng);
+        for (std::size_t r = 0; r < nrows; ++r) {
+            for (std::size_t k = 0; k < ng; ++k) pts[k] = gens[k].rows[r];
+            std::vector<ChainPoint> row = add_row(pts, par);
+            zipper(prev, row, period, r == 0 ? PrepRegion::Shoulder : PrepRegion::Axial, out.mesh,
+                   out.face_regions);
+            prev.swap(row);
+        }
     }
 
     // Cap vertices: on the original occlusal surface, moved by -reduction (+ smoothing) along the

@@ -56,7 +56,7 @@ struct PreparationParams {
     /// Standard deviation of the Gaussian that smooths the reduced occlusal surface (a height
     /// field over the plane perpendicular to the axis), mm: fissures and pits narrower than about
     /// twice this flatten out. 0 = the exact reduction along the axis everywhere. Range [0, 1].
-    double fissure_smoothing_mm = 0.15;
+    double fissure_smoothing_mm = 0.08;
 
     /// Checks every field against its range and the combinations that cannot work (a rounding
     /// wider than the ledge). Errors: InvalidInput naming the field, its value and the range.

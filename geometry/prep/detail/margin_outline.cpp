@@ -21,38 +21,115 @@ std::string fmt(double v, const char* f = "%.2f") {
     return buf;
 }
 
-/// Point at arc length s (wrapped) of a closed polyline with cumulative lengths `cum`
-/// (cum[0] = 0, cum[n] = total).
-Eigen::Vector2d at_arc(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& cum,
-                       double s) {
-    const double total = cum.back();
-    s = std::fmod(s, total);
-    if (s < 0) s += total;
-    const auto it = std::upper_bound(cum.begin(), cum.end(), s);
-    std::size_t i = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - cum.begin()) - 1));
-    const std::size_t n = p.size();
-    if (i >= n) i = n - 1;
-    const double len = cum[i + 1] - cum[i];
-    const double t = len > 0 ? (s - cum[i]) / len : 0.0;
-    return (1 - t) * p[i] + t * p[(i + 1) % n];
-}
-
 }  // namespace
 
 std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>& outline,
                                              double half_window_mm) {
+    // The normal of the least-squares line through the outline (as a curve: each piece weighted
+    // by its length) within ±half_window_mm of arc length: the window slides continuously, so
+    // neighbouring normals differ smoothly even where the points wiggle (a cut snapped to mesh
+    // vertices), which keeps the ledge's inner edge a near-translate of the margin.
     const std::size_t n = outline.size();
     std::vector<double> cum(n + 1, 0.0);
     for (std::size_t i = 0; i < n; ++i)
         cum[i + 1] = cum[i] + (outline[(i + 1) % n] - outline[i]).norm();
+    const double total = cum.back();
     std::vector<Eigen::Vector2d> normals(n, Eigen::Vector2d::UnitX());
-    const double h = std::min(half_window_mm, 0.25 * cum.back());
+    const double h = std::min(half_window_mm, 0.25 * total);
     for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector2d t =
-            at_arc(outline, cum, cum[i] + h) - at_arc(outline, cum, cum[i] - h);
-        if (t.norm() > 0) normals[i] = Eigen::Vector2d(t.y(), -t.x()).normalized();
+        double W = 0.0;
+        Eigen::Vector2d S1 = Eigen::Vector2d::Zero();
+        Eigen::Matrix2d S2 = Eigen::Matrix2d::Zero();
+        // Walk the segments forward and backward from point i until the window ends; positions
+        // are taken relative to point i (better conditioned).
+        const Eigen::Vector2d o = outline[i];
+        auto add = [&](const Eigen::Vector2d& q0, const Eigen::Vector2d& q1) {
+            const double len = (q1 - q0).norm();
+            if (!(len > 0)) return;
+            const Eigen::Vector2d d = q1 - q0;
+            W += len;
+            S1 += len * (q0 + 0.5 * d);
+            S2 += len * (q0 * q0.transpose() + 0.5 * (q0 * d.transpose() + d * q0.transpose()) +
+                         d * d.transpose() / 3.0);
+        };
+        for (int dir : {+1, -1}) {
+            double left = h;
+            std::size_t k = i;
+            for (std::size_t steps = 0; steps < n && left > 0; ++steps) {
+                const std::size_t j = dir > 0 ? (k + 1) % n : (k + n - 1) % n;
+                const Eigen::Vector2d a = outline[k] - o, b = outline[j] - o;
+                const double len = (b - a).norm();
+                if (len >= left) {
+                    add(a, a + (left / len) * (b - a));
+                    left = 0;
+                } else {
+                    add(a, b);
+                    left -= len;
+                }
+                k = j;
+            }
+        }
+        if (!(W > 0)) continue;
+        const Eigen::Vector2d mean = S1 / W;
+        const Eigen::Matrix2d C = S2 / W - mean * mean.transpose();
+        // Principal direction of the symmetric 2x2 covariance.
+        const double a = C(0, 0), b = C(0, 1), c = C(1, 1);
+        const double theta = 0.5 * std::atan2(2.0 * b, a - c);
+        Eigen::Vector2d t(std::cos(theta), std::sin(theta));
+        const Eigen::Vector2d fwd = outline[(i + 1) % n] - outline[(i + n - 1) % n];
+        if (t.dot(fwd) < 0) t = -t;
+        normals[i] = Eigen::Vector2d(t.y(), -t.x());
     }
     return normals;
+}
+
+std::size_t remove_swallowtails(std::vector<Eigen::Vector3d>& row, std::size_t max_span,
+                                double max_angle_rad) {
+    const std::size_t n = row.size();
+    if (n < 4) return 0;
+    auto xy = [&](std::size_t i) { return Eigen::Vector2d(row[i % n].head<2>()); };
+    auto step = [&](std::size_t i) {  // polar angle from point i to i+1
+        const Eigen::Vector2d a = xy(i), b = xy(i + 1);
+        return std::atan2(cross2(a, b), a.dot(b));
+    };
+    // Proper crossing of segments (p, q) and (r, t): parameters along both.
+    auto cross_at = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r,
+                       const Eigen::Vector2d& t, double& u, double& v) {
+        const Eigen::Vector2d d1 = q - p, d2 = t - r;
+        const double den = cross2(d1, d2);
+        if (!(std::abs(den) > 0.0)) return false;
+        u = cross2(r - p, d2) / den;
+        v = cross2(r - p, d1) / den;
+        return u > 0.0 && u < 1.0 && v > 0.0 && v < 1.0;
+    };
+    // A polar angle difference (wrapped) between points a and b.
+    auto apart = [&](std::size_t a, std::size_t b) {
+        const Eigen::Vector2d p = xy(a), q = xy(b);
+        return std::abs(std::atan2(cross2(p, q), p.dot(q)));
+    };
+    std::size_t removed = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        if (step(k) >= 0.0) continue;
+        // A backward step: look for the loop around it, segment i before and j after crossing,
+        // both within max_angle of it (a swallowtail is local; far segments never belong to it).
+        bool found = false;
+        for (std::size_t span = 2; span <= max_span && span < n - 1 && !found; ++span)
+            for (std::size_t back = 0; back <= span && !found; ++back) {
+                const std::size_t i = (k + n - back) % n, j = (k + span - back) % n;
+                if (back > n / 2 || span - back > n / 2) continue;
+                if (apart(i, k) > max_angle_rad || apart(j, k) > max_angle_rad) continue;
+                double u = 0, v = 0;
+                if (!cross_at(xy(i), xy(i + 1), xy(j), xy(j + 1), u, v)) continue;
+                // Collapse the points strictly inside the loop (i+1 .. j) onto the crossing.
+                const Eigen::Vector3d A = row[i] + u * (row[(i + 1) % n] - row[i]);
+                const Eigen::Vector3d B = row[j] + v * (row[(j + 1) % n] - row[j]);
+                const Eigen::Vector3d X(A.x(), A.y(), 0.5 * (A.z() + B.z()));
+                for (std::size_t m = (i + 1) % n; m != (j + 1) % n; m = (m + 1) % n) row[m] = X;
+                ++removed;
+                found = true;
+            }
+    }
+    return removed;
 }
 
 int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
@@ -65,8 +142,9 @@ int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
         const Eigen::Vector2d& b = outline[(i + 1) % n];
         const double d = std::atan2(cross2(a, b), a.dot(b));
         total += d;
-        const bool back =
-            allow_back_mm > 0.0 ? -d * std::min(a.norm(), b.norm()) > allow_back_mm : !(d > 0.0);
+        const bool back = a == b                ? false  // a shared (collapsed) point
+                          : allow_back_mm > 0.0 ? -d * std::min(a.norm(), b.norm()) > allow_back_mm
+                                                : !(d > 0.0);
         if (back && bad_index < 0) bad_index = static_cast<int>(i);
     }
     const int turns = static_cast<int>(std::lround(total / (2 * kPi)));
@@ -82,6 +160,7 @@ double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
     };
     for (std::size_t k = 1; k < n; ++k) {
         const Eigen::Vector2d& prev = xy[k - 1];
+        if (xy[k] == prev) continue;  // a collapsed swallowtail: one point shared on purpose
         if (step(prev, xy[k]) >= min_step_rad) continue;
         // Newton on s: step(prev, p + s·t) = min_step (the angle grows ~ t·e_θ / ρ per mm).
         const Eigen::Vector2d p0 = xy[k];
@@ -98,7 +177,7 @@ double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
         xy[k] = p0 + s * tangents[k];
         max_shift = std::max(max_shift, std::abs(s));
     }
-    if (n > 1 && step(xy[n - 1], xy[0]) < min_step_rad) return 1e300;
+    if (n > 1 && xy[n - 1] != xy[0] && step(xy[n - 1], xy[0]) < min_step_rad) return 1e300;
     return max_shift;
 }
 
@@ -123,6 +202,10 @@ Result<MarginOutline> make_margin_outline(const TriMesh& tooth,
                                           double normal_half_window_mm) {
     CutOptions co;
     co.crown_point = frame.to_world(Eigen::Vector3d(0, 0, top_z + 10.0));
+    // Finer snapping than the cut's default (0.2): the ledge is built from the cut loop, and a
+    // loop that wiggles by 0.02 mm about the margin (0.2 of an edge) makes the width depend on
+    // the exact section direction by a few µm; at 0.05 it follows the margin within ~0.005 mm.
+    co.snap_fraction = 0.05;
     auto cut = cut_along_polyline(tooth, margin, co);
     if (!cut)
         return make_error(
@@ -212,6 +295,16 @@ Result<MarginOutline> make_margin_outline(const TriMesh& tooth,
                 "); check the axis and the margin");
     out.loop = std::move(loop);
     out.normal = outline_normals(xy, normal_half_window_mm);
+    return out;
+}
+
+std::vector<Eigen::Vector3d> thin_loop(const std::vector<Eigen::Vector3d>& loop,
+                                       double min_spacing_mm) {
+    std::vector<Eigen::Vector3d> out;
+    out.reserve(loop.size());
+    for (const auto& p : loop)
+        if (out.empty() || (p - out.back()).norm() >= min_spacing_mm) out.push_back(p);
+    while (out.size() > 3 && (out.back() - out.front()).norm() < min_spacing_mm) out.pop_back();
     return out;
 }
 

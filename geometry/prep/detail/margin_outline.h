@@ -28,23 +28,34 @@ struct MarginOutline {
     double min_z = 0.0, max_z = 0.0;      ///< height range of the loop (axis frame)
 };
 
-/// Outward normals of a closed counter-clockwise outline (#P points in the plane), each the
-/// perpendicular of the chord between the points `half_window_mm` of arc length before and
-/// after it: a central difference that averages out the cut's snapping wiggles.
+/// Outward normals of a closed counter-clockwise outline (#P points in the plane): the normal of
+/// the least-squares line through the outline within ±`half_window_mm` of arc length (the
+/// outline as a curve, each piece weighted by its length), which averages out the cut's snapping
+/// wiggles and varies smoothly from point to point. On a circle or a straight piece it is exact.
 std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>& outline,
                                              double half_window_mm);
+
+/// Removes the swallowtails of a closed row of points (axis frame; counter-clockwise about the
+/// axis): where an inward offset folds over at an outline corner sharper than the offset, the row
+/// runs back and crosses itself; the points of the loop collapse onto the crossing (z: the mean
+/// of the two segments' heights there), which is the true offset's corner. Only loops within
+/// `max_span` points and `max_angle_rad` of polar angle around a backward step count (a
+/// swallowtail is local). Returns how many were removed.
+std::size_t remove_swallowtails(std::vector<Eigen::Vector3d>& row, std::size_t max_span = 200,
+                                double max_angle_rad = 0.35);
 
 /// Checks that `outline` (closed, in the plane) winds once counter-clockwise around the origin
 /// with strictly increasing polar angle (star-shaped about the axis), or, with allow_back_mm > 0,
 /// never stepping back by more than that (tangentially). Returns the winding in turns (+1 when
 /// fine, -1 when clockwise, 0 when the origin is outside) and sets `bad_index` to the first point
-/// where the angle goes back (or -1).
+/// where the angle goes back (or -1). Repeated points (zero steps) are allowed.
 int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
                     double allow_back_mm = 0.0);
 
 /// Makes a closed counter-clockwise row of points strictly star-shaped about the origin (each
 /// polar angle at least `min_step_rad` past the previous one) by moving points along their
 /// tangents (unit, counter-clockwise), i.e. perpendicular to the section plane of their generator.
+/// Points equal to their predecessor (collapsed swallowtails) stay where they are.
 /// Returns the largest move (mm); 1e300 when it cannot (the row folds back on itself).
 double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
                         const std::vector<Eigen::Vector2d>& tangents, double min_step_rad);
@@ -57,6 +68,13 @@ double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
                                                         const std::vector<Eigen::Vector3d>& margin,
                                                         const AxisFrame& frame, double top_z,
                                                         double normal_half_window_mm);
+
+/// The closed loop without its crowded points: each kept point lies at least `min_spacing_mm`
+/// from the previous kept one (and the last from the first). The points themselves stay where
+/// they are (on the surface); only near-duplicates go (a level set's edge crossings can be µm
+/// apart, and after a move along the axis such neighbours may swap order).
+std::vector<Eigen::Vector3d> thin_loop(const std::vector<Eigen::Vector3d>& loop,
+                                       double min_spacing_mm);
 
 /// The margin moved by `dh_mm` along the axis on the tooth surface: each point goes to where the
 /// horizontal line through p + dh·axis, along the outline normal, meets the surface (the nearer
