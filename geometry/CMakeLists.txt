@@ -10,6 +10,10 @@ target_link_libraries(crownprep_geometry
     PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB nlohmann_json::nlohmann_json gdcmMSFF gdcmDSED gdcmCommon ZLIB::ZLIB)
 crownprep_set_warnings(crownprep_geometry)
 
+# Boost.Math (header-only) for the F and t distributions of the study's statistics (geometry/stats).
+find_package(Boost 1.74 REQUIRED)
+target_link_libraries(crownprep_geometry PRIVATE Boost::headers)
+
 # Sparse Cholesky for the Laplacian systems: CHOLMOD's supernodal factorisation (SuiteSparse,
 # BLAS underneath) is several times faster than a simplicial one on mesh-sized normal equations.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

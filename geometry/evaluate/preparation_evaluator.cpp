@@ -1,0 +1,771 @@
+#include "geometry/evaluate/preparation_evaluator.h"
+
+// [SECTION] input checks and small helpers
+// [SECTION] one cross-section: slice, orient the profile, measure
+// [SECTION] statistics of the parameters
+// [SECTION] occlusal samples
+// [SECTION] maps, pulp, continuity
+// [SECTION] PreparationEvaluator
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <thread>
+
+#include "geometry/evaluate/margin_outline.h"
+#include "geometry/evaluate/mesh_slicer.h"
+#include "geometry/evaluate/prepared_region.h"
+#include "geometry/spatial/bvh.h"
+
+namespace crownprep::geo {
+
+const char* to_string(AxisSource s) {
+    switch (s) {
+        case AxisSource::Given:
+            return "given";
+        case AxisSource::ManualMargin:
+            return "manual_inner_margin";
+        case AxisSource::InnerMargin:
+            return "inner_margin";
+    }
+    return "unknown";
+}
+
+double signed_volume(const MeshArrays& m) {
+    double v = 0.0;
+    for (const auto& t : m.triangles)
+        v += m.positions[t[0]].dot(m.positions[t[1]].cross(m.positions[t[2]]));
+    return v / 6.0;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] input checks and small helpers
+// ---------------------------------------------------------------------------------------------
+
+Result<void> check_closed_mesh(const TriMesh& m, const char* which) {
+    if (m.n_faces() == 0)
+        return make_error(ErrorCode::InvalidInput,
+                          std::string("evaluate: the ") + which + " mesh has no faces");
+    for (auto v : m.vertices())
+        if (!to_eigen(m.point(v)).allFinite())
+            return make_error(ErrorCode::InvalidInput, std::string("evaluate: the ") + which +
+                                                           " mesh has a non-finite vertex (" +
+                                                           std::to_string(v.idx()) + ")");
+    std::size_t boundary = 0;
+    for (auto e : m.edges())
+        if (m.is_boundary(e)) ++boundary;
+    if (boundary > 0)
+        return make_error(
+            ErrorCode::InvalidInput,
+            std::string("evaluate: the ") + which + " mesh is open (" + std::to_string(boundary) +
+                " boundary edges); the evaluation needs closed surfaces (fill the holes first)");
+    return {};
+}
+
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+int wrap(int i, int n) {
+    return ((i % n) + n) % n;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] one cross-section: slice, orient the profile, measure
+// ---------------------------------------------------------------------------------------------
+
+struct SectionContext {
+    const MeshSlicer& after;
+    const MeshSlicer& original;
+    const std::vector<double>& distance;
+    double tolerance = 0.01;
+    const Axis& axis;
+    const MarginOutline& outline;
+    const EvaluateOptions& options;
+};
+
+// Index of the polyline point nearest to p (over all polylines), by segment distance.
+bool nearest_on(const std::vector<SlicePolyline>& polys, const Eigen::Vector3d& p,
+                std::size_t& which, int& index) {
+    double best = std::numeric_limits<double>::infinity();
+    bool found = false;
+    for (std::size_t k = 0; k < polys.size(); ++k) {
+        const auto& pts = polys[k].points;
+        const int n = static_cast<int>(pts.size());
+        for (int i = 0; i < n; ++i) {
+            const int j = i + 1 < n ? i + 1 : (polys[k].closed ? 0 : i);
+            const Eigen::Vector3d a = pts[i].position, b = pts[j].position;
+            const Eigen::Vector3d ab = b - a;
+            const double t = ab.squaredNorm() > 0.0
+                                 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
+                                 : 0.0;
+            const double d = (a + t * ab - p).squaredNorm();
+            if (d < best) {
+                best = d;
+                which = k;
+                index = t < 0.5 ? i : j;
+                found = true;
+            }
+        }
+    }
+    return found;
+}
+
+// Walks a polyline from `start` in direction `dir` (±1), calling visit(index) for every point after
+// `start` until it returns false, the walk wraps around, or an open end is reached.
+template <class F>
+void walk(const SlicePolyline& pl, int start, int dir, F&& visit) {
+    const int n = static_cast<int>(pl.points.size());
+    int i = start;
+    for (int steps = 1; steps < n; ++steps) {
+        const int j = i + dir;
+        if (!pl.closed && (j < 0 || j >= n)) return;
+        i = wrap(j, n);
+        if (!visit(i)) return;
+    }
+}
+
+// The prepared profile: from 1.5 mm of root below the margin crossing nearest to the outline
+// point, inward over the shoulder and up the wall onto the occlusal surface, up to the axis.
+bool extract_profile(const SectionContext& cx, const SlicePolyline& pl, int near,
+                     ShoulderSection& sec, std::vector<double>& dist) {
+    const int n = static_cast<int>(pl.points.size());
+    if (n < 3) return false;
+    std::vector<double> d(n);
+    for (int i = 0; i < n; ++i) d[i] = MeshSlicer::interpolate(cx.distance, pl.points[i]);
+    auto unchanged = [&](int i) { return d[i] <= cx.tolerance; };
+
+    // The margin crossing nearest (by arc length) to the outline point.
+    double best_arc = std::numeric_limits<double>::infinity();
+    int last_root = -1, forward = 1;
+    for (int dir : {1, -1}) {
+        double arc = 0.0;
+        int prev = near;
+        walk(pl, near, dir, [&](int i) {
+            arc += (pl.points[i].position - pl.points[prev].position).norm();
+            if (arc > 3.0 || arc >= best_arc) return false;
+            if (unchanged(prev) != unchanged(i)) {
+                best_arc = arc;
+                last_root = unchanged(prev) ? prev : i;
+                forward = unchanged(prev) ? dir : -dir;
+                return false;
+            }
+            prev = i;
+            return true;
+        });
+    }
+    if (last_root < 0) {
+        sec.note = "no margin crossing within 3 mm of the outline point";
+        return false;
+    }
+    const Eigen::Vector3d& P = sec.origin;
+    auto uv = [&](const Eigen::Vector3d& x) {
+        return Eigen::Vector2d((x - P).dot(sec.u_axis), (x - P).dot(sec.v_axis));
+    };
+    const double u_stop = (cx.axis.origin - P).dot(sec.u_axis);
+
+    std::vector<int> root{last_root};
+    double arc = 0.0;
+    walk(pl, last_root, -forward, [&](int i) {
+        arc += (pl.points[i].position - pl.points[root.back()].position).norm();
+        root.push_back(i);
+        return arc < 1.5;
+    });
+    std::reverse(root.begin(), root.end());
+    std::vector<int> order = root;
+    arc = 0.0;
+    double changed_arc = 0.0, unchanged_run = 0.0;
+    const std::size_t limit = static_cast<std::size_t>(n);
+    walk(pl, last_root, forward, [&](int i) {
+        if (order.size() >= limit) return false;
+        const double step = (pl.points[i].position - pl.points[order.back()].position).norm();
+        arc += step;
+        if (unchanged(i)) {
+            unchanged_run += step;
+        } else {
+            changed_arc += step;
+            unchanged_run = 0.0;
+        }
+        // Back on untouched surface for a while after the preparation: the far side; stop.
+        if (changed_arc > 1.0 && unchanged_run > 0.5) return false;
+        if (uv(pl.points[i].position).x() > u_stop) return false;
+        order.push_back(i);
+        return arc < 40.0;
+    });
+    sec.profile.clear();
+    dist.clear();
+    for (int i : order) {
+        sec.profile.push_back(uv(pl.points[i].position));
+        dist.push_back(d[i]);
+    }
+    return sec.profile.size() >= 3;
+}
+
+// The original surface in the same plane, for display: from below the margin up to the axis.
+void extract_original(const SectionContext& cx, const std::vector<SlicePolyline>& polys,
+                      ShoulderSection& sec) {
+    std::size_t which = 0;
+    int near = 0;
+    if (!nearest_on(polys, sec.origin, which, near)) return;
+    const auto& pl = polys[which];
+    const Eigen::Vector3d& P = sec.origin;
+    auto uv = [&](int i) {
+        const Eigen::Vector3d x = pl.points[i].position - P;
+        return Eigen::Vector2d(x.dot(sec.u_axis), x.dot(sec.v_axis));
+    };
+    // "Up" is the direction in which the surface rises over its first 0.5 mm.
+    int up = 1;
+    {
+        double rise[2] = {0.0, 0.0};
+        for (int k = 0; k < 2; ++k) {
+            const int dir = k == 0 ? 1 : -1;
+            double arc = 0.0;
+            int prev = near;
+            walk(pl, near, dir, [&](int i) {
+                arc += (pl.points[i].position - pl.points[prev].position).norm();
+                prev = i;
+                rise[k] = uv(i).y();
+                return arc < 0.5;
+            });
+        }
+        up = rise[0] >= rise[1] ? 1 : -1;
+    }
+    const double u_stop = (cx.axis.origin - P).dot(sec.u_axis);
+    std::vector<int> down{near};
+    double arc = 0.0;
+    walk(pl, near, -up, [&](int i) {
+        arc += (pl.points[i].position - pl.points[down.back()].position).norm();
+        down.push_back(i);
+        return arc < 1.5;
+    });
+    std::reverse(down.begin(), down.end());
+    arc = 0.0;
+    walk(pl, near, up, [&](int i) {
+        if (uv(i).x() > u_stop || down.size() >= pl.points.size()) return false;
+        arc += (pl.points[i].position - pl.points[down.back()].position).norm();
+        down.push_back(i);
+        return arc < 40.0;
+    });
+    sec.original_profile.clear();
+    for (int i : down) sec.original_profile.push_back(uv(i));
+}
+
+ShoulderSection compute_section(const SectionContext& cx, double angle) {
+    ShoulderSection sec;
+    sec.angle_rad = angle;
+    sec.v_axis = cx.axis.direction;
+    const auto hit = cx.outline.at_angle(angle, cx.options.outline_chord_mm);
+    if (!hit) {
+        sec.note = "the direction misses the margin outline";
+        return sec;
+    }
+    sec.origin = hit->point;
+    sec.u_axis = -hit->outward;
+    const Eigen::Vector3d normal = cx.axis.direction.cross(hit->outward).normalized();
+    const double offset = normal.dot(hit->point);
+    const auto polys = cx.after.slice(normal, offset);
+    std::size_t which = 0;
+    int near = 0;
+    if (!nearest_on(polys, sec.origin, which, near)) {
+        sec.note = "the section plane misses the prepared mesh";
+        return sec;
+    }
+    std::vector<double> dist;
+    if (!extract_profile(cx, polys[which], near, sec, dist)) {
+        if (sec.note.empty()) sec.note = "no profile through the margin";
+        return sec;
+    }
+    extract_original(cx, cx.original.slice(normal, offset), sec);
+    measure_shoulder_profile(sec, dist, cx.tolerance, cx.options.profile);
+    return sec;
+}
+
+std::vector<ShoulderSection> compute_sections(const SectionContext& cx, int count, double step,
+                                              const Progress& progress,
+                                              std::atomic<bool>& cancelled) {
+    std::vector<ShoulderSection> out(count);
+    std::atomic<int> next{0};
+    auto work = [&]() {
+        for (int k = next++; k < count; k = next++) {
+            if (progress.cancelled()) {
+                cancelled = true;
+                return;
+            }
+            out[k] = compute_section(cx, k * step);
+        }
+    };
+    const int threads = std::clamp(cx.options.threads, 1, count);
+    if (threads == 1) {
+        work();
+    } else {
+        std::vector<std::thread> pool;
+        for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+        for (auto& th : pool) th.join();
+    }
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] statistics of the parameters
+// ---------------------------------------------------------------------------------------------
+
+ParameterStats make_stats(std::vector<double> values, const std::optional<double>& design) {
+    ParameterStats p;
+    p.values = std::move(values);
+    p.summary = summarize(p.values);
+    p.design = design;
+    if (design) p.error = summarize(absolute_errors(p.values, *design));
+    return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] occlusal samples
+// ---------------------------------------------------------------------------------------------
+
+bool inside_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p,
+                    double inset) {
+    bool inside = false;
+    double min_d2 = std::numeric_limits<double>::infinity();
+    const std::size_t n = poly.size();
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+        const Eigen::Vector2d& a = poly[i];
+        const Eigen::Vector2d& b = poly[j];
+        if ((a.y() > p.y()) != (b.y() > p.y()) &&
+            p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+            inside = !inside;
+        const Eigen::Vector2d ab = b - a;
+        const double t =
+            ab.squaredNorm() > 0.0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+        min_d2 = std::min(min_d2, (a + t * ab - p).squaredNorm());
+    }
+    return inside && min_d2 >= inset * inset;
+}
+
+std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOutline& outline,
+                                            const TriangleBvh& original, const TriangleBvh& after,
+                                            const MeshArrays& original_mesh,
+                                            const EvaluateOptions& opt) {
+    std::vector<Eigen::Vector2d> poly;
+    for (const auto& p : ev.occlusal_boundary) poly.push_back(outline.project(p));
+    std::vector<OcclusalSample> out;
+    if (poly.size() < 6) return out;
+    Eigen::Vector2d lo = poly[0], hi = poly[0];
+    for (const auto& p : poly) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    const Eigen::Vector3d& a = ev.axis.direction;
+    double top = -std::numeric_limits<double>::infinity();
+    for (const auto& v : original_mesh.positions) top = std::max(top, (v - ev.axis.origin).dot(a));
+    top += 1.0;
+    const double h = opt.occlusal_spacing_mm;
+    for (long iy = static_cast<long>(std::ceil(lo.y() / h)); iy * h <= hi.y(); ++iy)
+        for (long ix = static_cast<long>(std::ceil(lo.x() / h)); ix * h <= hi.x(); ++ix) {
+            const Eigen::Vector2d xy(ix * h, iy * h);
+            if (!inside_polygon(poly, xy, opt.occlusal_inset_mm)) continue;
+            const Eigen::Vector3d o =
+                ev.axis.origin + xy.x() * outline.e1() + xy.y() * outline.e2() + top * a;
+            const auto hb = original.intersect(o, -a);
+            const auto ha = after.intersect(o, -a);
+            if (!hb || !ha) continue;
+            OcclusalSample s;
+            s.original = hb->point;
+            s.prepared = ha->point;
+            s.depth_mm = ha->t - hb->t;
+            const auto c = original.closest_point(ha->point);
+            s.thickness_mm = c ? c->distance : 0.0;
+            out.push_back(s);
+        }
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] maps, pulp, continuity
+// ---------------------------------------------------------------------------------------------
+
+std::vector<Eigen::Vector3d> vertex_normals(const MeshArrays& m) {
+    std::vector<Eigen::Vector3d> n(m.positions.size(), Eigen::Vector3d::Zero());
+    for (const auto& t : m.triangles) {
+        const Eigen::Vector3d fn = (m.positions[t[1]] - m.positions[t[0]])
+                                       .cross(m.positions[t[2]] - m.positions[t[0]]);  // 2·area
+        for (int c = 0; c < 3; ++c) n[t[c]] += fn;
+    }
+    for (auto& v : n)
+        if (v.norm() > 0.0) v.normalize();
+    return n;
+}
+
+void compute_maps(Evaluation& ev, const PreparedRegion& region, const MeshArrays& after,
+                  const TriangleBvh& after_bvh) {
+    EvaluationMaps& m = ev.maps;
+    const std::size_t nv = after.positions.size();
+    m.reduction_thickness_mm = region.distance_mm;
+    m.changed = region.changed;
+    m.draft_rad.assign(nv, 0.0);
+    m.undercut_mm.assign(nv, 0.0);
+    std::vector<double> changed_thickness;
+    const Eigen::Vector3d& a = ev.axis.direction;
+    const auto normals = vertex_normals(after);
+    constexpr double kLift = 1e-3;  // mm off the surface, so a ray does not hit its own face
+    constexpr double kMaxBlockOut = 2.0;
+    constexpr double kStep = 0.05;
+    for (std::size_t v = 0; v < nv; ++v) {
+        if (!region.changed[v]) continue;
+        changed_thickness.push_back(region.distance_mm[v]);
+        const Eigen::Vector3d& p = after.positions[v];
+        const Eigen::Vector3d& n = normals[v];
+        m.draft_rad[v] = std::asin(std::clamp(n.dot(a), -1.0, 1.0));
+        auto blocked = [&](const Eigen::Vector3d& from) {
+            return after_bvh.intersect(from + kLift * n + kLift * a, a).has_value();
+        };
+        if (!blocked(p)) continue;
+        Eigen::Vector3d hdir = n - n.dot(a) * a;
+        if (hdir.norm() < 1e-6) {
+            const Eigen::Vector3d r = p - ev.axis.origin;
+            hdir = r - r.dot(a) * a;
+        }
+        if (hdir.norm() < 1e-9) continue;
+        hdir.normalize();
+        double lo = 0.0, hi = kMaxBlockOut;
+        bool escaped = false;
+        for (double s = kStep; s <= kMaxBlockOut + 1e-12; s += kStep) {
+            if (!blocked(p + s * hdir)) {
+                lo = s - kStep;
+                hi = s;
+                escaped = true;
+                break;
+            }
+        }
+        if (escaped)
+            for (int it = 0; it < 6; ++it) {
+                const double mid = 0.5 * (lo + hi);
+                (blocked(p + mid * hdir) ? lo : hi) = mid;
+            }
+        m.undercut_mm[v] = escaped ? hi : kMaxBlockOut;
+    }
+    m.thickness = summarize(changed_thickness);
+    for (const auto& t : after.triangles) {
+        int k = 0;
+        for (int c = 0; c < 3; ++c) k += m.undercut_mm[t[c]] > 0.0;
+        if (k == 0) continue;
+        const double area = 0.5 * (after.positions[t[1]] - after.positions[t[0]])
+                                      .cross(after.positions[t[2]] - after.positions[t[0]])
+                                      .norm();
+        m.undercut_area_mm2 += area * k / 3.0;
+    }
+    for (double u : m.undercut_mm) m.max_undercut_mm = std::max(m.max_undercut_mm, u);
+}
+
+PulpStats pulp_distance(const MeshArrays& after, const std::vector<char>& changed,
+                        const TriangleBvh& pulp_bvh, const MeshArrays& pulp) {
+    PulpStats s;
+    s.min_distance_mm = std::numeric_limits<double>::infinity();
+    for (std::size_t v = 0; v < after.positions.size(); ++v) {
+        if (!changed[v]) continue;
+        const auto c = pulp_bvh.closest_point(after.positions[v]);
+        if (!c) continue;
+        const auto& t = pulp.triangles[c->triangle];
+        const Eigen::Vector3d fn = (pulp.positions[t[1]] - pulp.positions[t[0]])
+                                       .cross(pulp.positions[t[2]] - pulp.positions[t[0]]);
+        const bool inside = (after.positions[v] - c->point).dot(fn) < 0.0;
+        const double d = inside ? -c->distance : c->distance;
+        if (d < s.min_distance_mm) {
+            s.min_distance_mm = d;
+            s.prepared_point = after.positions[v];
+            s.pulp_point = c->point;
+        }
+    }
+    s.exposed = s.min_distance_mm < 0.0;
+    return s;
+}
+
+MarginContinuity continuity_of(const Evaluation& ev, const PreparedRegion& region, double step) {
+    MarginContinuity c;
+    c.outer_loops = static_cast<int>(region.border_loops.size());
+    c.outer_length_mm = region.border_lengths_mm.empty() ? 0.0 : region.border_lengths_mm[0];
+    const int n = static_cast<int>(ev.sections.size());
+    c.sections_total = n;
+    std::vector<int> valid;
+    for (int k = 0; k < n; ++k)
+        if (ev.sections[k].valid) valid.push_back(k);
+    c.sections_valid = static_cast<int>(valid.size());
+    c.inner_closed = c.sections_valid == n && n > 0;
+    if (valid.empty()) {
+        c.largest_gap_rad = 2.0 * std::numbers::pi;
+        return c;
+    }
+    const Eigen::Vector3d& a = ev.axis.direction;
+    for (std::size_t i = 0; i < valid.size(); ++i) {
+        const int k0 = valid[i], k1 = valid[(i + 1) % valid.size()];
+        const int gap = valid.size() == 1 ? n : wrap(k1 - k0, n);
+        c.largest_gap_rad = std::max(c.largest_gap_rad, gap * step);
+        if (valid.size() == 1) break;
+        const auto& s0 = ev.sections[k0];
+        const auto& s1 = ev.sections[k1];
+        const Eigen::Vector3d i0 = s0.to_world(s0.inner_turning),
+                              i1 = s1.to_world(s1.inner_turning);
+        const Eigen::Vector3d o0 = s0.to_world(s0.outer_margin), o1 = s1.to_world(s1.outer_margin);
+        c.largest_inner_jump_mm = std::max(c.largest_inner_jump_mm, (i1 - i0).norm());
+        c.largest_inner_step_mm = std::max(c.largest_inner_step_mm, std::abs((i1 - i0).dot(a)));
+        c.largest_outer_step_mm = std::max(c.largest_outer_step_mm, std::abs((o1 - o0).dot(a)));
+    }
+    return c;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] PreparationEvaluator
+// ---------------------------------------------------------------------------------------------
+
+struct PreparationEvaluator::Data {
+    MeshSlicer original;  ///< owns the original's arrays
+    TriangleBvh original_bvh;
+    double original_volume = 0.0;
+    std::optional<MeshArrays> pulp;
+    std::optional<TriangleBvh> pulp_bvh;
+};
+
+PreparationEvaluator::PreparationEvaluator() : d_(std::make_unique<Data>()) {}
+PreparationEvaluator::PreparationEvaluator(PreparationEvaluator&&) noexcept = default;
+PreparationEvaluator& PreparationEvaluator::operator=(PreparationEvaluator&&) noexcept = default;
+PreparationEvaluator::~PreparationEvaluator() = default;
+
+Result<PreparationEvaluator> PreparationEvaluator::create(const TriMesh& original,
+                                                          const TriMesh* pulp) {
+    if (auto ok = check_closed_mesh(original, "original"); !ok) return ok.error();
+    PreparationEvaluator e;
+    e.d_->original = MeshSlicer(to_arrays(original));
+    e.d_->original_bvh = TriangleBvh(e.d_->original.mesh());
+    e.d_->original_volume = signed_volume(e.d_->original.mesh());
+    if (!(e.d_->original_volume > 0.0))
+        return make_error(
+            ErrorCode::InvalidInput,
+            "evaluate: the original mesh encloses no volume (inside-out or degenerate)");
+    if (pulp) {
+        if (auto ok = check_closed_mesh(*pulp, "pulp"); !ok) return ok.error();
+        e.d_->pulp = to_arrays(*pulp);
+        e.d_->pulp_bvh.emplace(*e.d_->pulp);
+    }
+    return e;
+}
+
+Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const EvaluateOptions& opt,
+                                                  const Progress& progress) const {
+    constexpr double kPi = std::numbers::pi;
+    // Options.
+    const double step = opt.section_step_rad;
+    const int count = step > 0.0 ? static_cast<int>(std::lround(2.0 * kPi / step)) : 0;
+    const int per60 = count > 0 ? static_cast<int>(std::lround(count / 6.0)) : 0;
+    const int per_circ =
+        step > 0.0 ? static_cast<int>(std::lround(opt.circumference_step_rad / step)) : 0;
+    if (count < 12 || count > 3600 || std::abs(count * step - 2.0 * kPi) > 1e-9 || count % 6 != 0 ||
+        per_circ < 1 || std::abs(per_circ * step - opt.circumference_step_rad) > 1e-9)
+        return make_error(ErrorCode::InvalidInput,
+                          "evaluate: section_step_rad must divide 60° (at most 30°) and "
+                          "circumference_step_rad must "
+                          "be a multiple of it");
+    if (!(opt.occlusal_spacing_mm >= 0.01) || !(opt.occlusal_inset_mm >= 0.0) ||
+        !(opt.outline_chord_mm > 0.0) || opt.max_axis_iterations < 1 ||
+        !(opt.unchanged_tolerance_mm >= 0.0))
+        return make_error(
+            ErrorCode::InvalidInput,
+            "evaluate: bad options (occlusal spacing ≥ 0.01 mm, inset ≥ 0, chord > 0, "
+            "iterations ≥ 1, tolerance ≥ 0)");
+    if (auto ok = check_closed_mesh(after, "prepared"); !ok) return ok.error();
+
+    Evaluation ev;
+    std::atomic<bool> cancelled{false};
+    auto cancel_error = [] { return make_error(ErrorCode::Cancelled, "evaluate: cancelled"); };
+    const MeshSlicer after_slicer(to_arrays(after));
+    const MeshArrays& A = after_slicer.mesh();
+
+    // 1. Untouched root and outer margin.
+    progress.report(0.0, "distances to the original");
+    auto region = find_prepared_region(
+        after, distances_to_surface(A, d_->original_bvh, opt.threads), opt.unchanged_tolerance_mm);
+    if (!region) return region.error();
+    if (progress.cancelled()) return cancel_error();
+    ev.unchanged_tolerance_mm = region->tolerance_mm;
+    for (int v : region->border_loops[0]) ev.outer_margin.push_back(A.positions[v]);
+    if (ev.outer_margin.size() < 8)
+        return make_error(ErrorCode::InvalidInput, "evaluate: the outer margin has only " +
+                                                       std::to_string(ev.outer_margin.size()) +
+                                                       " vertices");
+    const Eigen::Vector3d hint = region->prepared_centroid;
+
+    // 2. Axis.
+    Axis axis;
+    if (opt.axis) {
+        axis = *opt.axis;
+        if (!axis.origin.allFinite() || !axis.direction.allFinite() ||
+            !(axis.direction.norm() > 1e-12))
+            return make_error(ErrorCode::InvalidInput,
+                              "evaluate: the given axis has a zero or non-finite direction");
+        axis.direction.normalize();
+        if ((hint - axis.origin).dot(axis.direction) < 0.0) {
+            axis.direction = -axis.direction;
+            ev.report.warn(
+                "the given axis pointed away from the preparation; it was reversed to point "
+                "occlusally");
+        }
+        ev.axis_source = AxisSource::Given;
+    } else if (opt.inner_margin) {
+        auto a = axis_from_shoulder_margin(*opt.inner_margin, hint);
+        if (!a) return Error{a.error().code, "evaluate: manual inner margin: " + a.error().message};
+        axis = *a;
+        ev.axis_source = AxisSource::ManualMargin;
+    } else {
+        auto a = axis_from_shoulder_margin(ev.outer_margin, hint);
+        if (!a) return Error{a.error().code, "evaluate: outer margin: " + a.error().message};
+        axis = *a;
+        ev.axis_source = AxisSource::InnerMargin;
+    }
+
+    // 3. Sections (iterating the axis on the inner margin when it is not given).
+    progress.report(0.2, "sections");
+    auto run_sections = [&](const Axis& ax, Eigen::Vector3d& e1) {
+        e1 = reference_direction(ax.direction, opt.reference_direction);
+        const MarginOutline outline(ev.outer_margin, ax, e1);
+        const SectionContext cx{
+            after_slicer, d_->original, region->distance_mm, region->tolerance_mm, ax,
+            outline,      opt};
+        return compute_sections(cx, count, step, progress, cancelled);
+    };
+    Eigen::Vector3d e1;
+    std::vector<ShoulderSection> sections = run_sections(axis, e1);
+    ev.axis_iterations = 1;
+    if (ev.axis_source == AxisSource::InnerMargin) {
+        while (!cancelled && ev.axis_iterations < opt.max_axis_iterations) {
+            std::vector<Eigen::Vector3d> inner;
+            for (const auto& s : sections)
+                if (s.valid) inner.push_back(s.to_world(s.inner_turning));
+            if (static_cast<int>(inner.size()) < std::max(8, count / 2)) break;
+            auto next = axis_from_shoulder_margin(inner, hint);
+            if (!next) break;
+            const double turn = angle_between(next->direction, axis.direction);
+            const Eigen::Vector3d shift = next->origin - axis.origin;
+            const double moved = (shift - shift.dot(axis.direction) * axis.direction).norm();
+            ev.axis_change_rad = turn;
+            if (turn < opt.axis_tolerance_rad && moved < 1e-4) break;
+            axis = *next;
+            sections = run_sections(axis, e1);
+            ++ev.axis_iterations;
+        }
+        if (ev.axis_iterations >= opt.max_axis_iterations &&
+            ev.axis_change_rad >= opt.axis_tolerance_rad)
+            ev.report.warn("the axis had not settled after " + std::to_string(ev.axis_iterations) +
+                           " section passes (last change " +
+                           std::to_string(ev.axis_change_rad * 180.0 / kPi) + "°)");
+    }
+    if (cancelled) return cancel_error();
+    ev.axis = axis;
+    ev.reference_direction = e1;
+    ev.sections = std::move(sections);
+    int valid = 0;
+    for (const auto& s : ev.sections) {
+        if (!s.valid) continue;
+        ++valid;
+        ev.inner_margin.push_back(s.to_world(s.inner_turning));
+        ev.occlusal_boundary.push_back(s.to_world(s.occlusal_boundary));
+    }
+    if (valid < std::max(6, count / 3)) {
+        std::string why;
+        for (const auto& s : ev.sections)
+            if (!s.valid && !s.note.empty()) {
+                why = s.note;
+                break;
+            }
+        return make_error(ErrorCode::NotFound,
+                          "evaluate: a shoulder was recognised in only " + std::to_string(valid) +
+                              " of " + std::to_string(count) + " sections (" + why +
+                              "); is this a full-crown preparation with a shoulder?");
+    }
+    if (valid < count)
+        ev.report.warn(std::to_string(count - valid) + " of " + std::to_string(count) +
+                       " sections found no shoulder; the statistics leave them out");
+
+    // Paper sections (0°, 60°, 120° and the opposite sides) and the whole circumference.
+    const DesignValues design = opt.design.value_or(DesignValues{});
+    const int half = count / 2;
+    std::vector<double> widths, convergences;
+    for (int j = 0; j < 3; ++j) {
+        const int k = j * per60, o = k + half;
+        ev.paper_sections.push_back(k);
+        ev.paper_sections.push_back(o);
+        const auto& s = ev.sections[k];
+        const auto& t = ev.sections[o];
+        if (s.valid) widths.push_back(s.shoulder_width_mm);
+        if (t.valid) widths.push_back(t.shoulder_width_mm);
+        if (s.valid && t.valid)
+            convergences.push_back(s.wall_angle_rad + t.wall_angle_rad);
+        else
+            ev.report.warn("paper section " + std::to_string(j * 60) + "° has no shoulder on " +
+                           (s.valid ? "the opposite side" : "this side") +
+                           "; its values are left out");
+    }
+    ev.shoulder_width = make_stats(widths, design.shoulder_width_mm);
+    ev.convergence = make_stats(convergences, design.convergence_rad);
+    std::vector<double> cw, cc, ca;
+    for (int k = 0; k < count; k += per_circ) {
+        ev.circumference_sections.push_back(k);
+        const auto& s = ev.sections[k];
+        if (!s.valid) continue;
+        cw.push_back(s.shoulder_width_mm);
+        ca.push_back(s.wall_angle_rad);
+        if (k < half && ev.sections[k + half].valid)
+            cc.push_back(s.wall_angle_rad + ev.sections[k + half].wall_angle_rad);
+    }
+    ev.circumference_shoulder_width = make_stats(cw, design.shoulder_width_mm);
+    ev.circumference_convergence = make_stats(cc, design.convergence_rad);
+    ev.circumference_wall_angle =
+        make_stats(ca, design.convergence_rad ? std::optional<double>(0.5 * *design.convergence_rad)
+                                              : std::nullopt);
+
+    // 4. Occlusal reduction.
+    progress.report(0.6, "occlusal depth");
+    if (progress.cancelled()) return cancel_error();
+    const TriangleBvh after_bvh(A);
+    const MarginOutline outline(ev.outer_margin, ev.axis, e1);
+    ev.occlusal_samples =
+        sample_occlusal(ev, outline, d_->original_bvh, after_bvh, d_->original.mesh(), opt);
+    if (ev.occlusal_samples.empty())
+        return make_error(
+            ErrorCode::NotFound,
+            "evaluate: no occlusal sample: the occlusal boundary encloses no grid point " +
+                std::to_string(opt.occlusal_inset_mm) + " mm inside it");
+    std::vector<double> depths;
+    for (const auto& s : ev.occlusal_samples) depths.push_back(s.depth_mm);
+    ev.occlusal_reduction = make_stats(depths, design.occlusal_reduction_mm);
+
+    // 5. Beyond the paper.
+    progress.report(0.75, "maps");
+    if (progress.cancelled()) return cancel_error();
+    if (opt.compute_maps) compute_maps(ev, *region, A, after_bvh);
+    if (d_->pulp) ev.pulp = pulp_distance(A, region->changed, *d_->pulp_bvh, *d_->pulp);
+    ev.continuity = continuity_of(ev, *region, step);
+    if (ev.continuity.outer_loops > 1)
+        ev.report.warn("the prepared region has " + std::to_string(ev.continuity.outer_loops) +
+                       " borders with the untouched surface; the longest is taken as the margin");
+    ev.volume.original_mm3 = d_->original_volume;
+    ev.volume.prepared_mm3 = signed_volume(A);
+    ev.volume.removed_mm3 = ev.volume.original_mm3 - ev.volume.prepared_mm3;
+    ev.volume.remaining_fraction = ev.volume.prepared_mm3 / ev.volume.original_mm3;
+    progress.report(1.0, "done");
+    return ev;
+}
+
+Result<Evaluation> evaluate_preparation(const TriMesh& original, const TriMesh& prepared,
+                                        const EvaluateOptions& options, const TriMesh* pulp,
+                                        const Progress& progress) {
+    auto e = PreparationEvaluator::create(original, pulp);
+    if (!e) return e.error();
+    return e->evaluate(prepared, options, progress);
+}
+
+}  // namespace crownprep::geo

@@ -1,0 +1,169 @@
+#include "geometry/evaluate/prepared_region.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <thread>
+
+#include "geometry/spatial/bvh.h"
+
+namespace crownprep::geo {
+
+double estimate_unchanged_tolerance(const std::vector<double>& d) {
+    std::vector<double> near;
+    for (double x : d)
+        if (x < 0.1) near.push_back(x);
+    if (near.empty()) return 0.01;
+    auto mid = near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2);
+    std::nth_element(near.begin(), mid, near.end());
+    const double sigma = *mid / 0.6745;
+    return std::clamp(5.0 * sigma, 0.01, 0.1);
+}
+
+std::vector<double> distances_to_surface(const MeshArrays& after, const TriangleBvh& original,
+                                         int threads) {
+    std::vector<double> d(after.positions.size(), 0.0);
+    auto work = [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            const auto c = original.closest_point(after.positions[i]);
+            d[i] = c ? c->distance : std::numeric_limits<double>::infinity();
+        }
+    };
+    threads = std::max(1, threads);
+    if (threads == 1 || d.size() < 2000) {
+        work(0, d.size());
+        return d;
+    }
+    std::vector<std::thread> pool;
+    const std::size_t chunk = (d.size() + threads - 1) / threads;
+    for (int t = 0; t < threads; ++t) {
+        const std::size_t b = std::min(d.size(), t * chunk), e = std::min(d.size(), b + chunk);
+        pool.emplace_back(work, b, e);
+    }
+    for (auto& th : pool) th.join();
+    return d;
+}
+
+Result<PreparedRegion> find_prepared_region(const TriMesh& after, std::vector<double> distance_mm,
+                                            double tol) {
+    if (distance_mm.size() != after.n_vertices())
+        return make_error(ErrorCode::InvalidInput,
+                          "prepared region: " + std::to_string(distance_mm.size()) +
+                              " distances for " + std::to_string(after.n_vertices()) + " vertices");
+    PreparedRegion r;
+    r.tolerance_mm = tol > 0.0 ? tol : estimate_unchanged_tolerance(distance_mm);
+    r.distance_mm = std::move(distance_mm);
+    const std::size_t nv = after.n_vertices(), nf = after.n_faces();
+    r.changed.assign(nv, 0);
+    for (std::size_t i = 0; i < nv; ++i) r.changed[i] = r.distance_mm[i] > r.tolerance_mm;
+
+    // Faces with a changed corner, grouped into edge-connected components.
+    std::vector<char> changed_face(nf, 0);
+    std::vector<double> area(nf, 0.0);
+    double total_area = 0.0;
+    for (auto f : after.faces()) {
+        int k = 0;
+        Eigen::Vector3d p[3];
+        bool any = false;
+        for (auto v : after.fv_range(f)) {
+            p[k++] = to_eigen(after.point(v));
+            any = any || r.changed[v.idx()];
+        }
+        area[f.idx()] = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+        total_area += area[f.idx()];
+        changed_face[f.idx()] = any;
+        if (!any) r.unchanged_area_mm2 += area[f.idx()];
+    }
+    std::vector<int> comp(nf, -1);
+    std::vector<double> comp_area;
+    std::vector<int> stack;
+    for (std::size_t f0 = 0; f0 < nf; ++f0) {
+        if (!changed_face[f0] || comp[f0] >= 0) continue;
+        const int id = static_cast<int>(comp_area.size());
+        comp_area.push_back(0.0);
+        stack.assign(1, static_cast<int>(f0));
+        comp[f0] = id;
+        while (!stack.empty()) {
+            const int f = stack.back();
+            stack.pop_back();
+            comp_area[id] += area[f];
+            for (auto g : after.ff_range(after.face_handle(f)))
+                if (changed_face[g.idx()] && comp[g.idx()] < 0) {
+                    comp[g.idx()] = id;
+                    stack.push_back(g.idx());
+                }
+        }
+    }
+    if (comp_area.empty())
+        return make_error(ErrorCode::InvalidInput,
+                          "evaluate: the prepared mesh equals the original within " +
+                              std::to_string(r.tolerance_mm) +
+                              " mm: nothing was prepared (check that --after is the preparation)");
+    if (r.unchanged_area_mm2 < 0.01 * total_area)
+        return make_error(
+            ErrorCode::InvalidInput,
+            "evaluate: the prepared mesh shares no surface with the original (" +
+                std::to_string(100.0 * r.unchanged_area_mm2 / std::max(total_area, 1e-300)) +
+                " % of it within " + std::to_string(r.tolerance_mm) +
+                " mm): the evaluation needs the untouched root of the same tooth in the same "
+                "frame; "
+                "check that the two meshes belong together and are registered");
+    const int best =
+        static_cast<int>(std::max_element(comp_area.begin(), comp_area.end()) - comp_area.begin());
+    r.prepared_face.assign(nf, 0);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (std::size_t f = 0; f < nf; ++f)
+        if (comp[f] == best) {
+            r.prepared_face[f] = 1;
+            r.prepared_area_mm2 += area[f];
+            Eigen::Vector3d c = Eigen::Vector3d::Zero();
+            for (auto v : after.fv_range(after.face_handle(static_cast<int>(f))))
+                c += to_eigen(after.point(v));
+            centroid += area[f] * c / 3.0;
+        }
+    r.prepared_centroid = centroid / std::max(r.prepared_area_mm2, 1e-300);
+
+    // Border walk: a halfedge of a prepared face whose opposite face is not prepared. From its end
+    // vertex, turn through the prepared faces around it to the next border halfedge.
+    auto in_region = [&](OpenMesh::HalfedgeHandle h) {
+        const auto f = after.face_handle(h);
+        return f.is_valid() && r.prepared_face[f.idx()];
+    };
+    std::vector<char> visited(after.n_halfedges(), 0);
+    std::vector<std::pair<double, std::vector<int>>> loops;
+    for (auto h0 : after.halfedges()) {
+        if (visited[h0.idx()] || !in_region(h0) || in_region(after.opposite_halfedge_handle(h0)))
+            continue;
+        std::vector<int> loop;
+        double len = 0.0;
+        auto h = h0;
+        const std::size_t guard = after.n_halfedges();
+        for (std::size_t step = 0; step <= guard; ++step) {
+            visited[h.idx()] = 1;
+            loop.push_back(after.from_vertex_handle(h).idx());
+            len += (to_eigen(after.point(after.to_vertex_handle(h))) -
+                    to_eigen(after.point(after.from_vertex_handle(h))))
+                       .norm();
+            auto n = after.next_halfedge_handle(h);
+            std::size_t spins = 0;
+            while (in_region(after.opposite_halfedge_handle(n)) && spins++ < guard)
+                n = after.next_halfedge_handle(after.opposite_halfedge_handle(n));
+            h = n;
+            if (h == h0 || visited[h.idx()]) break;
+        }
+        loops.push_back({len, std::move(loop)});
+    }
+    if (loops.empty())
+        return make_error(
+            ErrorCode::InvalidInput,
+            "evaluate: the prepared region has no border with the untouched surface (no margin)");
+    std::sort(loops.begin(), loops.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (auto& [len, loop] : loops) {
+        r.border_lengths_mm.push_back(len);
+        r.border_loops.push_back(std::move(loop));
+    }
+    return r;
+}
+
+}  // namespace crownprep::geo
