@@ -111,7 +111,8 @@ struct PulpStats {
 
 /// Per-vertex maps over the prepared mesh (indices of to_arrays(after)).
 struct EvaluationMaps {
-    /// Distance from each prepared vertex to the original surface, mm (≈ 0 on the untouched root).
+    /// Distance from each prepared vertex to the original surface, mm: > 0 inside the original
+    /// (material removed), ≈ 0 on the untouched root, < 0 where the surface stands outside it.
     std::vector<double> reduction_thickness_mm;
     /// Vertex changed by the preparation (thickness above the unchanged tolerance).
     std::vector<char> changed;

@@ -7,6 +7,8 @@
 // [SECTION] maps, pulp, continuity
 // [SECTION] PreparationEvaluator
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include "geometry/evaluate/margin_outline.h"
 #include "geometry/evaluate/mesh_slicer.h"
 #include "geometry/evaluate/prepared_region.h"
+#include "geometry/registration/vertex_normals.h"
 #include "geometry/spatial/bvh.h"
 
 namespace crownprep::geo {
@@ -84,6 +87,7 @@ struct SectionContext {
     const MeshSlicer& original;
     const std::vector<double>& distance;
     double tolerance = 0.01;
+    double noise_sigma = 0.0;
     const Axis& axis;
     const MarginOutline& outline;
     const EvaluateOptions& options;
@@ -281,7 +285,9 @@ ShoulderSection compute_section(const SectionContext& cx, double angle) {
         return sec;
     }
     extract_original(cx, cx.original.slice(normal, offset), sec);
-    measure_shoulder_profile(sec, dist, cx.tolerance, cx.options.profile);
+    ProfileOptions po = cx.options.profile;
+    po.noise_sigma_mm = std::max(po.noise_sigma_mm, cx.noise_sigma);
+    measure_shoulder_profile(sec, dist, cx.tolerance, po);
     return sec;
 }
 
@@ -346,9 +352,29 @@ bool inside_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vecto
     return inside && min_d2 >= inset * inset;
 }
 
+// The first front-facing hit of a ray from outside a closed mesh. A ray through a shared vertex
+// or along an edge can slip between the triangles and report the far side (a back face, its
+// normal along the ray); it is then cast again shifted by a micrometre.
+std::optional<RayHit> front_hit(const TriangleBvh& bvh, const MeshArrays& mesh,
+                                const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
+    const Eigen::Vector3d side1 = dir.unitOrthogonal(), side2 = dir.cross(side1);
+    for (int attempt = 0; attempt < 4; ++attempt) {
+        const double s = 1e-3 * attempt;
+        const Eigen::Vector3d from = o + s * (attempt % 2 ? side1 : side2);
+        const auto hit = bvh.intersect(from, dir);
+        if (!hit) return std::nullopt;
+        const auto& t = mesh.triangles[hit->triangle];
+        const Eigen::Vector3d n = (mesh.positions[t[1]] - mesh.positions[t[0]])
+                                      .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+        if (n.dot(dir) < 0.0) return hit;
+    }
+    return std::nullopt;
+}
+
 std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOutline& outline,
                                             const TriangleBvh& original, const TriangleBvh& after,
                                             const MeshArrays& original_mesh,
+                                            const MeshArrays& after_mesh,
                                             const EvaluateOptions& opt) {
     std::vector<Eigen::Vector2d> poly;
     for (const auto& p : ev.occlusal_boundary) poly.push_back(outline.project(p));
@@ -370,8 +396,8 @@ std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOu
             if (!inside_polygon(poly, xy, opt.occlusal_inset_mm)) continue;
             const Eigen::Vector3d o =
                 ev.axis.origin + xy.x() * outline.e1() + xy.y() * outline.e2() + top * a;
-            const auto hb = original.intersect(o, -a);
-            const auto ha = after.intersect(o, -a);
+            const auto hb = front_hit(original, original_mesh, o, -a);
+            const auto ha = front_hit(after, after_mesh, o, -a);
             if (!hb || !ha) continue;
             OcclusalSample s;
             s.original = hb->point;
@@ -388,35 +414,25 @@ std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOu
 // [SECTION] maps, pulp, continuity
 // ---------------------------------------------------------------------------------------------
 
-std::vector<Eigen::Vector3d> vertex_normals(const MeshArrays& m) {
-    std::vector<Eigen::Vector3d> n(m.positions.size(), Eigen::Vector3d::Zero());
-    for (const auto& t : m.triangles) {
-        const Eigen::Vector3d fn = (m.positions[t[1]] - m.positions[t[0]])
-                                       .cross(m.positions[t[2]] - m.positions[t[0]]);  // 2·area
-        for (int c = 0; c < 3; ++c) n[t[c]] += fn;
-    }
-    for (auto& v : n)
-        if (v.norm() > 0.0) v.normalize();
-    return n;
-}
-
 void compute_maps(Evaluation& ev, const PreparedRegion& region, const MeshArrays& after,
                   const TriangleBvh& after_bvh) {
     EvaluationMaps& m = ev.maps;
     const std::size_t nv = after.positions.size();
-    m.reduction_thickness_mm = region.distance_mm;
+    m.reduction_thickness_mm.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v)
+        m.reduction_thickness_mm[v] = -region.signed_distance_mm[v];
     m.changed = region.changed;
     m.draft_rad.assign(nv, 0.0);
     m.undercut_mm.assign(nv, 0.0);
     std::vector<double> changed_thickness;
     const Eigen::Vector3d& a = ev.axis.direction;
-    const auto normals = vertex_normals(after);
+    const auto normals = area_weighted_vertex_normals(after.positions, after.triangles);
     constexpr double kLift = 1e-3;  // mm off the surface, so a ray does not hit its own face
     constexpr double kMaxBlockOut = 2.0;
     constexpr double kStep = 0.05;
     for (std::size_t v = 0; v < nv; ++v) {
         if (!region.changed[v]) continue;
-        changed_thickness.push_back(region.distance_mm[v]);
+        changed_thickness.push_back(m.reduction_thickness_mm[v]);
         const Eigen::Vector3d& p = after.positions[v];
         const Eigen::Vector3d& n = normals[v];
         m.draft_rad[v] = std::asin(std::clamp(n.dot(a), -1.0, 1.0));
@@ -526,6 +542,7 @@ MarginContinuity continuity_of(const Evaluation& ev, const PreparedRegion& regio
 struct PreparationEvaluator::Data {
     MeshSlicer original;  ///< owns the original's arrays
     TriangleBvh original_bvh;
+    std::vector<Eigen::Vector3d> original_normals;
     double original_volume = 0.0;
     std::optional<MeshArrays> pulp;
     std::optional<TriangleBvh> pulp_bvh;
@@ -542,6 +559,8 @@ Result<PreparationEvaluator> PreparationEvaluator::create(const TriMesh& origina
     PreparationEvaluator e;
     e.d_->original = MeshSlicer(to_arrays(original));
     e.d_->original_bvh = TriangleBvh(e.d_->original.mesh());
+    e.d_->original_normals = area_weighted_vertex_normals(e.d_->original.mesh().positions,
+                                                          e.d_->original.mesh().triangles);
     e.d_->original_volume = signed_volume(e.d_->original.mesh());
     if (!(e.d_->original_volume > 0.0))
         return make_error(
@@ -587,11 +606,21 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
 
     // 1. Untouched root and outer margin.
     progress.report(0.0, "distances to the original");
-    auto region = find_prepared_region(
-        after, distances_to_surface(A, d_->original_bvh, opt.threads), opt.unchanged_tolerance_mm);
+    auto region =
+        find_prepared_region(after,
+                             signed_distances(A.positions, d_->original_bvh, d_->original.mesh(),
+                                              d_->original_normals, opt.threads),
+                             opt.unchanged_tolerance_mm);
     if (!region) return region.error();
     if (progress.cancelled()) return cancel_error();
     ev.unchanged_tolerance_mm = region->tolerance_mm;
+    const double prepared_volume = signed_volume(A);
+    if (!(prepared_volume < 0.995 * d_->original_volume))
+        return make_error(
+            ErrorCode::InvalidInput,
+            "evaluate: the prepared mesh encloses " + std::to_string(prepared_volume) +
+                " mm³, not less than the original's " + std::to_string(d_->original_volume) +
+                " mm³: a preparation removes material (swapped --before and --after?)");
     for (int v : region->border_loops[0]) ev.outer_margin.push_back(A.positions[v]);
     if (ev.outer_margin.size() < 8)
         return make_error(ErrorCode::InvalidInput, "evaluate: the outer margin has only " +
@@ -632,9 +661,14 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     auto run_sections = [&](const Axis& ax, Eigen::Vector3d& e1) {
         e1 = reference_direction(ax.direction, opt.reference_direction);
         const MarginOutline outline(ev.outer_margin, ax, e1);
-        const SectionContext cx{
-            after_slicer, d_->original, region->distance_mm, region->tolerance_mm, ax,
-            outline,      opt};
+        const SectionContext cx{after_slicer,
+                                d_->original,
+                                region->distance_mm,
+                                region->tolerance_mm,
+                                region->noise_sigma_mm,
+                                ax,
+                                outline,
+                                opt};
         return compute_sections(cx, count, step, progress, cancelled);
     };
     Eigen::Vector3d e1;
@@ -652,7 +686,7 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
             const Eigen::Vector3d shift = next->origin - axis.origin;
             const double moved = (shift - shift.dot(axis.direction) * axis.direction).norm();
             ev.axis_change_rad = turn;
-            if (turn < opt.axis_tolerance_rad && moved < 1e-4) break;
+            if (turn < opt.axis_tolerance_rad && moved < 1e-3) break;
             axis = *next;
             sections = run_sections(axis, e1);
             ++ev.axis_iterations;
@@ -733,7 +767,7 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     const TriangleBvh after_bvh(A);
     const MarginOutline outline(ev.outer_margin, ev.axis, e1);
     ev.occlusal_samples =
-        sample_occlusal(ev, outline, d_->original_bvh, after_bvh, d_->original.mesh(), opt);
+        sample_occlusal(ev, outline, d_->original_bvh, after_bvh, d_->original.mesh(), A, opt);
     if (ev.occlusal_samples.empty())
         return make_error(
             ErrorCode::NotFound,
@@ -753,7 +787,7 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
         ev.report.warn("the prepared region has " + std::to_string(ev.continuity.outer_loops) +
                        " borders with the untouched surface; the longest is taken as the margin");
     ev.volume.original_mm3 = d_->original_volume;
-    ev.volume.prepared_mm3 = signed_volume(A);
+    ev.volume.prepared_mm3 = prepared_volume;
     ev.volume.removed_mm3 = ev.volume.original_mm3 - ev.volume.prepared_mm3;
     ev.volume.remaining_fraction = ev.volume.prepared_mm3 / ev.volume.original_mm3;
     progress.report(1.0, "done");

@@ -9,24 +9,36 @@
 
 namespace crownprep::geo {
 
-double estimate_unchanged_tolerance(const std::vector<double>& d) {
+double estimate_noise_sigma(const std::vector<double>& d) {
     std::vector<double> near;
     for (double x : d)
         if (x < 0.1) near.push_back(x);
-    if (near.empty()) return 0.01;
+    if (near.empty()) return 0.0;
     auto mid = near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2);
     std::nth_element(near.begin(), mid, near.end());
-    const double sigma = *mid / 0.6745;
-    return std::clamp(5.0 * sigma, 0.01, 0.1);
+    return *mid / 0.6745;
 }
 
-std::vector<double> distances_to_surface(const MeshArrays& after, const TriangleBvh& original,
-                                         int threads) {
-    std::vector<double> d(after.positions.size(), 0.0);
+double estimate_unchanged_tolerance(const std::vector<double>& d) {
+    return std::clamp(5.0 * estimate_noise_sigma(d), 0.01, 0.1);
+}
+
+std::vector<double> signed_distances(const std::vector<Eigen::Vector3d>& points,
+                                     const TriangleBvh& original, const MeshArrays& mesh,
+                                     const std::vector<Eigen::Vector3d>& normals, int threads) {
+    std::vector<double> d(points.size(), 0.0);
     auto work = [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
-            const auto c = original.closest_point(after.positions[i]);
-            d[i] = c ? c->distance : std::numeric_limits<double>::infinity();
+            const auto c = original.closest_point(points[i]);
+            if (!c) {
+                d[i] = std::numeric_limits<double>::infinity();
+                continue;
+            }
+            const auto& t = mesh.triangles[c->triangle];
+            const Eigen::Vector3d n = c->barycentric[0] * normals[t[0]] +
+                                      c->barycentric[1] * normals[t[1]] +
+                                      c->barycentric[2] * normals[t[2]];
+            d[i] = (points[i] - c->point).dot(n) < 0.0 ? -c->distance : c->distance;
         }
     };
     threads = std::max(1, threads);
@@ -44,15 +56,19 @@ std::vector<double> distances_to_surface(const MeshArrays& after, const Triangle
     return d;
 }
 
-Result<PreparedRegion> find_prepared_region(const TriMesh& after, std::vector<double> distance_mm,
+Result<PreparedRegion> find_prepared_region(const TriMesh& after, std::vector<double> signed_mm,
                                             double tol) {
-    if (distance_mm.size() != after.n_vertices())
+    if (signed_mm.size() != after.n_vertices())
         return make_error(ErrorCode::InvalidInput,
-                          "prepared region: " + std::to_string(distance_mm.size()) +
+                          "prepared region: " + std::to_string(signed_mm.size()) +
                               " distances for " + std::to_string(after.n_vertices()) + " vertices");
     PreparedRegion r;
-    r.tolerance_mm = tol > 0.0 ? tol : estimate_unchanged_tolerance(distance_mm);
-    r.distance_mm = std::move(distance_mm);
+    r.signed_distance_mm = std::move(signed_mm);
+    r.distance_mm.resize(r.signed_distance_mm.size());
+    for (std::size_t i = 0; i < r.distance_mm.size(); ++i)
+        r.distance_mm[i] = std::abs(r.signed_distance_mm[i]);
+    r.noise_sigma_mm = estimate_noise_sigma(r.distance_mm);
+    r.tolerance_mm = tol > 0.0 ? tol : std::clamp(5.0 * r.noise_sigma_mm, 0.01, 0.1);
     const std::size_t nv = after.n_vertices(), nf = after.n_faces();
     r.changed.assign(nv, 0);
     for (std::size_t i = 0; i < nv; ++i) r.changed[i] = r.distance_mm[i] > r.tolerance_mm;
@@ -60,19 +76,22 @@ Result<PreparedRegion> find_prepared_region(const TriMesh& after, std::vector<do
     // Faces with a changed corner, grouped into edge-connected components.
     std::vector<char> changed_face(nf, 0);
     std::vector<double> area(nf, 0.0);
-    double total_area = 0.0;
+    double total_area = 0.0, changed_area = 0.0, outside_area = 0.0;
     for (auto f : after.faces()) {
         int k = 0;
         Eigen::Vector3d p[3];
-        bool any = false;
+        bool any = false, outside = true;
         for (auto v : after.fv_range(f)) {
             p[k++] = to_eigen(after.point(v));
             any = any || r.changed[v.idx()];
+            outside = outside && r.signed_distance_mm[v.idx()] > r.tolerance_mm;
         }
         area[f.idx()] = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
         total_area += area[f.idx()];
         changed_face[f.idx()] = any;
         if (!any) r.unchanged_area_mm2 += area[f.idx()];
+        if (any) changed_area += area[f.idx()];
+        if (outside) outside_area += area[f.idx()];
     }
     std::vector<int> comp(nf, -1);
     std::vector<double> comp_area;
@@ -108,6 +127,16 @@ Result<PreparedRegion> find_prepared_region(const TriMesh& after, std::vector<do
                 " mm): the evaluation needs the untouched root of the same tooth in the same "
                 "frame; "
                 "check that the two meshes belong together and are registered");
+    // A preparation removes material: a changed surface standing largely outside the original is
+    // another tooth, or the same one out of register (a scan's slight over-contour stays far
+    // below).
+    if (outside_area > 0.2 * changed_area)
+        return make_error(
+            ErrorCode::InvalidInput,
+            "evaluate: " + std::to_string(std::lround(100.0 * outside_area / changed_area)) +
+                " % of the changed surface lies outside the original: a preparation only "
+                "removes material; check that the two meshes belong together and are "
+                "registered");
     const int best =
         static_cast<int>(std::max_element(comp_area.begin(), comp_area.end()) - comp_area.begin());
     r.prepared_face.assign(nf, 0);

@@ -15,8 +15,12 @@ namespace crownprep::geo {
 class TriangleBvh;
 
 struct PreparedRegion {
-    std::vector<double> distance_mm;  ///< per vertex of `after`: distance to the original surface
+    /// Per vertex of `after`: signed distance to the original surface, mm (negative inside the
+    /// original, i.e. where material was removed; positive where the surface stands outside it).
+    std::vector<double> signed_distance_mm;
+    std::vector<double> distance_mm;  ///< |signed_distance_mm|
     double tolerance_mm = 0.0;        ///< threshold used (given, or estimated from the noise)
+    double noise_sigma_mm = 0.0;      ///< noise estimated on the untouched surface (see below)
     std::vector<char> changed;        ///< per vertex: distance_mm > tolerance_mm
     std::vector<char> prepared_face;  ///< per face: in the largest connected changed region
     /// Border loops of the prepared faces (vertex indices of `after`, in order; the prepared side
@@ -29,25 +33,31 @@ struct PreparedRegion {
         Eigen::Vector3d::Zero();  ///< area centroid of the prepared faces
 };
 
-/// Estimated unchanged-surface tolerance from the distances of the prepared mesh's vertices to the
-/// original: 5 σ of the noise, σ ≈ median(d | d < 0.1 mm) / 0.6745 (a half-normal's median),
-/// clamped to [0.01, 0.1] mm. An exact copy of the root gives 0.01 mm; a scan with 10 µm noise 0.05
-/// mm.
+/// Noise level of the untouched surface from the prepared mesh's vertex distances to the original:
+/// σ ≈ median(d | d < 0.1 mm) / 0.6745 (the median of a half-normal); 0 for an exact copy.
+double estimate_noise_sigma(const std::vector<double>& distance_mm);
+
+/// The unchanged-surface tolerance: 5 σ of the noise, clamped to [0.01, 0.1] mm. An exact copy
+/// of the root gives 0.01 mm; a scan with 10 µm noise 0.05 mm.
 double estimate_unchanged_tolerance(const std::vector<double>& distance_mm);
 
-/// Distances of every vertex of `after` to the surface in `original` (closest point), on
-/// `threads` threads. #V of to_arrays(after).
-std::vector<double> distances_to_surface(const MeshArrays& after, const TriangleBvh& original,
-                                         int threads = 1);
+/// Signed distance of every point to the closed surface `original` (#P): the closest-point
+/// distance, negative when the point lies inside (the sign of the offset against the surface's
+/// vertex normals interpolated at the closest point, which is right at edges and corners too).
+/// `original_normals`: area-weighted vertex normals of `original_mesh`. On `threads` threads.
+std::vector<double> signed_distances(const std::vector<Eigen::Vector3d>& points,
+                                     const TriangleBvh& original, const MeshArrays& original_mesh,
+                                     const std::vector<Eigen::Vector3d>& original_normals,
+                                     int threads = 1);
 
-/// Classifies `after` against the original surface (distances precomputed by
-/// distances_to_surface) and finds the border of the largest connected changed region.
+/// Classifies `after` against the original surface (signed distances precomputed by
+/// signed_distances, #V of after) and finds the border of the largest connected changed region.
 /// `tolerance_mm` ≤ 0 estimates it (estimate_unchanged_tolerance).
 /// Errors: InvalidInput (sizes differ; nothing changed: after equals before; nothing unchanged or
-/// under 1 % of the area: the meshes are not the same tooth in the same frame; the changed region
-/// has no border).
+/// under 1 % of the area, or over 20 % of the changed area outside the original: the meshes are
+/// not the same tooth in the same frame; the changed region has no border).
 [[nodiscard]] Result<PreparedRegion> find_prepared_region(const TriMesh& after,
-                                                          std::vector<double> distance_mm,
+                                                          std::vector<double> signed_distance_mm,
                                                           double tolerance_mm = 0.0);
 
 }  // namespace crownprep::geo

@@ -70,9 +70,15 @@ double residual(const Line2& l, const Eigen::Vector2d& p) {
 // (smallest RMS) seeds it; then the interval grows over samples within tolerance of the line
 // (skipping gaps of a few outliers, so a noisy scan does not stop it) and the line is refitted.
 // Rounded ends (a fillet, a chamfer's edge) fall outside the tolerance and are left out.
-// `prefer_end`: seed only in the last `prefer_window` samples (the root next to the margin).
+// `prefer_window` > 0: seed only in the last that many samples (the root next to the margin).
+struct FitTolerance {
+    double min_mm = 0.003;
+    double sigma_mm = 0.0;
+    int max_gap = 15;  ///< samples
+};
+
 Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int seed_n,
-                        double tol_min, int* first = nullptr, int* last = nullptr,
+                        const FitTolerance& ft, int* first = nullptr, int* last = nullptr,
                         int prefer_window = 0) {
     Line2 none;
     if (b - a < 2) return none;
@@ -92,9 +98,12 @@ Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int
     }
     int i0 = best, i1 = best + seed_n;
     Line2 line = fit_range(q, i0, i1);
-    const double tol = std::max(tol_min, 3.0 * line.rms_mm);
-    const int max_gap = 6;  // samples (0.06 mm at the default step)
+    const int max_gap = ft.max_gap;
     for (int iter = 0; iter < 3; ++iter) {
+        // The tolerance follows the fit's own scatter, so a noisy line is not cut short to the few
+        // samples that happen to agree with its seed (which would bias it towards the seed's
+        // slope).
+        const double tol = std::max(ft.min_mm, 3.0 * std::max(ft.sigma_mm, line.rms_mm));
         int gap = 0, j = i1;
         for (int k = i1; k < b; ++k) {
             if (residual(line, q[k]) <= tol) {
@@ -186,6 +195,7 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
             label[k] = Label::Other;
     }
     const int run = samples(opt.min_run_mm);
+    const FitTolerance ft{opt.fit_tolerance_mm, opt.noise_sigma_mm, samples(opt.fit_gap_mm)};
     auto run_starts = [&](int from, Label want) {
         for (int k = from; k + run <= K; ++k) {
             bool ok = true;
@@ -207,16 +217,16 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
     bool root_ok = false;
     if (k0 >= samples(0.1)) {
         const int a = std::max(0, k0 - samples(opt.root_window_mm));
-        sec.root_line = fit_straight_part(q, a, k0, samples(0.25), opt.fit_tolerance_mm, nullptr,
-                                          nullptr, samples(opt.root_window_mm));
+        sec.root_line = fit_straight_part(q, a, k0, samples(0.25), ft, nullptr, nullptr,
+                                          samples(opt.root_window_mm));
         if (sec.root_line.direction.y() < 0.0) sec.root_line.direction = -sec.root_line.direction;
         root_ok = sec.root_line.length_mm > 0.05;
     }
     // Ledge.
     bool ledge_ok = false;
     if (k1 - k0 >= samples(opt.min_ledge_mm)) {
-        sec.ledge_line = fit_straight_part(
-            q, k0, k1, samples(std::min(0.3, 0.5 * (k1 - k0) * r.step)), opt.fit_tolerance_mm);
+        sec.ledge_line =
+            fit_straight_part(q, k0, k1, samples(std::min(0.3, 0.5 * (k1 - k0) * r.step)), ft);
         if (sec.ledge_line.direction.x() < 0.0)
             sec.ledge_line.direction = -sec.ledge_line.direction;
         ledge_ok = sec.ledge_line.length_mm >= 0.5 * opt.min_ledge_mm;
@@ -224,7 +234,7 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
     // Wall.
     int wall_first = k1, wall_last = k2;
     sec.wall_line = fit_straight_part(q, k1, k2, samples(std::min(1.0, 0.5 * (k2 - k1) * r.step)),
-                                      opt.fit_tolerance_mm, &wall_first, &wall_last);
+                                      ft, &wall_first, &wall_last);
     if (sec.wall_line.direction.y() < 0.0) sec.wall_line.direction = -sec.wall_line.direction;
 
     // Outer margin: root ∩ ledge, when they meet at a clear angle near the departure point.
@@ -258,9 +268,8 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
     if (has_occlusal) {
         const int e = std::min(K, k2 + samples(opt.occlusal_window_mm));
         if (e - k2 >= samples(0.1)) {
-            sec.occlusal_line =
-                fit_straight_part(q, k2, e, samples(std::min(0.4, 0.5 * (e - k2) * r.step)),
-                                  opt.fit_tolerance_mm, nullptr, nullptr, 0);
+            sec.occlusal_line = fit_straight_part(
+                q, k2, e, samples(std::min(0.4, 0.5 * (e - k2) * r.step)), ft, nullptr, nullptr, 0);
             if (sec.occlusal_line.direction.x() < 0.0)
                 sec.occlusal_line.direction = -sec.occlusal_line.direction;
             Eigen::Vector2d x;

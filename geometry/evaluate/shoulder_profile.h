@@ -19,10 +19,16 @@ struct ProfileOptions {
     /// between a flat shoulder (0°) and a wall of up to 30° taper.
     double horizontal_limit_rad = 1.0471975511965976;  // 60°
     double min_run_mm = 0.2;          ///< a wall or occlusal run is at least this long
-    double root_window_mm = 0.6;      ///< root samples used below the departure point
+    double root_window_mm = 1.0;      ///< root samples used below the departure point
     double occlusal_window_mm = 1.0;  ///< occlusal samples used after the wall's top
-    /// Samples within max(this, 3 × the seed fit's RMS) of a fitted line extend it.
+    /// Samples within max(this, 3 σ) of a fitted line extend it, σ the larger of the fit's RMS and
+    /// noise_sigma_mm.
     double fit_tolerance_mm = 0.003;
+    /// The surface noise level (the evaluator sets it to a fifth of the unchanged tolerance).
+    double noise_sigma_mm = 0.0;
+    /// Runs of outliers up to this long do not stop a fit from growing (noise is correlated over
+    /// about a mesh edge).
+    double fit_gap_mm = 0.15;
     double min_ledge_mm = 0.05;  ///< a shorter ledge run is not fitted (horizontal fallback)
 };
 
