@@ -1,5 +1,6 @@
 #include "geometry/evaluate/margin_outline.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -78,11 +79,32 @@ std::optional<MarginOutline::Hit> MarginOutline::at_angle(double angle, double c
     const std::size_t j = (best_i + 1) % loop_.size();
     hit.point = loop_[best_i] + best_s * (loop_[j] - loop_[best_i]);
     hit.arc_mm = arc_[best_i] + best_s * (arc_[best_i + 1] - arc_[best_i]);
+    // Tangent: the slope at the hit of a least-squares parabola through the outline within
+    // ±chord_mm (in the frame of the chord), which averages out the mesh-edge zigzag like the chord
+    // itself but is exact on a circle and follows a changing curvature (a rounded corner meeting a
+    // straight side) where the chord's mean direction lags behind it by up to several degrees.
     const double h = std::min(chord_mm, perimeter_mm() / 8.0);
-    const Eigen::Vector2d t = at_arc(hit.arc_mm + h) - at_arc(hit.arc_mm - h);
-    if (!(t.norm() > 0.0)) return std::nullopt;
+    const Eigen::Vector2d centre = at_arc(hit.arc_mm);
+    Eigen::Vector2d tx = at_arc(hit.arc_mm + h) - at_arc(hit.arc_mm - h);
+    if (!(tx.norm() > 0.0)) return std::nullopt;
+    tx.normalize();
+    const Eigen::Vector2d ty(-tx.y(), tx.x());
+    constexpr int kSamples = 41;
+    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
+    for (int i = 0; i < kSamples; ++i) {
+        const double s = -h + 2.0 * h * i / (kSamples - 1);
+        const Eigen::Vector2d d = at_arc(hit.arc_mm + s) - centre;
+        const double x = d.dot(tx), y = d.dot(ty);
+        const Eigen::Vector3d row(1.0, x, x * x);
+        AtA += row * row.transpose();
+        Atb += row * y;
+    }
+    const Eigen::Vector3d c = AtA.ldlt().solve(Atb);
+    const double slope = c.allFinite() ? c(1) : 0.0;
+    const Eigen::Vector2d t = (tx + slope * ty).normalized();
     // Counter-clockwise outline: the outward normal is the tangent turned clockwise.
-    const Eigen::Vector2d n = orientation_ * Eigen::Vector2d(t.y(), -t.x()).normalized();
+    const Eigen::Vector2d n = orientation_ * Eigen::Vector2d(t.y(), -t.x());
     hit.outward = (n.x() * e1_ + n.y() * e2_).normalized();
     return hit;
 }

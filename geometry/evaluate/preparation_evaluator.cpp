@@ -20,6 +20,7 @@
 #include "geometry/evaluate/margin_outline.h"
 #include "geometry/evaluate/mesh_slicer.h"
 #include "geometry/evaluate/prepared_region.h"
+#include "geometry/evaluate/surface_distance.h"
 #include "geometry/registration/vertex_normals.h"
 #include "geometry/spatial/bvh.h"
 
@@ -91,7 +92,21 @@ struct SectionContext {
     const Axis& axis;
     const MarginOutline& outline;
     const EvaluateOptions& options;
+    const std::vector<std::uint32_t>* after_faces = nullptr;  ///< the crown band (see crown_band)
+    const std::vector<std::uint32_t>* original_faces = nullptr;
 };
+
+// Faces reaching above `min_height` along the axis (centroid height + bounding radius).
+std::vector<std::uint32_t> crown_band(const MeshArrays& m, const Axis& axis, double min_height) {
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t f = 0; f < m.triangles.size(); ++f) {
+        double top = -std::numeric_limits<double>::infinity();
+        for (auto v : m.triangles[f])
+            top = std::max(top, (m.positions[v] - axis.origin).dot(axis.direction));
+        if (top >= min_height) out.push_back(f);
+    }
+    return out;
+}
 
 // Index of the polyline point nearest to p (over all polylines), by segment distance.
 bool nearest_on(const std::vector<SlicePolyline>& polys, const Eigen::Vector3d& p,
@@ -272,7 +287,11 @@ ShoulderSection compute_section(const SectionContext& cx, double angle) {
     sec.u_axis = -hit->outward;
     const Eigen::Vector3d normal = cx.axis.direction.cross(hit->outward).normalized();
     const double offset = normal.dot(hit->point);
-    const auto polys = cx.after.slice(normal, offset);
+    // Only the faces near the crown (above the margin's lowest point less the root window) and
+    // not beyond the axis matter: the profile runs from below the margin to the axis.
+    const double u_limit =
+        sec.u_axis.dot(sec.origin) + (cx.axis.origin - sec.origin).dot(sec.u_axis) + 0.5;
+    const auto polys = cx.after.slice(normal, offset, cx.after_faces, sec.u_axis, u_limit);
     std::size_t which = 0;
     int near = 0;
     if (!nearest_on(polys, sec.origin, which, near)) {
@@ -284,7 +303,8 @@ ShoulderSection compute_section(const SectionContext& cx, double angle) {
         if (sec.note.empty()) sec.note = "no profile through the margin";
         return sec;
     }
-    extract_original(cx, cx.original.slice(normal, offset), sec);
+    extract_original(cx, cx.original.slice(normal, offset, cx.original_faces, sec.u_axis, u_limit),
+                     sec);
     ProfileOptions po = cx.options.profile;
     po.noise_sigma_mm = std::max(po.noise_sigma_mm, cx.noise_sigma);
     measure_shoulder_profile(sec, dist, cx.tolerance, po);
@@ -371,11 +391,97 @@ std::optional<RayHit> front_hit(const TriangleBvh& bvh, const MeshArrays& mesh,
     return std::nullopt;
 }
 
+// The first hits of rays parallel to the axis coming from the occlusal side, for many rays: the
+// faces facing occlusally (the only ones such a ray can meet first on a closed mesh) binned in a
+// grid over the plane ⊥ axis; a ray's hit is the highest face over its point. O(F) to build, far
+// cheaper than a BVH over the whole prepared mesh, which the evaluation would build anew for every
+// preparation.
+class HeightField {
+  public:
+    HeightField(const MeshArrays& m, const Axis& axis, const Eigen::Vector3d& e1,
+                const Eigen::Vector3d& e2, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                double cell)
+        : m_(m), o_(axis.origin), e1_(e1), e2_(e2), a_(axis.direction), lo_(lo), cell_(cell) {
+        nx_ = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)) + 1);
+        ny_ = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)) + 1);
+        std::vector<std::array<int, 4>> boxes;  // cell range per kept face
+        std::vector<std::uint32_t> kept;
+        offset_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+        for (std::uint32_t f = 0; f < m.triangles.size(); ++f) {
+            const auto& t = m.triangles[f];
+            const Eigen::Vector3d n = (m.positions[t[1]] - m.positions[t[0]])
+                                          .cross(m.positions[t[2]] - m.positions[t[0]]);
+            if (!(n.dot(a_) > 0.0)) continue;
+            Eigen::Vector2d bl = uv(m.positions[t[0]]), bh = bl;
+            for (int c = 1; c < 3; ++c) {
+                bl = bl.cwiseMin(uv(m.positions[t[c]]));
+                bh = bh.cwiseMax(uv(m.positions[t[c]]));
+            }
+            const int x0 = std::max(0, static_cast<int>(std::floor((bl.x() - lo_.x()) / cell_)));
+            const int y0 = std::max(0, static_cast<int>(std::floor((bl.y() - lo_.y()) / cell_)));
+            const int x1 =
+                std::min(nx_ - 1, static_cast<int>(std::floor((bh.x() - lo_.x()) / cell_)));
+            const int y1 =
+                std::min(ny_ - 1, static_cast<int>(std::floor((bh.y() - lo_.y()) / cell_)));
+            if (x0 > x1 || y0 > y1) continue;
+            kept.push_back(f);
+            boxes.push_back({x0, y0, x1, y1});
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) ++offset_[static_cast<std::size_t>(y) * nx_ + x + 1];
+        }
+        for (std::size_t i = 1; i < offset_.size(); ++i) offset_[i] += offset_[i - 1];
+        faces_.resize(offset_.back());
+        std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
+        for (std::size_t k = 0; k < kept.size(); ++k)
+            for (int y = boxes[k][1]; y <= boxes[k][3]; ++y)
+                for (int x = boxes[k][0]; x <= boxes[k][2]; ++x)
+                    faces_[fill[static_cast<std::size_t>(y) * nx_ + x]++] = kept[k];
+    }
+
+    /// The highest occlusally facing surface point over `xy`, or nullopt.
+    std::optional<Eigen::Vector3d> top(const Eigen::Vector2d& xy) const {
+        const int x = static_cast<int>(std::floor((xy.x() - lo_.x()) / cell_));
+        const int y = static_cast<int>(std::floor((xy.y() - lo_.y()) / cell_));
+        if (x < 0 || y < 0 || x >= nx_ || y >= ny_) return std::nullopt;
+        const std::size_t c = static_cast<std::size_t>(y) * nx_ + x;
+        double best = -std::numeric_limits<double>::infinity();
+        for (std::uint32_t k = offset_[c]; k < offset_[c + 1]; ++k) {
+            const auto& t = m_.triangles[faces_[k]];
+            const Eigen::Vector2d p0 = uv(m_.positions[t[0]]), p1 = uv(m_.positions[t[1]]),
+                                  p2 = uv(m_.positions[t[2]]);
+            const double det = (p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x();
+            if (!(std::abs(det) > 0.0)) continue;
+            const Eigen::Vector2d d = xy - p0;
+            const double b1 = (d.x() * (p2 - p0).y() - d.y() * (p2 - p0).x()) / det;
+            const double b2 = ((p1 - p0).x() * d.y() - (p1 - p0).y() * d.x()) / det;
+            constexpr double kEdge =
+                -1e-12;  // inclusive, so a ray through an edge or a vertex is never lost
+            if (b1 < kEdge || b2 < kEdge || 1.0 - b1 - b2 < kEdge) continue;
+            const double h = (1.0 - b1 - b2) * height(m_.positions[t[0]]) +
+                             b1 * height(m_.positions[t[1]]) + b2 * height(m_.positions[t[2]]);
+            best = std::max(best, h);
+        }
+        if (!std::isfinite(best)) return std::nullopt;
+        return o_ + xy.x() * e1_ + xy.y() * e2_ + best * a_;
+    }
+
+  private:
+    Eigen::Vector2d uv(const Eigen::Vector3d& p) const {
+        return {(p - o_).dot(e1_), (p - o_).dot(e2_)};
+    }
+    double height(const Eigen::Vector3d& p) const { return (p - o_).dot(a_); }
+
+    const MeshArrays& m_;
+    Eigen::Vector3d o_, e1_, e2_, a_;
+    Eigen::Vector2d lo_;
+    double cell_;
+    int nx_ = 1, ny_ = 1;
+    std::vector<std::uint32_t> offset_, faces_;
+};
+
 std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOutline& outline,
-                                            const TriangleBvh& original, const TriangleBvh& after,
-                                            const MeshArrays& original_mesh,
-                                            const MeshArrays& after_mesh,
-                                            const EvaluateOptions& opt) {
+                                            const SurfaceDistance& original,
+                                            const MeshArrays& after, const EvaluateOptions& opt) {
     std::vector<Eigen::Vector2d> poly;
     for (const auto& p : ev.occlusal_boundary) poly.push_back(outline.project(p));
     std::vector<OcclusalSample> out;
@@ -387,23 +493,26 @@ std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOu
     }
     const Eigen::Vector3d& a = ev.axis.direction;
     double top = -std::numeric_limits<double>::infinity();
-    for (const auto& v : original_mesh.positions) top = std::max(top, (v - ev.axis.origin).dot(a));
+    for (const auto& v : original.mesh().positions)
+        top = std::max(top, (v - ev.axis.origin).dot(a));
     top += 1.0;
     const double h = opt.occlusal_spacing_mm;
+    const HeightField prepared(after, ev.axis, outline.e1(), outline.e2(), lo, hi,
+                               std::max(h, 0.1));
     for (long iy = static_cast<long>(std::ceil(lo.y() / h)); iy * h <= hi.y(); ++iy)
         for (long ix = static_cast<long>(std::ceil(lo.x() / h)); ix * h <= hi.x(); ++ix) {
             const Eigen::Vector2d xy(ix * h, iy * h);
             if (!inside_polygon(poly, xy, opt.occlusal_inset_mm)) continue;
             const Eigen::Vector3d o =
                 ev.axis.origin + xy.x() * outline.e1() + xy.y() * outline.e2() + top * a;
-            const auto hb = front_hit(original, original_mesh, o, -a);
-            const auto ha = front_hit(after, after_mesh, o, -a);
+            const auto hb = front_hit(original.bvh(), original.mesh(), o, -a);
+            const auto ha = prepared.top(xy);
             if (!hb || !ha) continue;
             OcclusalSample s;
             s.original = hb->point;
-            s.prepared = ha->point;
-            s.depth_mm = ha->t - hb->t;
-            const auto c = original.closest_point(ha->point);
+            s.prepared = *ha;
+            s.depth_mm = (s.original - s.prepared).dot(a);
+            const auto c = original.bvh().closest_point(s.prepared);
             s.thickness_mm = c ? c->distance : 0.0;
             out.push_back(s);
         }
@@ -414,8 +523,7 @@ std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOu
 // [SECTION] maps, pulp, continuity
 // ---------------------------------------------------------------------------------------------
 
-void compute_maps(Evaluation& ev, const PreparedRegion& region, const MeshArrays& after,
-                  const TriangleBvh& after_bvh) {
+void compute_maps(Evaluation& ev, const PreparedRegion& region, const MeshArrays& after) {
     EvaluationMaps& m = ev.maps;
     const std::size_t nv = after.positions.size();
     m.reduction_thickness_mm.resize(nv);
@@ -427,6 +535,20 @@ void compute_maps(Evaluation& ev, const PreparedRegion& region, const MeshArrays
     std::vector<double> changed_thickness;
     const Eigen::Vector3d& a = ev.axis.direction;
     const auto normals = area_weighted_vertex_normals(after.positions, after.triangles);
+    // Occluders: a ray along +axis from outside first meets a face that faces away from the axis
+    // (n·a < 0), so only the prepared faces facing down can hide a point; a preparation without
+    // them has no undercut and casts no ray.
+    MeshArrays occluders;
+    occluders.positions = after.positions;
+    for (const auto& t : after.triangles) {
+        if (!(region.changed[t[0]] || region.changed[t[1]] || region.changed[t[2]])) continue;
+        const Eigen::Vector3d n = (after.positions[t[1]] - after.positions[t[0]])
+                                      .cross(after.positions[t[2]] - after.positions[t[0]]);
+        if (n.dot(a) < 0.0) occluders.triangles.push_back(t);
+    }
+    const std::optional<TriangleBvh> occluder_bvh =
+        occluders.triangles.empty() ? std::nullopt
+                                    : std::optional<TriangleBvh>(TriangleBvh(occluders));
     constexpr double kLift = 1e-3;  // mm off the surface, so a ray does not hit its own face
     constexpr double kMaxBlockOut = 2.0;
     constexpr double kStep = 0.05;
@@ -436,8 +558,9 @@ void compute_maps(Evaluation& ev, const PreparedRegion& region, const MeshArrays
         const Eigen::Vector3d& p = after.positions[v];
         const Eigen::Vector3d& n = normals[v];
         m.draft_rad[v] = std::asin(std::clamp(n.dot(a), -1.0, 1.0));
+        if (!occluder_bvh) continue;
         auto blocked = [&](const Eigen::Vector3d& from) {
-            return after_bvh.intersect(from + kLift * n + kLift * a, a).has_value();
+            return occluder_bvh->intersect(from + kLift * n + kLift * a, a).has_value();
         };
         if (!blocked(p)) continue;
         Eigen::Vector3d hdir = n - n.dot(a) * a;
@@ -540,9 +663,8 @@ MarginContinuity continuity_of(const Evaluation& ev, const PreparedRegion& regio
 // ---------------------------------------------------------------------------------------------
 
 struct PreparationEvaluator::Data {
-    MeshSlicer original;  ///< owns the original's arrays
-    TriangleBvh original_bvh;
-    std::vector<Eigen::Vector3d> original_normals;
+    MeshSlicer original;                        ///< the original's sections
+    std::unique_ptr<SurfaceDistance> distance;  ///< distances and rays to the original
     double original_volume = 0.0;
     std::optional<MeshArrays> pulp;
     std::optional<TriangleBvh> pulp_bvh;
@@ -557,10 +679,8 @@ Result<PreparationEvaluator> PreparationEvaluator::create(const TriMesh& origina
                                                           const TriMesh* pulp) {
     if (auto ok = check_closed_mesh(original, "original"); !ok) return ok.error();
     PreparationEvaluator e;
-    e.d_->original = MeshSlicer(to_arrays(original));
-    e.d_->original_bvh = TriangleBvh(e.d_->original.mesh());
-    e.d_->original_normals = area_weighted_vertex_normals(e.d_->original.mesh().positions,
-                                                          e.d_->original.mesh().triangles);
+    e.d_->original = MeshSlicer(original);
+    e.d_->distance = std::make_unique<SurfaceDistance>(e.d_->original.mesh());
     e.d_->original_volume = signed_volume(e.d_->original.mesh());
     if (!(e.d_->original_volume > 0.0))
         return make_error(
@@ -601,15 +721,13 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     Evaluation ev;
     std::atomic<bool> cancelled{false};
     auto cancel_error = [] { return make_error(ErrorCode::Cancelled, "evaluate: cancelled"); };
-    const MeshSlicer after_slicer(to_arrays(after));
+    const MeshSlicer after_slicer(after);
     const MeshArrays& A = after_slicer.mesh();
 
     // 1. Untouched root and outer margin.
     progress.report(0.0, "distances to the original");
     auto region =
-        find_prepared_region(after,
-                             signed_distances(A.positions, d_->original_bvh, d_->original.mesh(),
-                                              d_->original_normals, opt.threads),
+        find_prepared_region(after, d_->distance->signed_distances(A.positions, opt.threads),
                              opt.unchanged_tolerance_mm);
     if (!region) return region.error();
     if (progress.cancelled()) return cancel_error();
@@ -661,6 +779,11 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     auto run_sections = [&](const Axis& ax, Eigen::Vector3d& e1) {
         e1 = reference_direction(ax.direction, opt.reference_direction);
         const MarginOutline outline(ev.outer_margin, ax, e1);
+        double lowest = std::numeric_limits<double>::infinity();
+        for (const auto& p : ev.outer_margin)
+            lowest = std::min(lowest, (p - ax.origin).dot(ax.direction));
+        const auto after_band = crown_band(after_slicer.mesh(), ax, lowest - 2.5);
+        const auto original_band = crown_band(d_->original.mesh(), ax, lowest - 2.5);
         const SectionContext cx{after_slicer,
                                 d_->original,
                                 region->distance_mm,
@@ -668,7 +791,9 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
                                 region->noise_sigma_mm,
                                 ax,
                                 outline,
-                                opt};
+                                opt,
+                                &after_band,
+                                &original_band};
         return compute_sections(cx, count, step, progress, cancelled);
     };
     Eigen::Vector3d e1;
@@ -764,10 +889,8 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     // 4. Occlusal reduction.
     progress.report(0.6, "occlusal depth");
     if (progress.cancelled()) return cancel_error();
-    const TriangleBvh after_bvh(A);
     const MarginOutline outline(ev.outer_margin, ev.axis, e1);
-    ev.occlusal_samples =
-        sample_occlusal(ev, outline, d_->original_bvh, after_bvh, d_->original.mesh(), A, opt);
+    ev.occlusal_samples = sample_occlusal(ev, outline, *d_->distance, A, opt);
     if (ev.occlusal_samples.empty())
         return make_error(
             ErrorCode::NotFound,
@@ -780,7 +903,7 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     // 5. Beyond the paper.
     progress.report(0.75, "maps");
     if (progress.cancelled()) return cancel_error();
-    if (opt.compute_maps) compute_maps(ev, *region, A, after_bvh);
+    if (opt.compute_maps) compute_maps(ev, *region, A);
     if (d_->pulp) ev.pulp = pulp_distance(A, region->changed, *d_->pulp_bvh, *d_->pulp);
     ev.continuity = continuity_of(ev, *region, step);
     if (ev.continuity.outer_loops > 1)

@@ -1,11 +1,10 @@
 #include "geometry/evaluate/prepared_region.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <thread>
-
-#include "geometry/spatial/bvh.h"
 
 namespace crownprep::geo {
 
@@ -21,39 +20,6 @@ double estimate_noise_sigma(const std::vector<double>& d) {
 
 double estimate_unchanged_tolerance(const std::vector<double>& d) {
     return std::clamp(5.0 * estimate_noise_sigma(d), 0.01, 0.1);
-}
-
-std::vector<double> signed_distances(const std::vector<Eigen::Vector3d>& points,
-                                     const TriangleBvh& original, const MeshArrays& mesh,
-                                     const std::vector<Eigen::Vector3d>& normals, int threads) {
-    std::vector<double> d(points.size(), 0.0);
-    auto work = [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-            const auto c = original.closest_point(points[i]);
-            if (!c) {
-                d[i] = std::numeric_limits<double>::infinity();
-                continue;
-            }
-            const auto& t = mesh.triangles[c->triangle];
-            const Eigen::Vector3d n = c->barycentric[0] * normals[t[0]] +
-                                      c->barycentric[1] * normals[t[1]] +
-                                      c->barycentric[2] * normals[t[2]];
-            d[i] = (points[i] - c->point).dot(n) < 0.0 ? -c->distance : c->distance;
-        }
-    };
-    threads = std::max(1, threads);
-    if (threads == 1 || d.size() < 2000) {
-        work(0, d.size());
-        return d;
-    }
-    std::vector<std::thread> pool;
-    const std::size_t chunk = (d.size() + threads - 1) / threads;
-    for (int t = 0; t < threads; ++t) {
-        const std::size_t b = std::min(d.size(), t * chunk), e = std::min(d.size(), b + chunk);
-        pool.emplace_back(work, b, e);
-    }
-    for (auto& th : pool) th.join();
-    return d;
 }
 
 Result<PreparedRegion> find_prepared_region(const TriMesh& after, std::vector<double> signed_mm,

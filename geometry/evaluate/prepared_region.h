@@ -12,8 +12,6 @@
 
 namespace crownprep::geo {
 
-class TriangleBvh;
-
 struct PreparedRegion {
     /// Per vertex of `after`: signed distance to the original surface, mm (negative inside the
     /// original, i.e. where material was removed; positive where the surface stands outside it).
@@ -41,17 +39,8 @@ double estimate_noise_sigma(const std::vector<double>& distance_mm);
 /// of the root gives 0.01 mm; a scan with 10 µm noise 0.05 mm.
 double estimate_unchanged_tolerance(const std::vector<double>& distance_mm);
 
-/// Signed distance of every point to the closed surface `original` (#P): the closest-point
-/// distance, negative when the point lies inside (the sign of the offset against the surface's
-/// vertex normals interpolated at the closest point, which is right at edges and corners too).
-/// `original_normals`: area-weighted vertex normals of `original_mesh`. On `threads` threads.
-std::vector<double> signed_distances(const std::vector<Eigen::Vector3d>& points,
-                                     const TriangleBvh& original, const MeshArrays& original_mesh,
-                                     const std::vector<Eigen::Vector3d>& original_normals,
-                                     int threads = 1);
-
 /// Classifies `after` against the original surface (signed distances precomputed by
-/// signed_distances, #V of after) and finds the border of the largest connected changed region.
+/// SurfaceDistance, #V of after) and finds the border of the largest connected changed region.
 /// `tolerance_mm` ≤ 0 estimates it (estimate_unchanged_tolerance).
 /// Errors: InvalidInput (sizes differ; nothing changed: after equals before; nothing unchanged or
 /// under 1 % of the area, or over 20 % of the changed area outside the original: the meshes are

@@ -1,0 +1,82 @@
+// Preparation evaluation (stage 10) on a ~100k-triangle analytic preparation: the full evaluation
+// (distances, margin, axis iteration, 72 sections, occlusal rays, maps) on 1 and 2 threads, without
+// the maps, with a given axis, and the one-off precompute of the original. Target (DESIGN.md):
+// redesign + evaluation of a 100k-triangle tooth within a frame or two on 2 cores.
+
+#include <benchmark/benchmark.h>
+
+#include "geometry/evaluate/analytic_prep_fixture.h"
+#include "geometry/evaluate/preparation_evaluator.h"
+
+namespace {
+
+using namespace crownprep;
+
+const fixtures::AnalyticPrep& fixture() {
+    static const fixtures::AnalyticPrep f = [] {
+        fixtures::AnalyticPrepParams p;
+        p.columns = 400;
+        p.row_spacing_mm = 0.08;
+        p.frame = fixtures::y_up_tilted_frame();
+        return fixtures::make_analytic_prep(p);
+    }();
+    return f;
+}
+
+void run(benchmark::State& state, geo::EvaluateOptions o) {
+    const auto& f = fixture();
+    auto ev = geo::PreparationEvaluator::create(f.original);
+    if (!ev) {
+        state.SkipWithError(ev.error().message.c_str());
+        return;
+    }
+    int passes = 0;
+    for (auto _ : state) {
+        auto e = ev->evaluate(f.prepared, o);
+        if (!e) {
+            state.SkipWithError(e.error().message.c_str());
+            return;
+        }
+        passes = e->axis_iterations;
+        benchmark::DoNotOptimize(e->shoulder_width.summary.mean);
+    }
+    state.counters["triangles"] = static_cast<double>(f.prepared.n_faces());
+    state.counters["axis_passes"] = passes;
+}
+
+void BM_Evaluate(benchmark::State& state) {
+    geo::EvaluateOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    run(state, o);
+}
+BENCHMARK(BM_Evaluate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EvaluateNoMaps(benchmark::State& state) {
+    geo::EvaluateOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    o.compute_maps = false;
+    run(state, o);
+}
+BENCHMARK(BM_EvaluateNoMaps)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EvaluateGivenAxis(benchmark::State& state) {
+    geo::EvaluateOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    o.axis = fixture().axis;
+    run(state, o);
+}
+BENCHMARK(BM_EvaluateGivenAxis)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EvaluatorCreate(benchmark::State& state) {
+    const auto& f = fixture();
+    for (auto _ : state) {
+        auto ev = geo::PreparationEvaluator::create(f.original);
+        benchmark::DoNotOptimize(ev.has_value());
+    }
+    state.counters["triangles"] = static_cast<double>(f.original.n_faces());
+}
+BENCHMARK(BM_EvaluatorCreate)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
