@@ -56,6 +56,9 @@ struct ShoulderSection {
     Eigen::Vector2d outer_margin = Eigen::Vector2d::Zero();       ///< root line ∩ ledge line
     Eigen::Vector2d inner_turning = Eigen::Vector2d::Zero();      ///< ledge line ∩ wall line
     Eigen::Vector2d occlusal_boundary = Eigen::Vector2d::Zero();  ///< wall line ∩ occlusal line
+    /// Where the occlusal surface proper begins (after a rounded axio-occlusal line angle; at the
+    /// boundary for a sharp one): the occlusal samples stay inside these points.
+    Eigen::Vector2d occlusal_start = Eigen::Vector2d::Zero();
 
     double shoulder_width_mm =
         0.0;  ///< inner_turning.u − outer_margin.u (perpendicular to the axis)

@@ -479,11 +479,13 @@ class HeightField {
     std::vector<std::uint32_t> offset_, faces_;
 };
 
-std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev, const MarginOutline& outline,
+std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev,
+                                            const std::vector<Eigen::Vector3d>& region,
+                                            const MarginOutline& outline,
                                             const SurfaceDistance& original,
                                             const MeshArrays& after, const EvaluateOptions& opt) {
     std::vector<Eigen::Vector2d> poly;
-    for (const auto& p : ev.occlusal_boundary) poly.push_back(outline.project(p));
+    for (const auto& p : region) poly.push_back(outline.project(p));
     std::vector<OcclusalSample> out;
     if (poly.size() < 6) return out;
     Eigen::Vector2d lo = poly[0], hi = poly[0];
@@ -776,7 +778,8 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
 
     // 3. Sections (iterating the axis on the inner margin when it is not given).
     progress.report(0.2, "sections");
-    auto run_sections = [&](const Axis& ax, Eigen::Vector3d& e1) {
+    // `stride` > 1: every stride-th section only (the axis iteration's coarse passes).
+    auto run_sections = [&](const Axis& ax, Eigen::Vector3d& e1, int stride) {
         e1 = reference_direction(ax.direction, opt.reference_direction);
         const MarginOutline outline(ev.outer_margin, ax, e1);
         double lowest = std::numeric_limits<double>::infinity();
@@ -794,27 +797,39 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
                                 opt,
                                 &after_band,
                                 &original_band};
-        return compute_sections(cx, count, step, progress, cancelled);
+        return compute_sections(cx, count / stride, step * stride, progress, cancelled);
+    };
+    // The next axis from the inner turning points, and how far it turns and moves from `ax`.
+    auto next_axis = [&](const std::vector<ShoulderSection>& secs, const Axis& ax, double& turn,
+                         double& moved) -> std::optional<Axis> {
+        std::vector<Eigen::Vector3d> inner;
+        for (const auto& s : secs)
+            if (s.valid) inner.push_back(s.to_world(s.inner_turning));
+        if (inner.size() < std::max<std::size_t>(8, secs.size() / 2)) return std::nullopt;
+        auto next = axis_from_shoulder_margin(inner, hint);
+        if (!next) return std::nullopt;
+        turn = angle_between(next->direction, ax.direction);
+        const Eigen::Vector3d shift = next->origin - ax.origin;
+        moved = (shift - shift.dot(ax.direction) * ax.direction).norm();
+        return *next;
     };
     Eigen::Vector3d e1;
-    std::vector<ShoulderSection> sections = run_sections(axis, e1);
-    ev.axis_iterations = 1;
+    std::vector<ShoulderSection> sections;
+    ev.axis_iterations = 0;
     if (ev.axis_source == AxisSource::InnerMargin) {
+        // Settle the axis on every other section (the inner margin's vector area hardly changes
+        // with the sampling), then measure once on all of them.
+        const int stride = count >= 48 ? 2 : 1;
         while (!cancelled && ev.axis_iterations < opt.max_axis_iterations) {
-            std::vector<Eigen::Vector3d> inner;
-            for (const auto& s : sections)
-                if (s.valid) inner.push_back(s.to_world(s.inner_turning));
-            if (static_cast<int>(inner.size()) < std::max(8, count / 2)) break;
-            auto next = axis_from_shoulder_margin(inner, hint);
-            if (!next) break;
-            const double turn = angle_between(next->direction, axis.direction);
-            const Eigen::Vector3d shift = next->origin - axis.origin;
-            const double moved = (shift - shift.dot(axis.direction) * axis.direction).norm();
-            ev.axis_change_rad = turn;
-            if (turn < opt.axis_tolerance_rad && moved < 1e-3) break;
-            axis = *next;
-            sections = run_sections(axis, e1);
+            sections = run_sections(axis, e1, stride);
             ++ev.axis_iterations;
+            double turn = 0.0, moved = 0.0;
+            auto next = next_axis(sections, axis, turn, moved);
+            if (!next) break;
+            ev.axis_change_rad = turn;
+            if (turn < opt.axis_tolerance_rad && moved < 0.01)
+                break;  // 10 µm: no measurable effect
+            axis = *next;
         }
         if (ev.axis_iterations >= opt.max_axis_iterations &&
             ev.axis_change_rad >= opt.axis_tolerance_rad)
@@ -822,16 +837,22 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
                            " section passes (last change " +
                            std::to_string(ev.axis_change_rad * 180.0 / kPi) + "°)");
     }
+    if (!cancelled && (sections.size() != static_cast<std::size_t>(count))) {
+        sections = run_sections(axis, e1, 1);
+        ++ev.axis_iterations;
+    }
     if (cancelled) return cancel_error();
     ev.axis = axis;
     ev.reference_direction = e1;
     ev.sections = std::move(sections);
     int valid = 0;
+    std::vector<Eigen::Vector3d> occlusal_region;  // where the occlusal surface proper begins
     for (const auto& s : ev.sections) {
         if (!s.valid) continue;
         ++valid;
         ev.inner_margin.push_back(s.to_world(s.inner_turning));
         ev.occlusal_boundary.push_back(s.to_world(s.occlusal_boundary));
+        occlusal_region.push_back(s.to_world(s.occlusal_start));
     }
     if (valid < std::max(6, count / 3)) {
         std::string why;
@@ -890,7 +911,7 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     progress.report(0.6, "occlusal depth");
     if (progress.cancelled()) return cancel_error();
     const MarginOutline outline(ev.outer_margin, ev.axis, e1);
-    ev.occlusal_samples = sample_occlusal(ev, outline, *d_->distance, A, opt);
+    ev.occlusal_samples = sample_occlusal(ev, occlusal_region, outline, *d_->distance, A, opt);
     if (ev.occlusal_samples.empty())
         return make_error(
             ErrorCode::NotFound,

@@ -70,11 +70,13 @@ double residual(const Line2& l, const Eigen::Vector2d& p) {
 // (smallest RMS) seeds it; then the interval grows over samples within tolerance of the line
 // (skipping gaps of a few outliers, so a noisy scan does not stop it) and the line is refitted.
 // Rounded ends (a fillet, a chamfer's edge) fall outside the tolerance and are left out.
-// `prefer_window` > 0: seed only in the last that many samples (the root next to the margin).
+// `prefer_window` > 0: seed only in the last that many samples (the root next to the margin);
+// < 0: only in the first −prefer_window samples (the occlusal surface next to the wall).
 struct FitTolerance {
     double min_mm = 0.003;
-    double sigma_mm = 0.0;
-    int max_gap = 15;  ///< samples
+    double sigma_mm = 0.0;  ///< surface noise
+    int max_gap = 15;       ///< samples
+    double tolerance() const { return std::max(min_mm, 3.0 * sigma_mm); }
 };
 
 Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int seed_n,
@@ -83,13 +85,17 @@ Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int
     Line2 none;
     if (b - a < 2) return none;
     seed_n = std::clamp(seed_n, 2, b - a);
-    int lo = a;
+    int lo = a, hi = b;  // the seed window lies in [lo, hi)
     if (prefer_window > 0) lo = std::max(a, b - prefer_window);
-    if (b - lo < seed_n) lo = b - seed_n;
+    if (prefer_window < 0) hi = std::min(b, a - prefer_window);
+    if (hi - lo < seed_n) {
+        lo = std::max(a, std::min(lo, hi - seed_n));
+        hi = std::min(b, lo + seed_n);
+    }
     int best = lo;
     double best_rms = std::numeric_limits<double>::infinity();
     const int stride = std::max(1, seed_n / 4);
-    for (int s = lo; s + seed_n <= b; s += stride) {
+    for (int s = lo; s + seed_n <= hi; s += stride) {
         const Line2 l = fit_range(q, s, s + seed_n);
         if (l.rms_mm < best_rms) {
             best_rms = l.rms_mm;
@@ -99,11 +105,10 @@ Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int
     int i0 = best, i1 = best + seed_n;
     Line2 line = fit_range(q, i0, i1);
     const int max_gap = ft.max_gap;
+    // The tolerance comes from the surface noise, not from the fit: on an arc the fit's RMS grows
+    // with its length (and a curved seed's is large already) and would let it swallow the curve.
+    const double tol = ft.tolerance();
     for (int iter = 0; iter < 3; ++iter) {
-        // The tolerance follows the fit's own scatter, so a noisy line is not cut short to the few
-        // samples that happen to agree with its seed (which would bias it towards the seed's
-        // slope).
-        const double tol = std::max(ft.min_mm, 3.0 * std::max(ft.sigma_mm, line.rms_mm));
         int gap = 0, j = i1;
         for (int k = i1; k < b; ++k) {
             if (residual(line, q[k]) <= tol) {
@@ -229,7 +234,13 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
             fit_straight_part(q, k0, k1, samples(std::min(0.3, 0.5 * (k1 - k0) * r.step)), ft);
         if (sec.ledge_line.direction.x() < 0.0)
             sec.ledge_line.direction = -sec.ledge_line.direction;
-        ledge_ok = sec.ledge_line.length_mm >= 0.5 * opt.min_ledge_mm;
+        // A flat ledge: its straight part spans half the run or 0.3 mm. A chamfer or a rounded
+        // shoulder is an arc, whose "flattest part" is only a tangent somewhere on it; the design
+        // refers to the horizontal plane through the margin there (handled below).
+        const double run_mm = (k1 - k0) * r.step;
+        ledge_ok =
+            sec.ledge_line.length_mm >= std::max(opt.min_ledge_mm, std::min(0.3, 0.5 * run_mm)) &&
+            sec.ledge_line.rms_mm <= 0.5 * ft.tolerance();
     }
     // Wall.
     int wall_first = k1, wall_last = k2;
@@ -237,25 +248,45 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
                                       ft, &wall_first, &wall_last);
     if (sec.wall_line.direction.y() < 0.0) sec.wall_line.direction = -sec.wall_line.direction;
 
-    // Outer margin: root ∩ ledge, when they meet at a clear angle near the departure point.
+    // Outer margin: where the ledge line, extended outward, meets the original surface: the margin
+    // is where the preparation leaves the original tooth (exact for a ledge built from a point on
+    // the surface; the virtual sharp outer corner for a rounded or worn edge). Without the original
+    // profile, or when the ledge misses it, the root line's intersection, else the departure point.
     const Eigen::Vector2d departure = q[k0];
     std::string notes;
     sec.outer_margin = departure;
-    if (root_ok) {
-        const Line2 along =
-            ledge_ok ? sec.ledge_line : Line2{departure, Eigen::Vector2d::UnitX(), 0.0, 0.0};
+    const Line2 along =
+        ledge_ok ? sec.ledge_line : Line2{departure, Eigen::Vector2d::UnitX(), 0.0, 0.0};
+    bool outer_ok = false;
+    {
+        double best = opt.max_margin_offset_mm;
+        const auto& op = sec.original_profile;
+        const Eigen::Vector2d n(-along.direction.y(), along.direction.x());
+        for (std::size_t i = 0; i + 1 < op.size(); ++i) {
+            const double da = (op[i] - along.point).dot(n), db = (op[i + 1] - along.point).dot(n);
+            if ((da > 0.0) == (db > 0.0) || da == db) continue;
+            const Eigen::Vector2d x = op[i] + (da / (da - db)) * (op[i + 1] - op[i]);
+            const double dist = (x - departure).norm();
+            if (dist < best) {
+                best = dist;
+                sec.outer_margin = x;
+                outer_ok = true;
+            }
+        }
+    }
+    if (!outer_ok && root_ok) {
         Eigen::Vector2d x;
         if (intersect_lines(sec.root_line, along, 25.0 * std::numbers::pi / 180.0, x) &&
-            (x - departure).norm() < 0.5)
+            (x - departure).norm() < opt.max_margin_offset_mm) {
             sec.outer_margin = x;
-        else
-            notes += "outer margin at the departure point; ";
-    } else {
-        notes += "no root below the margin: outer margin at the departure point; ";
+            outer_ok = true;
+        }
     }
+    if (!outer_ok) notes += "outer margin at the departure point; ";
     if (!ledge_ok) {
         sec.ledge_line = Line2{sec.outer_margin, Eigen::Vector2d::UnitX(), 0.0, 0.0};
-        notes += "no flat ledge: horizontal line through the margin; ";
+        notes +=
+            "no flat ledge (chamfer or rounded shoulder): the plane through the margin ⊥ axis; ";
     }
     if (!intersect_lines(sec.ledge_line, sec.wall_line, 20.0 * std::numbers::pi / 180.0,
                          sec.inner_turning)) {
@@ -263,28 +294,34 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
         return;
     }
 
-    // Occlusal boundary: wall ∩ the occlusal surface next to the wall's top.
+    // Occlusal boundary: where the wall meets the occlusal surface. The occlusal line is fitted to
+    // the surface right next to the wall's top (cusp slopes further in would tilt it), and its
+    // intersection with the wall is used only near the wall's end (within the rounded transition,
+    // if any); otherwise the end of the wall's straight part is the feature point.
+    const Eigen::Vector2d wall_end = q[std::max(k1, wall_last - 1)];
     bool occl_ok = false;
     if (has_occlusal) {
         const int e = std::min(K, k2 + samples(opt.occlusal_window_mm));
         if (e - k2 >= samples(0.1)) {
-            sec.occlusal_line = fit_straight_part(
-                q, k2, e, samples(std::min(0.4, 0.5 * (e - k2) * r.step)), ft, nullptr, nullptr, 0);
+            int occl_first = k2;
+            sec.occlusal_line =
+                fit_straight_part(q, k2, e, samples(std::min(0.2, 0.5 * (e - k2) * r.step)), ft,
+                                  &occl_first, nullptr, -samples(0.25));
+            sec.occlusal_start = q[occl_first];
             if (sec.occlusal_line.direction.x() < 0.0)
                 sec.occlusal_line.direction = -sec.occlusal_line.direction;
             Eigen::Vector2d x;
+            const double reach = (q[k2] - wall_end).norm() + 0.1;
             if (intersect_lines(sec.wall_line, sec.occlusal_line, 15.0 * std::numbers::pi / 180.0,
                                 x) &&
-                x.y() > sec.inner_turning.y()) {
+                x.y() > sec.inner_turning.y() && (x - wall_end).norm() <= reach) {
                 sec.occlusal_boundary = x;
                 occl_ok = true;
             }
         }
     }
-    if (!occl_ok) {
-        sec.occlusal_boundary = q[std::max(0, wall_last - 1)];
-        notes += "occlusal boundary at the wall's last straight sample; ";
-    }
+    if (!occl_ok) sec.occlusal_boundary = wall_end;
+    if (!has_occlusal) sec.occlusal_start = sec.occlusal_boundary;
 
     sec.shoulder_width_mm = sec.inner_turning.x() - sec.outer_margin.x();
     sec.wall_angle_rad = std::atan2(sec.wall_line.direction.x(), sec.wall_line.direction.y());

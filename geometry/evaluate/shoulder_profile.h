@@ -30,10 +30,14 @@ struct ProfileOptions {
     /// about a mesh edge).
     double fit_gap_mm = 0.15;
     double min_ledge_mm = 0.05;  ///< a shorter ledge run is not fitted (horizontal fallback)
+    /// The outer margin (the ledge line's crossing with the original profile, else with the root
+    /// line) lies at most this far from where the profile leaves the original surface.
+    double max_margin_offset_mm = 0.3;
 };
 
 /// Finds the features of `section.profile` (already filled, root first, in the section's 2D
-/// frame) and fills every feature field of `section` (lines, points, width, angles, undercut,
+/// frame; `section.original_profile` too, when known, for the outer margin) and fills every
+/// feature field of `section` (lines, points, width, angles, undercut,
 /// valid, note). `distance_mm[i]` is the distance of profile point i to the original surface;
 /// points within `unchanged_tolerance_mm` are the untouched root.
 /// Never fails: a profile without a recognisable shoulder leaves `valid` false with a note.
