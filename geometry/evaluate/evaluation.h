@@ -112,7 +112,8 @@ struct PulpStats {
     bool exposed = false;
 };
 
-/// Per-vertex maps over the prepared mesh (indices of to_arrays(after)).
+/// Per-vertex maps over the prepared mesh, indexed by vertex handle index (= the index in
+/// to_arrays(prepared) when the mesh has no deleted elements).
 struct EvaluationMaps {
     /// Distance from each prepared vertex to the original surface, mm: > 0 inside the original
     /// (material removed), ≈ 0 on the untouched root, < 0 where the surface stands outside it.

@@ -4,6 +4,12 @@
 // judges a preparation made by anyone (this program's designer, another CAD, a scanned physical
 // preparation) and shares no code path with the design it checks.
 //
+// The axis found this way is the inner margin's (the paper's); it need not be the axis a design
+// was made with. On the sample molars the two differ by 1.3–1.6° (a scalloped margin is not
+// symmetric about the tooth's axis): the convergence is insensitive to that to first order, the
+// shoulder width to second order, but the occlusal depth along a tilted axis on sloped cusps
+// differs by up to ~0.07 mm. Give EvaluateOptions::axis to measure in the design's own frame.
+//
 // Method:
 //  1. The untouched root: prepared-mesh vertices within a tolerance of the original surface. The
 //     border of the largest changed region is the outer margin of the shoulder.

@@ -100,6 +100,10 @@ struct AnalyticPrepParams {
     double shoulder_width_mm = 1.0;
     double convergence_rad = 6.0 * std::numbers::pi / 180.0;
     double inner_corner_radius_mm = 0.0;  ///< fillet of the ledge–wall line angle
+    /// The root narrows below the margin by this angle (both meshes share its rows exactly).
+    double root_taper_rad = 0.0;
+    /// The original crown bulges out above the margin by up to this much (removed by the prep).
+    double crown_bulge_mm = 0.0;
     int columns = 256;
     double row_spacing_mm = 0.1;  ///< along the profile (ledge, wall, root)
     double noise_mm = 0.0;        ///< Gaussian noise along the normal of the prepared mesh only
@@ -173,12 +177,28 @@ inline AnalyticPrep make_analytic_prep(const AnalyticPrepParams& p) {
         for (int j = 0; j < n; ++j) ring[j] = detail::add(m, point_at(j));
         return ring;
     };
+    // A shaped tooth (tapered root, bulging crown) shares the root rows between both meshes, so
+    // that the untouched root is exactly the same surface; a straight one does not (its rows
+    // differ, the vertical strips coincide anyway), which exercises the evaluator's other path.
+    const bool shaped = p.root_taper_rad != 0.0 || p.crown_bulge_mm != 0.0;
+    const double taper = std::tan(p.root_taper_rad);
+    auto root_point = [&](int j, double z) {
+        const Eigen::Vector2d xy = C[j] + (z - zm[j]) * taper * N[j];
+        return Eigen::Vector3d(xy.x(), xy.y(), z);
+    };
+    auto root_rows = [&](geo::MeshArrays& m, std::vector<std::vector<std::uint32_t>>& rings) {
+        for (int k = 1; k <= n_root; ++k)
+            rings.push_back(ring_of(m, [&](int j) {
+                return root_point(j, p.bottom_z_mm + (zm[j] - p.bottom_z_mm) * k / n_root);
+            }));
+    };
     auto bottom_part = [&](geo::MeshArrays& m, std::vector<std::vector<std::uint32_t>>& rings) {
         const std::uint32_t centre = detail::add(m, {0, 0, p.bottom_z_mm});
         for (int k = 1; k <= n_bottom; ++k) {
             const double s = static_cast<double>(k) / n_bottom;
             rings.push_back(ring_of(m, [&](int j) {
-                return Eigen::Vector3d(s * C[j].x(), s * C[j].y(), p.bottom_z_mm);
+                const Eigen::Vector3d b = root_point(j, p.bottom_z_mm);
+                return Eigen::Vector3d(s * b.x(), s * b.y(), p.bottom_z_mm);
             }));
         }
         return centre;
@@ -194,14 +214,28 @@ inline AnalyticPrep make_analytic_prep(const AnalyticPrepParams& p) {
         geo::MeshArrays m;
         std::vector<std::vector<std::uint32_t>> rings;
         const std::uint32_t bottom = bottom_part(m, rings);
-        const int n_side = std::max(
-            2, static_cast<int>(std::ceil((p.side_top_mm - p.bottom_z_mm) / p.row_spacing_mm)));
-        for (int k = 1; k <= n_side; ++k)
-            rings.push_back(ring_of(m, [&](int j) {
-                const double top = dome(C[j].x(), C[j].y());
-                return Eigen::Vector3d(C[j].x(), C[j].y(),
-                                       p.bottom_z_mm + (top - p.bottom_z_mm) * k / n_side);
-            }));
+        if (shaped) {
+            root_rows(m, rings);
+            const int n_crown = std::max(
+                2, static_cast<int>(std::ceil((p.side_top_mm - p.margin_z_mm) / p.row_spacing_mm)));
+            for (int k = 1; k <= n_crown; ++k)
+                rings.push_back(ring_of(m, [&](int j) {
+                    const double f = static_cast<double>(k) / n_crown;
+                    const double top = dome(C[j].x(), C[j].y());
+                    const Eigen::Vector2d xy =
+                        C[j] + p.crown_bulge_mm * std::sin(std::numbers::pi * f) * N[j];
+                    return Eigen::Vector3d(xy.x(), xy.y(), zm[j] + (top - zm[j]) * f);
+                }));
+        } else {
+            const int n_side = std::max(
+                2, static_cast<int>(std::ceil((p.side_top_mm - p.bottom_z_mm) / p.row_spacing_mm)));
+            for (int k = 1; k <= n_side; ++k)
+                rings.push_back(ring_of(m, [&](int j) {
+                    const double top = dome(C[j].x(), C[j].y());
+                    return Eigen::Vector3d(C[j].x(), C[j].y(),
+                                           p.bottom_z_mm + (top - p.bottom_z_mm) * k / n_side);
+                }));
+        }
         const int n_dome =
             std::max(4, static_cast<int>(std::ceil(max_radius / p.row_spacing_mm / 2.0)));
         for (int k = 1; k < n_dome; ++k) {
@@ -220,17 +254,14 @@ inline AnalyticPrep make_analytic_prep(const AnalyticPrepParams& p) {
         geo::MeshArrays m;
         std::vector<std::vector<std::uint32_t>> rings;
         const std::uint32_t bottom = bottom_part(m, rings);
-        for (int k = 1; k <= n_root; ++k)
-            rings.push_back(ring_of(m, [&](int j) {
-                return Eigen::Vector3d(C[j].x(), C[j].y(),
-                                       p.bottom_z_mm + (zm[j] - p.bottom_z_mm) * k / n_root);
-            }));
+        root_rows(m, rings);
         auto at = [&](int j, double delta, double z) {
             const Eigen::Vector2d xy = C[j] - delta * N[j];
             return Eigen::Vector3d(xy.x(), xy.y(), z);
         };
         // Ledge (flat part), fillet, wall: profile (δ, z − zm) per column.
-        const int n_ledge = std::max(2, static_cast<int>(std::ceil((w - L) / p.row_spacing_mm)));
+        const int n_ledge =
+            w - L > 1e-6 ? std::max(2, static_cast<int>(std::ceil((w - L) / p.row_spacing_mm))) : 0;
         for (int k = 1; k <= n_ledge; ++k)
             rings.push_back(ring_of(m, [&](int j) { return at(j, (w - L) * k / n_ledge, zm[j]); }));
         if (r > 0.0) {

@@ -160,6 +160,44 @@ TEST(PreparationEvaluator, TiltedYUpFrameAndScallopedMargin) {
     EXPECT_GT(e->continuity.largest_inner_step_mm, 0.01);
 }
 
+TEST(PreparationEvaluator, TaperedRootAndBulgingCrownLikeATooth) {
+    // The root narrows 8° below the margin and the crown bulged 0.6 mm above it: the margin is
+    // where the ledge leaves the original surface, not where a straight root line would meet it.
+    auto p = fast_params();
+    p.root_taper_rad = 8.0 * kDeg;
+    p.crown_bulge_mm = 0.6;
+    p.scallop_mm = 0.4;
+    p.frame = fixtures::y_up_tilted_frame();
+    const auto prep = fixtures::make_analytic_prep(p);
+    auto e = evaluate_preparation(prep.original, prep.prepared);
+    ASSERT_TRUE(e) << e.error().message;
+    print("tapered root, bulging crown", *e);
+    EXPECT_DOUBLE_EQ(e->unchanged_tolerance_mm, 0.01);  // the root's vertices are exact copies
+    expect_recovered(*e, {2.0, 1.0, 6.0 * kDeg, 0.001, 0.002, 0.02 * kDeg});
+    for (const auto& s : e->sections)
+        EXPECT_LT(fixtures::distance_to_closed_polyline(s.to_world(s.outer_margin), prep.margin),
+                  0.002);
+}
+
+TEST(PreparationEvaluator, ChamferHasNoFlatLedgeAndIsMeasuredToTheVirtualCorner) {
+    // The concave arc takes the whole width (tangent to the plane through the margin and to the
+    // wall): there is no flat ledge at all, and the width is the horizontal distance from the
+    // margin to where the wall line meets the plane through the margin.
+    for (double w : {1.0, 0.5}) {
+        auto p = fast_params();
+        p.shoulder_width_mm = w;
+        const double h = 0.5 * p.convergence_rad;
+        p.inner_corner_radius_mm = w * std::cos(h) / (1.0 - std::sin(h));
+        const auto prep = fixtures::make_analytic_prep(p);
+        auto e = evaluate_preparation(prep.original, prep.prepared);
+        ASSERT_TRUE(e) << e.error().message;
+        print(w == 1.0 ? "chamfer 1 mm" : "chamfer 0.5 mm", *e);
+        expect_recovered(*e, {2.0, w, 6.0 * kDeg, 0.001, 0.002, 0.05 * kDeg});
+        EXPECT_NE(e->sections[0].note.find("no flat ledge"), std::string::npos)
+            << e->sections[0].note;
+    }
+}
+
 // ------------------------------------------------------------------------------------------------
 // Disagreeing when it should.
 
