@@ -75,9 +75,9 @@ struct EvaluateOptions {
     /// occlusal-axial line angle.
     double occlusal_inset_mm = 0.5;
     int max_axis_iterations = 8;
-    /// The iteration stops when the axis turns less than this (0.006°: the convergence is
+    /// The iteration stops when the axis turns less than this (0.011°: the convergence is
     /// insensitive to the axis to first order, the width and the depth to second order).
-    double axis_tolerance_rad = 1e-4;
+    double axis_tolerance_rad = 2e-4;
     bool compute_maps = true;  ///< thickness and undercut maps (per vertex)
     int threads = 1;           ///< for the per-vertex distances and the sections
     ProfileOptions profile;

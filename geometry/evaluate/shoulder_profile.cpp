@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -72,6 +73,9 @@ double residual(const Line2& l, const Eigen::Vector2d& p) {
 // Rounded ends (a fillet, a chamfer's edge) fall outside the tolerance and are left out.
 // `prefer_window` > 0: seed only in the last that many samples (the root next to the margin);
 // < 0: only in the first −prefer_window samples (the occlusal surface next to the wall).
+// `first_straight` > 0: the first window (from the start) whose RMS is below it seeds the fit,
+// rather than the flattest one (the wall: the straight part that rises from the ledge, however
+// short, not a straighter cusp slope further up).
 struct FitTolerance {
     double min_mm = 0.003;
     double sigma_mm = 0.0;  ///< surface noise
@@ -81,7 +85,7 @@ struct FitTolerance {
 
 Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int seed_n,
                         const FitTolerance& ft, int* first = nullptr, int* last = nullptr,
-                        int prefer_window = 0) {
+                        int prefer_window = 0, double first_straight = 0.0) {
     Line2 none;
     if (b - a < 2) return none;
     seed_n = std::clamp(seed_n, 2, b - a);
@@ -101,6 +105,7 @@ Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int
             best_rms = l.rms_mm;
             best = s;
         }
+        if (first_straight > 0.0 && l.rms_mm <= first_straight) break;
     }
     int i0 = best, i1 = best + seed_n;
     Line2 line = fit_range(q, i0, i1);
@@ -242,10 +247,15 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
             sec.ledge_line.length_mm >= std::max(opt.min_ledge_mm, std::min(0.3, 0.5 * run_mm)) &&
             sec.ledge_line.rms_mm <= 0.5 * ft.tolerance();
     }
-    // Wall.
+    // Wall: the straight part that rises from the ledge, so it is seeded near the run's start
+    // (past a fillet or a chamfer's arc): a steep cusp slope above a short wall also rises
+    // "vertically" and must not be taken for it.
     int wall_first = k1, wall_last = k2;
-    sec.wall_line = fit_straight_part(q, k1, k2, samples(std::min(1.0, 0.5 * (k2 - k1) * r.step)),
-                                      ft, &wall_first, &wall_last);
+    const int wall_run = k2 - k1;
+    sec.wall_line = fit_straight_part(q, k1, k2, samples(std::min(0.3, 0.5 * wall_run * r.step)),
+                                      ft, &wall_first, &wall_last,
+                                      -std::max(samples(0.8), static_cast<int>(0.4 * wall_run)),
+                                      std::max(0.25 * ft.tolerance(), 2.0 * ft.sigma_mm));
     if (sec.wall_line.direction.y() < 0.0) sec.wall_line.direction = -sec.wall_line.direction;
 
     // Outer margin: where the ledge line, extended outward, meets the original surface: the margin
@@ -311,7 +321,7 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
             if (sec.occlusal_line.direction.x() < 0.0)
                 sec.occlusal_line.direction = -sec.occlusal_line.direction;
             Eigen::Vector2d x;
-            const double reach = (q[k2] - wall_end).norm() + 0.1;
+            const double reach = std::min((q[k2] - wall_end).norm() + 0.1, 1.0);
             if (intersect_lines(sec.wall_line, sec.occlusal_line, 15.0 * std::numbers::pi / 180.0,
                                 x) &&
                 x.y() > sec.inner_turning.y() && (x - wall_end).norm() <= reach) {
@@ -336,6 +346,12 @@ void measure_shoulder_profile(ShoulderSection& sec, const std::vector<double>& d
         min_u = std::min(min_u, q[k].x());
     }
     sec.undercut_mm = undercut;
+    if (sec.wall_line.length_mm < 0.3) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "short axial wall (%.2f mm straight); ",
+                      sec.wall_line.length_mm);
+        notes += buf;
+    }
     sec.valid = true;
     if (!notes.empty()) notes.resize(notes.size() - 2);
     sec.note = notes;
