@@ -728,9 +728,9 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
 
     // 1. Untouched root and outer margin.
     progress.report(0.0, "distances to the original");
-    auto region =
-        find_prepared_region(after, d_->distance->signed_distances(A.positions, opt.threads),
-                             opt.unchanged_tolerance_mm);
+    auto region = find_prepared_region(
+        after, d_->distance->signed_distances(A.positions, opt.threads, opt.compute_maps),
+        opt.unchanged_tolerance_mm);
     if (!region) return region.error();
     if (progress.cancelled()) return cancel_error();
     ev.unchanged_tolerance_mm = region->tolerance_mm;

@@ -100,13 +100,89 @@ SurfaceDistance::SurfaceDistance(MeshArrays surface) : mesh_(std::move(surface))
     std::vector<std::uint32_t> fill(fan_offset_.begin(), fan_offset_.end() - 1);
     for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
         for (auto v : mesh_.triangles[f]) fan_[fill[v]++] = f;
+    build_grid();
+}
+
+void SurfaceDistance::build_grid() {
+    if (mesh_.triangles.empty()) return;
+    BoundingBox box;
+    for (const auto& p : mesh_.positions) box.extend(p);
+    const double pad = far_mm + 0.5;
+    const Eigen::Vector3d size = box.size() + Eigen::Vector3d::Constant(2.0 * pad);
+    constexpr double kMaxCells = 8e6;
+    cell_ = std::max(0.15, std::cbrt(size.prod() / kMaxCells));
+    grid_origin_ = box.min - Eigen::Vector3d::Constant(pad);
+    nx_ = static_cast<int>(std::ceil(size.x() / cell_)) + 1;
+    ny_ = static_cast<int>(std::ceil(size.y() / cell_)) + 1;
+    nz_ = static_cast<int>(std::ceil(size.z() / cell_)) + 1;
+    grid_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_, kUnknown);
+    auto index = [&](int x, int y, int z) {
+        return (static_cast<std::size_t>(z) * ny_ + y) * nx_ + x;
+    };
+    // The band: every cell whose centre lies within far_mm + half a cell diagonal of a triangle's
+    // box (conservative: a point in an unmarked cell is farther than far_mm from every triangle).
+    const double reach = far_mm + 0.5 * std::sqrt(3.0) * cell_;
+    for (const auto& t : mesh_.triangles) {
+        Eigen::Vector3d lo = mesh_.positions[t[0]], hi = lo;
+        for (int c = 1; c < 3; ++c) {
+            lo = lo.cwiseMin(mesh_.positions[t[c]]);
+            hi = hi.cwiseMax(mesh_.positions[t[c]]);
+        }
+        const Eigen::Vector3d a = (lo - Eigen::Vector3d::Constant(reach) - grid_origin_) / cell_;
+        const Eigen::Vector3d b = (hi + Eigen::Vector3d::Constant(reach) - grid_origin_) / cell_;
+        const int x0 = std::max(0, static_cast<int>(std::ceil(a.x() - 0.5))),
+                  x1 = std::min(nx_ - 1, static_cast<int>(std::floor(b.x() - 0.5)));
+        const int y0 = std::max(0, static_cast<int>(std::ceil(a.y() - 0.5))),
+                  y1 = std::min(ny_ - 1, static_cast<int>(std::floor(b.y() - 0.5)));
+        const int z0 = std::max(0, static_cast<int>(std::ceil(a.z() - 0.5))),
+                  z1 = std::min(nz_ - 1, static_cast<int>(std::floor(b.z() - 0.5)));
+        for (int z = z0; z <= z1; ++z)
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) grid_[index(x, y, z)] = kBand;
+    }
+    // Outside: flood from the grid's border through cells off the band; the rest is inside.
+    std::vector<std::size_t> stack;
+    auto push = [&](int x, int y, int z) {
+        const std::size_t i = index(x, y, z);
+        if (grid_[i] != kUnknown) return;
+        grid_[i] = kOutside;
+        stack.push_back(i);
+    };
+    for (int z = 0; z < nz_; ++z)
+        for (int y = 0; y < ny_; ++y)
+            for (int x = 0; x < nx_; ++x)
+                if (x == 0 || y == 0 || z == 0 || x == nx_ - 1 || y == ny_ - 1 || z == nz_ - 1)
+                    push(x, y, z);
+    while (!stack.empty()) {
+        const std::size_t i = stack.back();
+        stack.pop_back();
+        const int x = static_cast<int>(i % nx_), y = static_cast<int>((i / nx_) % ny_),
+                  z = static_cast<int>(i / (static_cast<std::size_t>(nx_) * ny_));
+        if (x > 0) push(x - 1, y, z);
+        if (x + 1 < nx_) push(x + 1, y, z);
+        if (y > 0) push(x, y - 1, z);
+        if (y + 1 < ny_) push(x, y + 1, z);
+        if (z > 0) push(x, y, z - 1);
+        if (z + 1 < nz_) push(x, y, z + 1);
+    }
+    for (auto& c : grid_)
+        if (c == kUnknown) c = kInside;
+}
+
+SurfaceDistance::Cell SurfaceDistance::cell_of(const Eigen::Vector3d& p) const {
+    if (grid_.empty()) return kBand;
+    const Eigen::Vector3d g = (p - grid_origin_) / cell_;
+    const int x = static_cast<int>(std::floor(g.x())), y = static_cast<int>(std::floor(g.y())),
+              z = static_cast<int>(std::floor(g.z()));
+    if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return kOutside;
+    return static_cast<Cell>(grid_[(static_cast<std::size_t>(z) * ny_ + y) * nx_ + x]);
 }
 
 SurfaceDistance::SurfaceDistance(SurfaceDistance&&) noexcept = default;
 SurfaceDistance& SurfaceDistance::operator=(SurfaceDistance&&) noexcept = default;
 SurfaceDistance::~SurfaceDistance() = default;
 
-double SurfaceDistance::signed_distance(const Eigen::Vector3d& p) const {
+double SurfaceDistance::signed_distance(const Eigen::Vector3d& p, bool exact_far) const {
     if (mesh_.triangles.empty()) return std::numeric_limits<double>::infinity();
     // A copied vertex of the surface: distance 0 (a hash match confirmed by the coordinates).
     const auto key = position_key(p);
@@ -114,45 +190,38 @@ double SurfaceDistance::signed_distance(const Eigen::Vector3d& p) const {
                                     std::make_pair(key, std::uint32_t{0}));
          it != vertex_keys_.end() && it->first == key; ++it)
         if (mesh_.positions[it->second] == p) return 0.0;
+    const Cell cell = cell_of(p);
+    if (cell == kBand) {
+        // Near the surface: exact, with the sign from the interpolated vertex normals.
+        const auto c = bvh_->closest_point(p);
+        if (!c) return std::numeric_limits<double>::infinity();
+        const auto& t = mesh_.triangles[c->triangle];
+        const Eigen::Vector3d n = c->barycentric[0] * normals_[t[0]] +
+                                  c->barycentric[1] * normals_[t[1]] +
+                                  c->barycentric[2] * normals_[t[2]];
+        return (p - c->point).dot(n) < 0.0 ? -c->distance : c->distance;
+    }
+    const double sign = cell == kInside ? -1.0 : 1.0;
+    if (!exact_far) return sign * far_mm;
+    // Far from it: the fan of the nearest vertex holds the closest point (away from the medial
+    // axis), and the voxel grid knows the side.
     const KdNeighbor nn = vertices_->nearest(p);
-    if (nn.distance_sq == 0.0) return 0.0;  // a copied vertex of the surface
-    auto sign_at = [&](std::uint32_t tri, const Eigen::Vector3d& q, const Eigen::Vector3d& bary,
-                       double d) {
-        const auto& t = mesh_.triangles[tri];
-        const Eigen::Vector3d n =
-            bary[0] * normals_[t[0]] + bary[1] * normals_[t[1]] + bary[2] * normals_[t[2]];
-        return (p - q).dot(n) < 0.0 ? -d : d;
-    };
-    // The fan of the nearest vertex.
     double best = std::numeric_limits<double>::infinity();
-    std::uint32_t best_tri = 0;
-    Eigen::Vector3d best_q = Eigen::Vector3d::Zero(), best_bary = Eigen::Vector3d::Zero();
     for (std::uint32_t k = fan_offset_[nn.index]; k < fan_offset_[nn.index + 1]; ++k) {
         const auto& t = mesh_.triangles[fan_[k]];
         Eigen::Vector3d bary;
         const Eigen::Vector3d q = closest_point_on_triangle(
             p, mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]], bary);
-        const double d = (p - q).squaredNorm();
-        if (d < best) {
-            best = d;
-            best_tri = fan_[k];
-            best_q = q;
-            best_bary = bary;
-        }
+        best = std::min(best, (p - q).squaredNorm());
     }
-    best = std::sqrt(best);
-    if (best >= far_mm && std::isfinite(best)) return sign_at(best_tri, best_q, best_bary, best);
-    // Near the surface the closest face need not touch the nearest vertex: ask the BVH.
-    const auto c = bvh_->closest_point(p);
-    if (!c) return std::numeric_limits<double>::infinity();
-    return sign_at(c->triangle, c->point, c->barycentric, c->distance);
+    return sign * std::max(far_mm, std::sqrt(best));
 }
 
 std::vector<double> SurfaceDistance::signed_distances(const std::vector<Eigen::Vector3d>& points,
-                                                      int threads) const {
+                                                      int threads, bool exact_far) const {
     std::vector<double> d(points.size(), 0.0);
     auto work = [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) d[i] = signed_distance(points[i]);
+        for (std::size_t i = begin; i < end; ++i) d[i] = signed_distance(points[i], exact_far);
     };
     threads = std::max(1, threads);
     if (threads == 1 || d.size() < 2000) {

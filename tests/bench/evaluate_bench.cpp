@@ -7,6 +7,7 @@
 
 #include "geometry/evaluate/analytic_prep_fixture.h"
 #include "geometry/evaluate/preparation_evaluator.h"
+#include "geometry/evaluate/surface_distance.h"
 
 namespace {
 
@@ -66,6 +67,19 @@ void BM_EvaluateGivenAxis(benchmark::State& state) {
     run(state, o);
 }
 BENCHMARK(BM_EvaluateGivenAxis)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SignedDistances(benchmark::State& state) {
+    // The per-vertex classification / thickness map alone (a third of an evaluation or more).
+    const auto& f = fixture();
+    const geo::SurfaceDistance d(geo::to_arrays(f.original));
+    const auto points = geo::to_arrays(f.prepared).positions;
+    for (auto _ : state) {
+        auto v = d.signed_distances(points, static_cast<int>(state.range(0)));
+        benchmark::DoNotOptimize(v.data());
+    }
+    state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK(BM_SignedDistances)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EvaluatorCreate(benchmark::State& state) {
     const auto& f = fixture();
