@@ -198,6 +198,36 @@ TEST(PreparationEvaluator, ChamferHasNoFlatLedgeAndIsMeasuredToTheVirtualCorner)
     }
 }
 
+TEST(PreparationEvaluator, ShortWallUnderASteepCuspSlope) {
+    // A tall cusp (slope ~65° next to the wall) over a wall only ~0.4 mm high, as on real premolar
+    // crowns prepared 1.5 mm above their cervical end: the steep slope also rises "vertically",
+    // but the axial wall is the straight part that rises from the ledge.
+    auto p = fast_params();
+    p.shoulder_width_mm = 0.5;
+    p.convergence_rad = 4.0 * kDeg;
+    p.occlusal_reduction_mm = 1.0;
+    p.dome_height_mm = 8.76;
+    p.dome_radius_mm = 6.0;
+    p.side_top_mm = -2.43;
+    p.bottom_z_mm = -3.0;
+    const auto prep = fixtures::make_analytic_prep(p);
+    EvaluateOptions o;
+    o.occlusal_inset_mm = 0.3;
+    auto e = evaluate_preparation(prep.original, prep.prepared, o);
+    ASSERT_TRUE(e) << e.error().message;
+    print("short wall, steep cusp", *e);
+    const double wall = e->sections[0].occlusal_boundary.y() - e->sections[0].inner_turning.y();
+    std::printf("    wall %.3f mm high\n", wall);
+    EXPECT_LT(wall, 1.0);
+    for (double v : e->circumference_shoulder_width.values) EXPECT_NEAR(v, 0.5, 0.002);
+    // Taking the cusp slope for the wall would read ~25° per side; the short wall's fit picks up a
+    // little of the faceted crease (0.03° per side).
+    for (double v : e->circumference_convergence.values) EXPECT_NEAR(v, 4.0 * kDeg, 0.1 * kDeg);
+    // Both meshes facet the 60°-steep cusp differently (rows 0.12 mm apart): ±0.004 mm along the
+    // axis.
+    for (double v : e->occlusal_reduction.values) EXPECT_NEAR(v, 1.0, 0.005);
+}
+
 // ------------------------------------------------------------------------------------------------
 // Disagreeing when it should.
 
