@@ -1,0 +1,100 @@
+#include "geometry/laser/laser_path.h"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+namespace crownprep::geo {
+
+double PathPolyline::length_mm() const {
+    double len = 0.0;
+    for (std::size_t i = 1; i < points.size(); ++i) len += (points[i] - points[i - 1]).norm();
+    return len;
+}
+
+bool head_after_pass(const PathLayer& layer, int pass, Eigen::Vector3d& head) {
+    for (int k = pass; k >= 1; --k)
+        for (auto it = layer.polylines.rbegin(); it != layer.polylines.rend(); ++it)
+            if (it->active(k) && !it->points.empty()) {
+                head = it->points.back();
+                return true;
+            }
+    return false;
+}
+
+Result<void> validate_path(const LaserPath& path) {
+    if (auto ok = validate(path.laser); !ok) return ok;
+    if (auto ok = validate(path.material); !ok) return ok;
+    const auto fail = [](const std::string& what) {
+        return Error{ErrorCode::InvalidInput, "laser path: " + what};
+    };
+    if (!path.direction.allFinite() || std::abs(path.direction.norm() - 1.0) > 1e-6)
+        return fail("the beam direction is not a unit vector");
+    if (!std::isfinite(path.volume_mm3) || !std::isfinite(path.unreachable_mm3) ||
+        !std::isfinite(path.predicted_residual_mm3))
+        return fail("a volume is not finite");
+    for (std::size_t l = 0; l < path.layers.size(); ++l) {
+        const PathLayer& layer = path.layers[l];
+        const std::string where = "layer " + std::to_string(l);
+        if (!layer.focus.allFinite()) return fail(where + ": focus is not finite");
+        if (!layer.direction.allFinite() || (layer.direction - path.direction).norm() > 1e-6)
+            return fail(where +
+                        ": its beam direction differs from the path's (one direction per job)");
+        if (layer.passes < 1 || layer.passes > 100000)
+            return fail(where + ": passes = " + std::to_string(layer.passes) +
+                        " is outside [1, 100000]");
+        if (!(layer.mark_speed_mm_s > 0) || !(layer.jump_speed_mm_s > 0) ||
+            !std::isfinite(layer.mark_speed_mm_s) || !std::isfinite(layer.jump_speed_mm_s))
+            return fail(where + ": speeds must be finite and > 0");
+        for (std::size_t i = 0; i < layer.polylines.size(); ++i) {
+            const PathPolyline& pl = layer.polylines[i];
+            const std::string at = where + ", polyline " + std::to_string(i);
+            if (pl.pass_step < 1 || pl.pass_step > layer.passes)
+                return fail(at + ": pass step " + std::to_string(pl.pass_step) +
+                            " is outside [1, passes]");
+            if (pl.first_pass < 1 || pl.last_pass < pl.first_pass || pl.last_pass > layer.passes)
+                return fail(at + ": pass range [" + std::to_string(pl.first_pass) + ", " +
+                            std::to_string(pl.last_pass) + "] is not inside [1, " +
+                            std::to_string(layer.passes) + "]");
+            if (pl.points.size() < (pl.laser ? 2u : 1u))
+                return fail(at + ": has " + std::to_string(pl.points.size()) +
+                            " point(s); a marked polyline needs 2");
+            for (std::size_t p = 0; p < pl.points.size(); ++p)
+                if (!pl.points[p].allFinite())
+                    return fail(at + ", point " + std::to_string(p) + ": not finite");
+        }
+    }
+    return {};
+}
+
+PathTotals summarize_path(const LaserPath& path) {
+    PathTotals t;
+    const double delay = path.laser.jump_delay_s;
+    for (std::size_t l = 0; l < path.layers.size(); ++l) {
+        const PathLayer& layer = path.layers[l];
+        if (l > 0) t.layer_change_time_s += path.laser.layer_change_s;
+        // The first pass of a layer starts where the robot put the head: no jump before it.
+        for (int k = 1; k <= layer.passes; ++k) {
+            ++t.passes;
+            Eigen::Vector3d head = Eigen::Vector3d::Zero();
+            const bool have = head_after_pass(layer, k - 1, head);
+            for_each_move(layer, k, have ? &head : nullptr, delay, [&](const PathMove& m) {
+                const double len = (m.to - m.from).norm();
+                if (m.laser) {
+                    t.length_mm += len;
+                    t.marking_time_s += m.duration_s;
+                } else {
+                    t.jump_length_mm += len;
+                    t.jump_time_s += m.duration_s;
+                    if (m.delay) ++t.jumps;
+                }
+            });
+        }
+    }
+    t.time_s = t.marking_time_s + t.jump_time_s + t.layer_change_time_s;
+    t.pulses =
+        std::uint64_t(std::llround(t.marking_time_s * path.laser.repetition_rate_khz * 1000.0));
+    return t;
+}
+
+}  // namespace crownprep::geo

@@ -1,0 +1,33 @@
+#pragma once
+// PATH.json: a LaserPath as text and back (mm, scan frame). The layout:
+//   {"format": "crownprep-laser-path", "version": 1, "units": "mm", "frame": "scan",
+//    "parameters": {<LaserParameters fields>, "material": {"enamel": {...}, "dentine": {...},
+//                   "enamel_thickness_mm": ..}},
+//    "time_s": .., "length_mm": .., "volume_mm3": .., "pulses": .., "direction": [x,y,z],
+//    "marking_time_s", "jump_time_s", "layer_change_time_s", "jump_length_mm", "jumps", "passes",
+//    "unreachable_mm3", "predicted_residual_mm3",
+//    "layers": [{"index": .., "focus": [x,y,z], "direction": [x,y,z], "passes": ..,
+//                "hatch_angle_rad": .., "mark_speed_mm_s": .., "jump_speed_mm_s": ..,
+//                "polylines": [{"laser": true, "contour": true, "passes": [first, last, step],
+//                               "points": [[x,y,z], ...]}, ...]}, ...]}
+// "contour" appears only on contours; "passes" is [first, last] with a step of 1 or [first,
+// last, step]; a polyline without "passes" runs in every pass of its layer; parameters missing
+// from the file take their defaults. Coordinates are written to 1 nm.
+
+#include <string>
+#include <string_view>
+
+#include "geometry/core/result.h"
+#include "geometry/laser/laser_path.h"
+
+namespace crownprep::geo {
+
+/// The path as PATH.json text (the totals written are summarize_path's).
+std::string path_to_json(const LaserPath& path);
+
+/// Parses PATH.json text; the totals are recomputed from the layers (summarize_path), not read.
+/// Errors: InvalidInput (not JSON, wrong format tag or version, a field of the wrong type or out
+/// of range, naming its place as "layers[3].polylines[5].points[2]"; see validate_path).
+[[nodiscard]] Result<LaserPath> path_from_json(std::string_view text);
+
+}  // namespace crownprep::geo

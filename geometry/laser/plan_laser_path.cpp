@@ -1,0 +1,1329 @@
+// Laser path planning: see plan_laser_path.h for the method.
+//
+// [SECTION] Reach: floors, removal and unreachable volume per beam direction
+// [SECTION] LaserPlanner::create (direction choice, the column model)
+// [SECTION] Layer fields: need, finished columns, clearance
+// [SECTION] Contours: marching squares on the clearance field, split by pass count
+// [SECTION] Hatch: lines, pieces of equal count, strokes
+// [SECTION] Order
+// [SECTION] LaserPlanner::plan (the layer loop)
+
+#include "geometry/laser/plan_laser_path.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+#include "geometry/laser/detail/columns.h"
+
+namespace crownprep::geo {
+
+using laser_detail::BeamFrame;
+using laser_detail::ColumnGrid;
+using laser_detail::ColumnIntervals;
+using laser_detail::DoseField;
+using laser_detail::MaterialColumns;
+using laser_detail::Track;
+
+namespace {
+
+constexpr float kNoFloor = -std::numeric_limits<float>::infinity();
+
+// =============================================================================================
+// [SECTION] Reach
+// =============================================================================================
+
+/// The design's first surface seen from the source in each column (its floor), or -inf.
+std::vector<float> floors_of(const ColumnIntervals& design, std::size_t n) {
+    std::vector<float> floor(n, kNoFloor);
+    for (std::size_t c = 0; c < n; ++c)
+        if (design.count(c)) floor[c] = design.top(c, 0);
+    return floor;
+}
+
+struct ReachStats {
+    double removal_mm3 = 0.0;
+    double unreachable_mm3 = 0.0;
+};
+
+/// Removal (original material above the floor) and unreachable (original material below the
+/// floor that the design does not keep) volumes.
+ReachStats reach_stats(const ColumnIntervals& tooth, const ColumnIntervals& design,
+                       const ColumnGrid& grid) {
+    ReachStats s;
+    const double area = grid.pitch * grid.pitch;
+    for (std::size_t c = 0; c < grid.size(); ++c) {
+        const double floor = design.count(c) ? double(design.top(c, 0)) : -1e300;
+        for (std::uint32_t k = 0; k < tooth.count(c); ++k) {
+            const double top = tooth.top(c, k), bot = tooth.bottom(c, k);
+            if (top > floor) s.removal_mm3 += (top - std::max(bot, floor)) * area;
+            if (bot < floor) {
+                const double t = std::min(top, floor);
+                double below = t - bot;
+                for (std::uint32_t q = 0; q < design.count(c); ++q) {
+                    const double lo = std::max(bot, double(design.bottom(c, q)));
+                    const double hi = std::min(t, double(design.top(c, q)));
+                    if (hi > lo) below -= hi - lo;
+                }
+                // Slivers thinner than a micrometre are meshing noise where the two surfaces
+                // coincide, not material.
+                if (below > 1e-3) s.unreachable_mm3 += below * area;
+            }
+        }
+    }
+    return s;
+}
+
+struct Meshes {
+    MeshArrays original, prepared, enamel;
+    bool have_enamel = false;
+};
+
+Result<ReachStats> reach_for(const Meshes& m, const Eigen::Vector3d& beam, double pitch) {
+    const BeamFrame frame = laser_detail::make_frame(beam, Eigen::Vector3d::Zero());
+    const BoundingBox box = laser_detail::frame_bounds(m.original, frame);
+    auto grid = laser_detail::grid_covering(box.min.head<2>(), box.max.head<2>(), pitch, 2 * pitch);
+    if (!grid) return grid.error();
+    auto T = laser_detail::cast_columns(m.original, frame, *grid);
+    if (!T) return T.error();
+    auto P = laser_detail::cast_columns(m.prepared, frame, *grid);
+    if (!P) return P.error();
+    return reach_stats(*T, *P, *grid);
+}
+
+/// Rotates `axis_dir` by `tilt` towards azimuth `azimuth` (about a fixed perpendicular pair).
+Eigen::Vector3d tilted(const Eigen::Vector3d& axis_dir, double tilt, double azimuth) {
+    const BeamFrame f = laser_detail::make_frame(-axis_dir, Eigen::Vector3d::Zero());
+    const Eigen::Vector3d side = std::cos(azimuth) * f.u + std::sin(azimuth) * f.v;
+    return (std::cos(tilt) * axis_dir + std::sin(tilt) * side).normalized();
+}
+
+Result<void> check_mesh(const MeshArrays& m, const char* name) {
+    if (m.triangles.empty())
+        return Error{ErrorCode::InvalidInput,
+                     std::string("laser planner: the ") + name + " mesh has no triangles"};
+    for (std::size_t v = 0; v < m.positions.size(); ++v)
+        if (!m.positions[v].allFinite())
+            return Error{ErrorCode::InvalidInput, std::string("laser planner: ") + name +
+                                                      " vertex " + std::to_string(v) +
+                                                      " is not finite"};
+    return {};
+}
+
+}  // namespace
+
+struct LaserPlanner::Impl {
+    LaserPlanOptions options;
+    Axis axis;
+    Eigen::Vector3d beam = -Eigen::Vector3d::UnitZ();
+    BeamFrame frame;
+    MaterialColumns columns;
+    std::vector<float> floor;
+    double removal_mm3 = 0.0, unreachable_mm3 = 0.0, axis_unreachable_mm3 = 0.0;
+};
+
+LaserPlanner::LaserPlanner() : impl_(std::make_unique<Impl>()) {}
+LaserPlanner::LaserPlanner(LaserPlanner&&) noexcept = default;
+LaserPlanner& LaserPlanner::operator=(LaserPlanner&&) noexcept = default;
+LaserPlanner::~LaserPlanner() = default;
+
+Eigen::Vector3d LaserPlanner::beam_direction() const {
+    return impl_->beam;
+}
+double LaserPlanner::tilt_rad() const {
+    return std::acos(std::clamp(-impl_->beam.dot(impl_->axis.direction), -1.0, 1.0));
+}
+double LaserPlanner::removal_volume_mm3() const {
+    return impl_->removal_mm3;
+}
+double LaserPlanner::unreachable_mm3() const {
+    return impl_->unreachable_mm3;
+}
+double LaserPlanner::axis_unreachable_mm3() const {
+    return impl_->axis_unreachable_mm3;
+}
+double LaserPlanner::grid_mm() const {
+    return impl_->columns.grid.pitch;
+}
+
+// =============================================================================================
+// [SECTION] LaserPlanner::create
+// =============================================================================================
+
+Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh& prepared,
+                                          const Axis& axis, const LaserPlanOptions& options,
+                                          const TriMesh* enamel, Report* report,
+                                          const Progress& progress) {
+    if (auto ok = validate(options.material); !ok) return ok.error();
+    if (!(options.grid_mm >= 0) || !std::isfinite(options.grid_mm) ||
+        (options.grid_mm > 0 && (options.grid_mm < 0.002 || options.grid_mm > 0.2)))
+        return Error{ErrorCode::InvalidInput,
+                     "laser planner: grid_mm = " + std::to_string(options.grid_mm) +
+                         " is outside [0.002, 0.2] (0 = automatic)"};
+    if (!(options.cone_half_angle_rad >= 0) || !(options.cone_half_angle_rad <= 1.2))
+        return Error{ErrorCode::InvalidInput,
+                     "laser planner: cone_half_angle_rad must be within [0, 1.2] (0°-69°)"};
+    if (!axis.direction.allFinite() || !axis.origin.allFinite() || !(axis.direction.norm() > 1e-9))
+        return Error{ErrorCode::InvalidInput,
+                     "laser planner: the axis needs a finite origin and a non-zero direction"};
+    Meshes m;
+    m.original = to_arrays(original);
+    m.prepared = to_arrays(prepared);
+    if (auto ok = check_mesh(m.original, "original"); !ok) return ok.error();
+    if (auto ok = check_mesh(m.prepared, "prepared"); !ok) return ok.error();
+    if (enamel) {
+        m.enamel = to_arrays(*enamel);
+        if (auto ok = check_mesh(m.enamel, "enamel"); !ok) return ok.error();
+        m.have_enamel = true;
+    }
+    LaserPlanner planner;
+    Impl& im = *planner.impl_;
+    im.options = options;
+    im.axis = axis;
+    im.axis.direction.normalize();
+    const double pitch = options.grid_mm > 0 ? options.grid_mm : line_spacing_mm(LaserParameters{});
+
+    // The axis first; search the cone only when it leaves material the design does not keep
+    // below the design's surface (an undercut along the axis).
+    const double coarse = 0.1;
+    Eigen::Vector3d beam = -im.axis.direction;
+    auto at_axis = reach_for(m, beam, coarse);
+    if (!at_axis) return at_axis.error();
+    if (!(at_axis->removal_mm3 > 1e-6))
+        return Error{ErrorCode::InvalidInput,
+                     "laser planner: the prepared tooth removes nothing from the original (is it "
+                     "the same mesh, or is it larger?)"};
+    const auto tolerance = [](const ReachStats& s) { return std::max(0.01, 1e-3 * s.removal_mm3); };
+    im.axis_unreachable_mm3 = at_axis->unreachable_mm3;
+    if (at_axis->unreachable_mm3 > tolerance(*at_axis) && options.search_direction &&
+        options.cone_half_angle_rad > 0) {
+        progress.report(0.05, "searching the beam direction");
+        struct Candidate {
+            double tilt, azimuth, unreachable;
+        };
+        Candidate best{0.0, 0.0, at_axis->unreachable_mm3};
+        const double cone = options.cone_half_angle_rad;
+        const double step = std::min(2.5 * std::numbers::pi / 180.0, cone / 2);
+        const auto consider = [&](double tilt, double az) -> Result<void> {
+            if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
+            tilt = std::clamp(tilt, 0.0, cone);
+            auto r = reach_for(m, -tilted(im.axis.direction, tilt, az), coarse);
+            if (!r) return r.error();
+            if (r->unreachable_mm3 < best.unreachable - 1e-9 ||
+                (std::abs(r->unreachable_mm3 - best.unreachable) <= 1e-9 && tilt < best.tilt))
+                best = {tilt, az, r->unreachable_mm3};
+            return {};
+        };
+        for (double tilt = step; tilt <= cone + 1e-12; tilt += step)
+            for (int k = 0; k < 12; ++k)
+                if (auto ok = consider(tilt, k * std::numbers::pi / 6); !ok) return ok.error();
+        // Pattern search around the best, halving the steps.
+        double dt = step / 2, da = std::numbers::pi / 12;
+        for (int it = 0; it < 5 && best.unreachable > 0; ++it, dt /= 2, da /= 2) {
+            const Candidate c = best;
+            for (const auto& [t, a] :
+                 {std::pair{c.tilt + dt, c.azimuth}, std::pair{c.tilt - dt, c.azimuth},
+                  std::pair{c.tilt, c.azimuth + da}, std::pair{c.tilt, c.azimuth - da}})
+                if (auto ok = consider(t, a); !ok) return ok.error();
+        }
+        beam = -tilted(im.axis.direction, best.tilt, best.azimuth);
+    }
+    im.beam = beam.normalized();
+
+    // The column model at the planner's pitch.
+    progress.report(0.1, "modelling the tooth along the beam");
+    const Eigen::Vector3d centre = bounding_box(original).center();
+    im.frame = laser_detail::make_frame(im.beam, centre);
+    const BoundingBox box = laser_detail::frame_bounds(m.original, im.frame);
+    auto grid = laser_detail::grid_covering(box.min.head<2>(), box.max.head<2>(), pitch, 0.1);
+    if (!grid) return grid.error();
+    auto P = laser_detail::cast_columns(m.prepared, im.frame, *grid, progress);
+    if (!P) return P.error();
+    if (P->odd_columns && report)
+        report->warn(std::to_string(P->odd_columns) +
+                     " beam column(s) crossed the prepared tooth an odd number of times (is it "
+                     "closed?)");
+    im.floor = floors_of(*P, grid->size());
+    // Enamel matters only where the job goes: from the lowest floor up.
+    double h_low = std::numeric_limits<double>::infinity();
+    for (float f : im.floor)
+        if (f > kNoFloor) h_low = std::min(h_low, double(f));
+    laser_detail::TissueSource tissue;
+    tissue.enamel = m.have_enamel ? &m.enamel : nullptr;
+    tissue.enamel_thickness_mm = options.material.enamel_thickness_mm;
+    tissue.h_min = std::isfinite(h_low) ? h_low - 0.5 : box.min.z();
+    auto cols = laser_detail::build_material_columns(m.original, &original, im.frame, *grid, tissue,
+                                                     report, progress);
+    if (!cols) return cols.error();
+    im.columns = std::move(*cols);
+    {
+        auto T = laser_detail::cast_columns(m.original, im.frame, *grid);
+        if (!T) return T.error();
+        const ReachStats fine = reach_stats(*T, *P, *grid);
+        im.removal_mm3 = fine.removal_mm3;
+        im.unreachable_mm3 = fine.unreachable_mm3;
+        if (report && fine.unreachable_mm3 > tolerance(fine)) {
+            std::ostringstream msg;
+            msg.precision(3);
+            msg << "laser planner: " << fine.unreachable_mm3
+                << " mm³ of the removal cannot be reached without cutting through the design "
+                   "(undercut beyond the "
+                << options.cone_half_angle_rad * 180 / std::numbers::pi
+                << "° cone about the axis); it will remain";
+            report->warn(msg.str());
+        }
+    }
+    if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
+    return planner;
+}
+
+// =============================================================================================
+// [SECTION] Layer fields
+// =============================================================================================
+
+namespace {
+
+constexpr std::uint16_t kCodeCount = 0x1fff;     ///< hatch count (clamped)
+constexpr std::uint16_t kCodeOverscan = 0x2000;  ///< marked only within half a spot of material
+constexpr std::uint16_t kCodeFar = 0x4000;       ///< the design's floor is two layers or more below
+
+/// Per-layer working arrays over the column grid.
+struct LayerFields {
+    std::vector<float> need;      ///< passes to the layer's target
+    std::vector<float> dist;      ///< distance (mm) to the nearest finished wall column's edge
+    std::vector<float> dist_low;  ///< ... to the nearest finished floor column's edge
+    std::vector<std::uint8_t> finished;
+    std::vector<std::int32_t> hatch_count;
+    std::vector<std::int32_t> hatch_base;  ///< before the overscan
+    std::vector<std::uint16_t> code;       ///< count | kCodeOverscan | kCodeFar, for sampling
+    // Active rectangle (columns with need >= 0.5), inclusive; empty when i1 < i0.
+    int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
+};
+
+struct Rect {
+    int i0 = std::numeric_limits<int>::max(), i1 = -1, j0 = std::numeric_limits<int>::max(),
+        j1 = -1;
+    void add(int i, int j) {
+        i0 = std::min(i0, i);
+        i1 = std::max(i1, i);
+        j0 = std::min(j0, j);
+        j1 = std::max(j1, j);
+    }
+    void add(const Rect& r) {
+        i0 = std::min(i0, r.i0);
+        i1 = std::max(i1, r.i1);
+        j0 = std::min(j0, r.j0);
+        j1 = std::max(j1, r.j1);
+    }
+    bool empty() const { return i1 < i0; }
+};
+
+// =============================================================================================
+// [SECTION] Contours
+// =============================================================================================
+
+/// Iso-lines {phi = 0} over the cells of rect whose four corners pass `mask`, chained into
+/// polylines (closed ones repeat their first point at the end). Coordinates are frame (a, b).
+template <class Phi, class Mask>
+std::vector<std::vector<Eigen::Vector2d>> iso_lines(const ColumnGrid& g, const Rect& r, Phi&& phi,
+                                                    Mask&& mask) {
+    // Edge keys: 2·index(i, j) for the edge (i,j)-(i+1,j), 2·index(i, j) + 1 for (i,j)-(i,j+1).
+    struct Seg {
+        std::uint64_t e0, e1;
+    };
+    std::vector<Seg> segs;
+    std::unordered_map<std::uint64_t, Eigen::Vector2d> where;
+    const auto point_on = [&](int i, int j, int di, int dj) {
+        const double f0 = phi(i, j), f1 = phi(i + di, j + dj);
+        const double t = std::clamp(f0 / (f0 - f1), 0.0, 1.0);
+        return Eigen::Vector2d(g.a(i) + t * di * g.pitch, g.b(j) + t * dj * g.pitch);
+    };
+    const auto key = [&](int i, int j, int vertical) {
+        return 2 * std::uint64_t(g.index(i, j)) + std::uint64_t(vertical);
+    };
+    for (int j = std::max(r.j0, 0); j < std::min(r.j1, g.nb - 1); ++j)
+        for (int i = std::max(r.i0, 0); i < std::min(r.i1, g.na - 1); ++i) {
+            if (!mask(i, j) || !mask(i + 1, j) || !mask(i, j + 1) || !mask(i + 1, j + 1)) continue;
+            const double v00 = phi(i, j), v10 = phi(i + 1, j), v01 = phi(i, j + 1),
+                         v11 = phi(i + 1, j + 1);
+            const int code = (v00 >= 0) | ((v10 >= 0) << 1) | ((v11 >= 0) << 2) | ((v01 >= 0) << 3);
+            if (code == 0 || code == 15) continue;
+            // Edges: bottom (i,j)-(i+1,j), right (i+1,j)-(i+1,j+1), top (i,j+1)-(i+1,j+1),
+            // left (i,j)-(i,j+1).
+            const std::uint64_t eb = key(i, j, 0), er = key(i + 1, j, 1), et = key(i, j + 1, 0),
+                                el = key(i, j, 1);
+            const auto need_point = [&](std::uint64_t e) {
+                if (where.count(e)) return;
+                if (e == eb)
+                    where[e] = point_on(i, j, 1, 0);
+                else if (e == er)
+                    where[e] = point_on(i + 1, j, 0, 1);
+                else if (e == et)
+                    where[e] = point_on(i, j + 1, 1, 0);
+                else
+                    where[e] = point_on(i, j, 0, 1);
+            };
+            const auto add = [&](std::uint64_t a, std::uint64_t b) {
+                need_point(a);
+                need_point(b);
+                segs.push_back({a, b});
+            };
+            const double centre = 0.25 * (v00 + v10 + v01 + v11);
+            switch (code) {
+                case 1:
+                case 14:
+                    add(el, eb);
+                    break;
+                case 2:
+                case 13:
+                    add(eb, er);
+                    break;
+                case 3:
+                case 12:
+                    add(el, er);
+                    break;
+                case 4:
+                case 11:
+                    add(er, et);
+                    break;
+                case 6:
+                case 9:
+                    add(eb, et);
+                    break;
+                case 7:
+                case 8:
+                    add(el, et);
+                    break;
+                case 5:  // v00, v11 inside
+                    if (centre >= 0) {
+                        add(el, et);
+                        add(eb, er);
+                    } else {
+                        add(el, eb);
+                        add(er, et);
+                    }
+                    break;
+                case 10:  // v10, v01 inside
+                    if (centre >= 0) {
+                        add(el, eb);
+                        add(er, et);
+                    } else {
+                        add(el, et);
+                        add(eb, er);
+                    }
+                    break;
+                default:
+                    break;
+            }
+        }
+    // Chain segments through their shared edge keys.
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> at;
+    for (std::uint32_t s = 0; s < segs.size(); ++s) {
+        at[segs[s].e0].push_back(s);
+        at[segs[s].e1].push_back(s);
+    }
+    std::vector<char> used(segs.size(), 0);
+    std::vector<std::vector<Eigen::Vector2d>> out;
+    const auto other = [&](std::uint32_t s, std::uint64_t e) {
+        return segs[s].e0 == e ? segs[s].e1 : segs[s].e0;
+    };
+    const auto next_unused = [&](std::uint64_t e) -> std::int64_t {
+        for (std::uint32_t s : at[e])
+            if (!used[s]) return s;
+        return -1;
+    };
+    for (std::uint32_t s0 = 0; s0 < segs.size(); ++s0) {
+        if (used[s0]) continue;
+        used[s0] = 1;
+        std::vector<std::uint64_t> keys{segs[s0].e0, segs[s0].e1};
+        for (std::uint64_t e = segs[s0].e1;;) {
+            const std::int64_t t = next_unused(e);
+            if (t < 0) break;
+            used[std::size_t(t)] = 1;
+            e = other(std::uint32_t(t), e);
+            keys.push_back(e);
+        }
+        std::vector<std::uint64_t> back;
+        for (std::uint64_t e = segs[s0].e0;;) {
+            const std::int64_t t = next_unused(e);
+            if (t < 0) break;
+            used[std::size_t(t)] = 1;
+            e = other(std::uint32_t(t), e);
+            back.push_back(e);
+        }
+        keys.insert(keys.begin(), back.rbegin(), back.rend());
+        std::vector<Eigen::Vector2d> pts;
+        pts.reserve(keys.size());
+        for (std::uint64_t k : keys) pts.push_back(where[k]);
+        if (pts.size() >= 2) out.push_back(std::move(pts));
+    }
+    return out;
+}
+
+/// Douglas-Peucker simplification within `tol` (mm), keeping the ends.
+std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& p, double tol) {
+    if (p.size() < 3) return p;
+    std::vector<char> keep(p.size(), 0);
+    keep.front() = keep.back() = 1;
+    std::vector<std::pair<std::size_t, std::size_t>> stack{{0, p.size() - 1}};
+    while (!stack.empty()) {
+        const auto [a, b] = stack.back();
+        stack.pop_back();
+        if (b <= a + 1) continue;
+        const Eigen::Vector2d d = p[b] - p[a];
+        const double len = d.norm();
+        double worst = -1;
+        std::size_t at = a;
+        for (std::size_t k = a + 1; k < b; ++k) {
+            const Eigen::Vector2d q = p[k] - p[a];
+            const double dist =
+                len > 1e-12 ? std::abs(d.x() * q.y() - d.y() * q.x()) / len : q.norm();
+            if (dist > worst) {
+                worst = dist;
+                at = k;
+            }
+        }
+        if (worst > tol) {
+            keep[at] = 1;
+            stack.push_back({a, at});
+            stack.push_back({at, b});
+        }
+    }
+    std::vector<Eigen::Vector2d> out;
+    for (std::size_t k = 0; k < p.size(); ++k)
+        if (keep[k]) out.push_back(p[k]);
+    return out;
+}
+
+// =============================================================================================
+// [SECTION] Hatch
+// =============================================================================================
+
+/// A marked piece of a layer, in frame (a, b), marked in passes first, first + step, ... last.
+struct Mark {
+    std::vector<Eigen::Vector2d> points;
+    int first = 1, last = 1, step = 1;
+    int value = 1;  ///< the pass count the piece was cut for (pieces split where it changes)
+    bool contour = false;
+
+    bool active(int k) const { return k >= first && k <= last && (k - first) % step == 0; }
+    int passes() const { return (last - first) / step + 1; }
+};
+
+/// A run of touching hatch pieces on one line, in line order.
+struct Stroke {
+    int line = 0;
+    double s0 = 0.0, s1 = 0.0;  ///< extent along the line
+    std::vector<Mark> pieces;   ///< in increasing s
+    Eigen::Vector2d start() const { return pieces.front().points.front(); }
+    Eigen::Vector2d end() const { return pieces.back().points.back(); }
+};
+
+/// Replaces runs of equal value shorter than `min_run` samples by a neighbour's value that
+/// differs by one pass: either neighbour where the design's floor is far (`far`: the next
+/// layers correct a pass either way), only the lower one elsewhere (one pass less at most
+/// leaves material, never removes design).
+void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far, int min_run) {
+    const std::size_t n = v.size();
+    std::size_t a = 0;
+    while (a < n) {
+        std::size_t b = a;
+        while (b + 1 < n && v[b + 1] == v[a]) ++b;
+        const std::size_t len = b - a + 1;
+        if (v[a] > 0 && int(len) < min_run) {
+            bool all_far = true;
+            for (std::size_t k = a; k <= b && all_far; ++k) all_far = far[k] != 0;
+            const int left = a > 0 ? v[a - 1] : 0, right = b + 1 < n ? v[b + 1] : 0;
+            const auto ok = [&](int to) {
+                return to > 0 && (to == v[a] - 1 || (all_far && to == v[a] + 1));
+            };
+            int to = 0;
+            if (ok(left)) to = left;
+            if (ok(right) && (to == 0 || right < to)) to = right;
+            if (to > 0) {
+                for (std::size_t k = a; k <= b; ++k) v[k] = to;
+                while (a > 0 && v[a - 1] == to) --a;  // re-scan the merged run
+                continue;
+            }
+        }
+        a = b + 1;
+    }
+}
+
+// =============================================================================================
+// [SECTION] Order
+// =============================================================================================
+
+/// Serpentine order of strokes: from the current point, the nearest stroke end; then, line by
+/// line, the stroke on the adjacent line whose nearer end is closest (within `reach`), else
+/// the globally nearest. Returns (stroke, reversed) in order.
+std::vector<std::pair<int, bool>> order_strokes(const std::vector<Stroke>& strokes,
+                                                const Eigen::Vector2d& from, double reach,
+                                                double spacing) {
+    std::vector<std::pair<int, bool>> order;
+    if (strokes.empty()) return order;
+    int lo = strokes.front().line, hi = lo;
+    for (const Stroke& s : strokes) {
+        lo = std::min(lo, s.line);
+        hi = std::max(hi, s.line);
+    }
+    std::vector<std::vector<int>> by_line(std::size_t(hi - lo + 1));
+    for (int k = 0; k < int(strokes.size()); ++k)
+        by_line[std::size_t(strokes[k].line - lo)].push_back(k);
+    std::vector<char> done(strokes.size(), 0);
+    std::size_t left = strokes.size();
+    Eigen::Vector2d at = from;
+    int line = lo, dir = 1;
+    bool have_line = false;
+    while (left) {
+        int pick = -1;
+        bool rev = false;
+        double best = std::numeric_limits<double>::infinity();
+        const auto try_line = [&](int l) {
+            if (l < lo || l > hi) return;
+            for (int k : by_line[std::size_t(l - lo)]) {
+                if (done[std::size_t(k)]) continue;
+                const double ds = (strokes[std::size_t(k)].start() - at).squaredNorm();
+                const double de = (strokes[std::size_t(k)].end() - at).squaredNorm();
+                if (ds < best) {
+                    best = ds;
+                    pick = k;
+                    rev = false;
+                }
+                if (de < best) {
+                    best = de;
+                    pick = k;
+                    rev = true;
+                }
+            }
+        };
+        if (have_line) {
+            try_line(line + dir);
+            if (pick < 0 || best > reach * reach) {
+                const int keep = pick;
+                const bool keep_rev = rev;
+                const double keep_best = best;
+                pick = -1;
+                best = std::numeric_limits<double>::infinity();
+                try_line(line - dir);
+                if (pick >= 0 && best <= reach * reach) {
+                    dir = -dir;
+                } else if (keep >= 0 && keep_best <= reach * reach) {
+                    pick = keep;
+                    rev = keep_rev;
+                    best = keep_best;
+                } else {
+                    pick = -1;
+                }
+            }
+        }
+        if (pick < 0) {
+            best = std::numeric_limits<double>::infinity();
+            if (!have_line) {
+                for (int k = 0; k < int(strokes.size()); ++k) {
+                    if (done[std::size_t(k)]) continue;
+                    const double ds = (strokes[std::size_t(k)].start() - at).squaredNorm();
+                    const double de = (strokes[std::size_t(k)].end() - at).squaredNorm();
+                    if (ds < best) {
+                        best = ds;
+                        pick = k;
+                        rev = false;
+                    }
+                    if (de < best) {
+                        best = de;
+                        pick = k;
+                        rev = true;
+                    }
+                }
+            } else {
+                // The nearest unvisited stroke end, searching lines outwards from the current
+                // one: a line d away is at least d·spacing away.
+                for (int d = 0;; ++d) {
+                    if (line - d < lo && line + d > hi) break;
+                    if (pick >= 0 && (d * spacing) * (d * spacing) > best) break;
+                    try_line(line - d);
+                    if (d > 0) try_line(line + d);
+                }
+            }
+        }
+        done[std::size_t(pick)] = 1;
+        --left;
+        order.push_back({pick, rev});
+        at = rev ? strokes[std::size_t(pick)].start() : strokes[std::size_t(pick)].end();
+        line = strokes[std::size_t(pick)].line;
+        have_line = true;
+    }
+    return order;
+}
+
+/// The layer's marks, in execution order, as path polylines in the focal plane at height h. The
+/// jumps between them are implicit (laser_path.h): in each pass the head goes straight from one
+/// active polyline's end to the next one's start with the laser off.
+std::vector<PathPolyline> to_polylines(const std::vector<Mark>& marks, const BeamFrame& frame,
+                                       double h) {
+    std::vector<PathPolyline> out;
+    out.reserve(marks.size());
+    for (const Mark& m : marks) {
+        PathPolyline pl;
+        pl.laser = true;
+        pl.contour = m.contour;
+        pl.first_pass = m.first;
+        pl.last_pass = m.last;
+        pl.pass_step = m.step;
+        pl.points.reserve(m.points.size());
+        for (const auto& p : m.points) pl.points.push_back(frame.to_world(p.x(), p.y(), h));
+        out.push_back(std::move(pl));
+    }
+    return out;
+}
+
+}  // namespace
+
+// =============================================================================================
+// [SECTION] LaserPlanner::plan
+// =============================================================================================
+
+Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* report,
+                                     const Progress& progress) const {
+    if (auto ok = validate(laser); !ok) return ok.error();
+    const Impl& im = *impl_;
+    const MaterialModel& material = im.options.material;
+    const TrackProfile pe = track_profile(laser, material.enamel);
+    const TrackProfile pd = track_profile(laser, material.dentine);
+    for (const auto& [name, prof, tis] :
+         {std::tuple{"enamel", pe, material.enamel}, std::tuple{"dentine", pd, material.dentine}})
+        if (!(prof.pass_depth_mm > 0)) {
+            std::ostringstream msg;
+            msg << "laser planner: the peak fluence " << peak_fluence_j_cm2(laser)
+                << " J/cm² does not exceed the " << name << " ablation threshold "
+                << tis.threshold_fluence_j_cm2
+                << " J/cm²: raise average_power_w or shrink the spot";
+            return Error{ErrorCode::InvalidInput, msg.str()};
+        }
+    const ColumnGrid& g = im.columns.grid;
+    const double spacing = line_spacing_mm(laser);
+    if (spacing < 0.5 * g.pitch) {
+        std::ostringstream msg;
+        msg << "laser planner: line spacing " << spacing * 1000
+            << " um is below half the planner's " << g.pitch * 1000
+            << " um column pitch; create the planner with grid_mm <= " << spacing;
+        return Error{ErrorCode::InvalidInput, msg.str()};
+    }
+    const int threads = laser_detail::worker_count(im.options.threads);
+    const double step = laser.layer_step_mm;
+    const double clearance = std::max(pe.radius_mm, pd.radius_mm);
+    const double de = pe.pass_depth_mm, dd = pd.pass_depth_mm;
+    const double sample = 0.5 * std::min(g.pitch, spacing);
+    const std::size_t n = g.size();
+
+    MaterialColumns cols = im.columns;  // the surface model this plan lowers
+    const std::vector<float>& floor = im.floor;
+    LayerFields f;
+    f.need.assign(n, 0.0f);
+    f.dist.assign(n, 0.0f);
+    f.dist_low.assign(n, 0.0f);
+    f.finished.assign(n, 0);
+    f.hatch_count.assign(n, 0);
+    f.hatch_base.assign(n, 0);
+    f.code.assign(n, 0);
+    DoseField dose;
+    dose.reset(n);
+
+    // Layers start at the highest material the job removes and end at the lowest floor.
+    double h_top = -std::numeric_limits<double>::infinity(),
+           h_low = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < n; ++c) {
+        if (cols.empty(c)) continue;
+        const double fl = floor[c];
+        if (cols.passes_to(c, fl, de, dd) < 0.5) continue;
+        h_top = std::max(h_top, double(cols.top(c)));
+        double bottom = fl;
+        if (!(fl > kNoFloor)) bottom = cols.segments[cols.offset[c + 1] - 1].bottom;
+        h_low = std::min(h_low, bottom);
+    }
+    LaserPath path;
+    path.laser = laser;
+    path.material = material;
+    path.direction = im.beam;
+    path.volume_mm3 = im.removal_mm3;
+    path.unreachable_mm3 = im.unreachable_mm3;
+    if (!std::isfinite(h_top)) {
+        path.totals = summarize_path(path);
+        return path;
+    }
+    const int max_layers = int(std::ceil((h_top - h_low) / step)) + 1;
+    const int radius_cells = int(std::ceil((clearance + 2 * g.pitch) / g.pitch));
+    const double far = clearance + 3 * g.pitch;
+    struct Prof {
+        bool on = std::getenv("LASER_PROFILE") != nullptr;
+        std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+        double t[10] = {};
+        int at = -1;
+        void mark(int k) {
+            if (!on) return;
+            const auto now = std::chrono::steady_clock::now();
+            if (at >= 0) t[at] += std::chrono::duration<double>(now - last).count();
+            last = now;
+            at = k;
+        }
+        ~Prof() {
+            if (!on) return;
+            mark(0);
+            for (int k = 0; k < 10; ++k) std::fprintf(stderr, "phase %d: %.3f s\n", k, t[k]);
+        }
+    } prof;
+    for (int l = 0; l < max_layers; ++l) {
+        if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
+        progress.report(std::min(1.0, double(l) / max_layers), "planning layers");
+        const double slab_top = h_top - std::min(l, max_layers - 1) * step;
+        const double slab_bottom = slab_top - step;
+        const bool finishing = false;
+
+        prof.mark(0);
+        // Fields: need (passes to max(floor, slab bottom)), finished columns.
+        std::vector<Rect> rects(static_cast<std::size_t>(threads));
+        laser_detail::parallel_chunks_indexed(
+            std::size_t(g.nb), threads, [&](std::size_t jb, std::size_t je, std::size_t chunk) {
+                Rect r;
+                for (std::size_t j = jb; j < je; ++j)
+                    for (int i = 0; i < g.na; ++i) {
+                        const std::size_t c = g.index(i, int(j));
+                        f.need[c] = 0.0f;
+                        // Finished stays finished (the surface only goes down); air stays air.
+                        if (f.finished[c] || cols.empty(c)) continue;
+                        const double fl = floor[c];
+                        const double to_floor = cols.passes_to(c, fl, de, dd);
+                        if (to_floor < 0.5) {
+                            f.finished[c] = 1;
+                            continue;
+                        }
+                        double need = cols.passes_to(c, std::max(fl, slab_bottom), de, dd);
+                        // A column whose target is its floor and that is within a pass of it is
+                        // left alone: the previous layer's rounding put it there, and firing the
+                        // noise would scatter one-pass pieces over the whole floor.
+                        if (fl >= slab_bottom && need < 1.0) need = 0.0;
+                        f.need[c] = float(need);
+                        if (need >= 0.5) r.add(i, int(j));
+                    }
+                rects[chunk].add(r);
+            });
+        Rect act;
+        for (const Rect& r : rects) act.add(r);
+        if (std::getenv("LASER_DEBUG") && (l == 3 || l == 6 || l == 10)) {
+            FILE* fp = std::fopen(("/tmp/need_" + std::to_string(l) + ".bin").c_str(), "wb");
+            std::fwrite(&g.na, 4, 1, fp);
+            std::fwrite(&g.nb, 4, 1, fp);
+            std::fwrite(f.need.data(), 4, n, fp);
+            std::fclose(fp);
+        }
+        if (std::getenv("LASER_DEBUG") && (l == 1 || l == 2 || l == 10)) {
+            const int j = g.nb / 2;
+            std::fprintf(stderr, "layer %d need row:", l);
+            for (int i = g.na / 2 - 20; i < g.na / 2 + 20; ++i)
+                std::fprintf(stderr, " %.2f", f.need[g.index(i, j)]);
+            std::fprintf(stderr, "\n top:");
+            for (int i = g.na / 2 - 20; i < g.na / 2 + 20; ++i)
+                std::fprintf(stderr, " %.4f", cols.top(g.index(i, j)));
+            std::fprintf(stderr, "\n");
+        }
+        if (act.empty()) {
+            if (finishing) break;
+            continue;
+        }
+        prof.mark(1);
+        // Clearance: distance to the nearest finished column, stamped from the boundary of the
+        // finished set within reach of the active rectangle. Finished columns standing above
+        // the slab are walls (dist): nothing is marked within the clearance of them, and their
+        // offset is the contour. Finished columns at the slab's level are floor (dist_low):
+        // near them at most one pass, so a column that finished a pass early does not punch a
+        // hole into its neighbours' hatch.
+        Rect ext{
+            std::max(0, act.i0 - radius_cells - 1), std::min(g.na - 1, act.i1 + radius_cells + 1),
+            std::max(0, act.j0 - radius_cells - 1), std::min(g.nb - 1, act.j1 + radius_cells + 1)};
+        for (int j = ext.j0; j <= ext.j1; ++j)
+            for (int i = ext.i0; i <= ext.i1; ++i)
+                f.dist[g.index(i, j)] = f.dist_low[g.index(i, j)] = float(far);
+        for (int j = ext.j0; j <= ext.j1; ++j)
+            for (int i = ext.i0; i <= ext.i1; ++i) {
+                const std::size_t c = g.index(i, j);
+                if (!f.finished[c]) continue;
+                std::vector<float>& field = cols.top(c) > slab_top + step ? f.dist : f.dist_low;
+                const bool edge = (i > 0 && !f.finished[c - 1]) ||
+                                  (i + 1 < g.na && !f.finished[c + 1]) ||
+                                  (j > 0 && !f.finished[c - std::size_t(g.na)]) ||
+                                  (j + 1 < g.nb && !f.finished[c + std::size_t(g.na)]);
+                if (!edge) {
+                    field[c] = std::min(field[c], float(-0.5 * g.pitch));
+                    continue;
+                }
+                for (int dj = -radius_cells; dj <= radius_cells; ++dj) {
+                    const int jj = j + dj;
+                    if (jj < ext.j0 || jj > ext.j1) continue;
+                    for (int di = -radius_cells; di <= radius_cells; ++di) {
+                        const int ii = i + di;
+                        if (ii < ext.i0 || ii > ext.i1) continue;
+                        const double d =
+                            g.pitch * std::sqrt(double(di * di + dj * dj)) - 0.5 * g.pitch;
+                        float& slot = field[g.index(ii, jj)];
+                        if (d < slot) slot = float(d);
+                    }
+                }
+            }
+        const auto in_grid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.na && j < g.nb; };
+        const auto need_at = [&](int i, int j) {
+            return in_grid(i, j) ? double(f.need[g.index(i, j)]) : 0.0;
+        };
+        const auto dist_at = [&](int i, int j) {
+            return in_grid(i, j) ? double(f.dist[g.index(i, j)]) : far;
+        };
+
+        const double h_focus = slab_top - 0.5 * step;
+        prof.mark(2);
+        // (1) Contours along finished design surfaces, offset by the clearance.
+        std::vector<Mark> contour_marks;
+        {
+            Rect r = act;
+            r.i0 = std::max(0, r.i0 - 1);
+            r.j0 = std::max(0, r.j0 - 1);
+            r.i1 = std::min(g.na - 1, r.i1 + 1);
+            r.j1 = std::min(g.nb - 1, r.j1 + 1);
+            auto lines = iso_lines(
+                g, r, [&](int i, int j) { return dist_at(i, j) - clearance; },
+                [&](int i, int j) { return need_at(i, j) >= 1.5; });
+            for (auto& line : lines) {
+                line = simplify(line, 0.05 * g.pitch);
+                // Pass count per vertex: the need of the nearest fireable column (outside the
+                // clearance) among the corners of its cell, rounded.
+                std::vector<int> count(line.size());
+                for (std::size_t k = 0; k < line.size(); ++k) {
+                    const double x = (line[k].x() - g.a0) / g.pitch,
+                                 y = (line[k].y() - g.b0) / g.pitch;
+                    const int i = int(std::floor(x)), j = int(std::floor(y));
+                    double best = 1e9, value = 0.0;
+                    for (int q = 0; q < 4; ++q) {
+                        const int ii = i + (q & 1), jj = j + (q >> 1);
+                        if (!in_grid(ii, jj) || dist_at(ii, jj) < clearance ||
+                            need_at(ii, jj) < 0.5)
+                            continue;
+                        const double d2 = (ii - x) * (ii - x) + (jj - y) * (jj - y);
+                        if (d2 < best) {
+                            best = d2;
+                            value = need_at(ii, jj);
+                        }
+                    }
+                    count[k] = int(std::lround(value));
+                }
+                // Split into pieces of constant count (a segment takes its start's count).
+                std::size_t a = 0;
+                while (a + 1 < line.size()) {
+                    std::size_t b = a + 1;
+                    while (b + 1 < line.size() && count[b] == count[a]) ++b;
+                    if (count[a] > 0) {
+                        Mark m;
+                        m.first = 1;
+                        m.last = count[a];
+                        m.value = count[a];
+                        m.contour = true;
+                        m.points.assign(line.begin() + std::ptrdiff_t(a),
+                                        line.begin() + std::ptrdiff_t(b) + 1);
+                        contour_marks.push_back(std::move(m));
+                    }
+                    a = b;
+                }
+            }
+        }
+        prof.mark(3);
+        // The contour's dose, then the hatch needs what remains.
+        std::vector<Track> tracks;
+        for (const Mark& m : contour_marks)
+            for (std::size_t k = 0; k + 1 < m.points.size(); ++k)
+                tracks.push_back({m.points[k], m.points[k + 1], double(m.passes())});
+        if (!tracks.empty())
+            laser_detail::rasterize_tent_parallel(g, tracks, spacing, dose, threads);
+        prof.mark(4);
+        // Hatch counts over the active rectangle and a margin of two columns (read by the
+        // hatch lines' samples), then one column of overscan: a column with nothing to remove
+        // in this layer next to one that has gets its neighbour's count when it is air or far
+        // from its floor, so the edge of the material gets the full dose of both neighbouring
+        // lines (the overscan stays within half a spot of the material).
+        const Rect hr{std::max(0, act.i0 - 2), std::min(g.na - 1, act.i1 + 2),
+                      std::max(0, act.j0 - 2), std::min(g.nb - 1, act.j1 + 2)};
+        laser_detail::parallel_chunks(
+            std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
+                for (std::size_t jj = jb; jj < je; ++jj) {
+                    const int j = hr.j0 + int(jj);
+                    for (int i = hr.i0; i <= hr.i1; ++i) {
+                        const std::size_t c = g.index(i, j);
+                        int cnt = 0;
+                        if (f.need[c] >= 0.5f && f.dist[c] >= clearance) {
+                            const double done = dose.enamel[c];  // passes the contour already gives
+                            cnt = int(std::lround(std::max(0.0, double(f.need[c]) - done)));
+                            if (f.dist_low[c] < clearance) cnt = std::min(cnt, 1);
+                        }
+                        f.hatch_base[c] = cnt;
+                    }
+                }
+            });
+        laser_detail::parallel_chunks(
+            std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
+                for (std::size_t jj = jb; jj < je; ++jj) {
+                    const int j = hr.j0 + int(jj);
+                    for (int i = hr.i0; i <= hr.i1; ++i) {
+                        const std::size_t c = g.index(i, j);
+                        int cnt = f.hatch_base[c];
+                        if (cnt == 0 && !f.finished[c] && f.dist[c] >= clearance &&
+                            f.dist_low[c] >= clearance && f.need[c] < 0.5f) {
+                            int nb = 0;
+                            if (i > hr.i0) nb = std::max(nb, f.hatch_base[c - 1]);
+                            if (i < hr.i1) nb = std::max(nb, f.hatch_base[c + 1]);
+                            if (j > hr.j0) nb = std::max(nb, f.hatch_base[c - std::size_t(g.na)]);
+                            if (j < hr.j1) nb = std::max(nb, f.hatch_base[c + std::size_t(g.na)]);
+                            if (nb > 0 &&
+                                (cols.empty(c) || cols.passes_to(c, floor[c], de, dd) >= 2.0 * nb))
+                                cnt = nb;
+                        }
+                        f.hatch_count[c] = cnt;
+                        // The hatch samples read one compact code: count, overscan, floor far.
+                        std::uint16_t code = std::uint16_t(std::min(cnt, int(kCodeCount)));
+                        if (cnt > 0 && f.hatch_base[c] == 0) code |= kCodeOverscan;
+                        if (double(floor[c]) < slab_bottom - 2 * step) code |= kCodeFar;
+                        f.code[c] = code;
+                    }
+                }
+            });
+        prof.mark(5);
+        // (2) Hatch lines at this layer's angle over the active rectangle.
+        const double theta = std::fmod(l * laser.hatch_rotation_rad, std::numbers::pi);
+        const Eigen::Vector2d dir(std::cos(theta), std::sin(theta)),
+            nrm(-std::sin(theta), std::cos(theta));
+        const Eigen::Vector2d o(g.a0 + 0.5 * (g.na - 1) * g.pitch,
+                                g.b0 + 0.5 * (g.nb - 1) * g.pitch);
+        double on_lo = std::numeric_limits<double>::infinity(), on_hi = -on_lo, os_lo = on_lo,
+               os_hi = -on_lo;
+        for (int ci = 0; ci < 4; ++ci) {
+            const Eigen::Vector2d corner(
+                g.a(ci & 1 ? act.i1 : act.i0) + (ci & 1 ? 1 : -1) * g.pitch,
+                g.b(ci & 2 ? act.j1 : act.j0) + (ci & 2 ? 1 : -1) * g.pitch);
+            const double pn = (corner - o).dot(nrm), ps = (corner - o).dot(dir);
+            on_lo = std::min(on_lo, pn);
+            on_hi = std::max(on_hi, pn);
+            os_lo = std::min(os_lo, ps);
+            os_hi = std::max(os_hi, ps);
+        }
+        const double half_spot = 0.5 * laser.spot_diameter_mm;
+        // Nearest column of a point (frame a, b); fast rounding (coordinates > -1e4 cells).
+        const double inv_pitch = 1.0 / g.pitch;
+        const auto column_of = [&](const Eigen::Vector2d& p, int& i, int& j) {
+            i = int((p.x() - g.a0) * inv_pitch + 16384.5) - 16384;
+            j = int((p.y() - g.b0) * inv_pitch + 16384.5) - 16384;
+            return i >= hr.i0 && i <= hr.i1 && j >= hr.j0 && j <= hr.j1;
+        };
+        const auto overscan_ok = [&](const Eigen::Vector2d& p, int i, int j) {
+            // Overscan: only within half a spot of a column that has material to remove.
+            for (int dj = -1; dj <= 1; ++dj)
+                for (int di = -1; di <= 1; ++di) {
+                    const int ii = i + di, jj = j + dj;
+                    if (ii < hr.i0 || ii > hr.i1 || jj < hr.j0 || jj > hr.j1) continue;
+                    if (f.hatch_base[g.index(ii, jj)] <= 0) continue;
+                    if ((p - Eigen::Vector2d(g.a(ii), g.b(jj))).squaredNorm() <=
+                        half_spot * half_spot)
+                        return true;
+                }
+            return false;
+        };
+        // The rectangle the counts cover, for clipping the lines.
+        const double ra0 = g.a(hr.i0) - 0.5 * g.pitch, ra1 = g.a(hr.i1) + 0.5 * g.pitch;
+        const double rb0 = g.b(hr.j0) - 0.5 * g.pitch, rb1 = g.b(hr.j1) + 0.5 * g.pitch;
+        // Interlaced hatch: set A (odd passes) on lines at (k + 1/2)·h, set B (even passes) at
+        // k·h. A column needing n passes gets ceil(n/2) from A and floor(n/2) from B.
+        const int min_run = std::max(2, int(std::ceil(0.3 / sample)));
+        std::vector<int> values;
+        std::vector<std::uint8_t> far_floor;
+        // Per hatch line, its sampled values (passes of its set) after absorption: the planner's
+        // dose model reads them back (a tent across the lines, linear along them).
+        struct LineSamples {
+            int m0 = 0;
+            std::vector<int> values;
+        };
+        struct LineSet {
+            double phase = 0.0;
+            int k_lo = 0;
+            std::vector<LineSamples> lines;
+        };
+        LineSet set_a, set_b;
+        const auto build_strokes = [&](double phase, bool odd) {
+            std::vector<Stroke> strokes;
+            const int k_lo = int(std::floor(on_lo / spacing - phase)) - 1;
+            const int k_hi = int(std::ceil(on_hi / spacing - phase)) + 1;
+            LineSet& set = odd ? set_a : set_b;
+            set.phase = phase;
+            set.k_lo = k_lo;
+            set.lines.assign(std::size_t(k_hi - k_lo + 1), LineSamples{});
+            const auto value_of = [&](int cnt) { return odd ? (cnt + 1) / 2 : cnt / 2; };
+            for (int k = k_lo; k <= k_hi; ++k) {
+                const Eigen::Vector2d base = o + ((k + phase) * spacing) * nrm;
+                // Clip the line base + s·dir to the rectangle (slab method).
+                double s_lo = os_lo, s_hi = os_hi;
+                for (int ax = 0; ax < 2; ++ax) {
+                    const double lo = ax ? rb0 : ra0, hi = ax ? rb1 : ra1;
+                    if (std::abs(dir[ax]) < 1e-12) {
+                        if (base[ax] < lo || base[ax] > hi) s_hi = s_lo - 1;
+                        continue;
+                    }
+                    double t0 = (lo - base[ax]) / dir[ax], t1 = (hi - base[ax]) / dir[ax];
+                    if (t0 > t1) std::swap(t0, t1);
+                    s_lo = std::max(s_lo, t0);
+                    s_hi = std::min(s_hi, t1);
+                }
+                if (!(s_hi > s_lo)) continue;
+                const int m0 = int(std::floor((s_lo - os_lo) / sample));
+                const int m1 = int(std::ceil((s_hi - os_lo) / sample));
+                const int count = m1 - m0 + 1;
+                Stroke cur;
+                int prev = 0;
+                double s_prev = 0.0;
+                const auto close = [&]() {
+                    std::vector<Mark> keep;
+                    for (Mark& m : cur.pieces)
+                        if ((m.points.back() - m.points.front()).squaredNorm() > 1e-14)
+                            keep.push_back(std::move(m));
+                    cur.pieces = std::move(keep);
+                    if (!cur.pieces.empty()) strokes.push_back(std::move(cur));
+                    cur = Stroke{};
+                };
+                const auto piece = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, int v) {
+                    Mark m;
+                    m.points = {a, b};
+                    m.value = v;
+                    m.step = 2;
+                    m.first = odd ? 1 : 2;
+                    m.last = odd ? 2 * v - 1 : 2 * v;
+                    return m;
+                };
+                // Values along the line; short runs that differ by one pass from a neighbour
+                // are absorbed where the design's floor is still two layers away (the next
+                // layers correct a pass either way), so noise does not cut the line to pieces.
+                values.assign(std::size_t(count) + 1, 0);
+                far_floor.assign(std::size_t(count) + 1, 0);
+                bool any = false;
+                Eigen::Vector2d p = base + (os_lo + m0 * sample) * dir;
+                const Eigen::Vector2d step_vec = sample * dir;
+                for (int q = 0; q < count; ++q, p += step_vec) {
+                    int i = 0, j = 0;
+                    if (!column_of(p, i, j)) continue;
+                    const std::uint16_t code = f.code[g.index(i, j)];
+                    if (!(code & kCodeCount)) continue;
+                    if ((code & kCodeOverscan) && !overscan_ok(p, i, j)) continue;
+                    const int v = value_of(code & kCodeCount);
+                    values[std::size_t(q)] = v;
+                    any |= v > 0;
+                    far_floor[std::size_t(q)] = (code & kCodeFar) ? 1 : 0;
+                }
+                if (!any) continue;
+                absorb_short_runs(values, far_floor, min_run);
+                set.lines[std::size_t(k - k_lo)] = LineSamples{m0, values};
+                for (int q = 0; q <= count; ++q) {
+                    const double sv = os_lo + (m0 + q) * sample;
+                    const int v = values[std::size_t(q)];
+                    if (v > 0) {
+                        if (prev == 0) {
+                            cur = Stroke{};
+                            cur.line = k;
+                            cur.s0 = sv;
+                            cur.pieces.push_back(piece(base + sv * dir, base + sv * dir, v));
+                        } else if (v != prev) {
+                            const Eigen::Vector2d mid = base + (0.5 * (sv + s_prev)) * dir;
+                            cur.pieces.back().points.back() = mid;
+                            cur.pieces.push_back(piece(mid, base + sv * dir, v));
+                        } else {
+                            cur.pieces.back().points.back() = base + sv * dir;
+                        }
+                        cur.s1 = sv;
+                    } else if (prev > 0) {
+                        close();
+                    }
+                    prev = v;
+                    s_prev = sv;
+                }
+                if (!cur.pieces.empty()) close();
+            }
+            return strokes;
+        };
+        const std::vector<Stroke> strokes_a = build_strokes(0.5, true);
+        const std::vector<Stroke> strokes_b = build_strokes(0.0, false);
+        prof.mark(6);
+        // (3) Order: contours (nearest first), then each hatch set as a serpentine.
+        std::vector<Mark> marks;
+        Eigen::Vector2d at = !contour_marks.empty() ? contour_marks.front().points.front()
+                             : !strokes_a.empty()   ? strokes_a.front().start()
+                                                    : o;
+        {
+            std::vector<char> used(contour_marks.size(), 0);
+            for (std::size_t left = contour_marks.size(); left; --left) {
+                int pick = -1;
+                bool rev = false;
+                double best = std::numeric_limits<double>::infinity();
+                for (int q = 0; q < int(contour_marks.size()); ++q) {
+                    if (used[std::size_t(q)]) continue;
+                    const auto& pts = contour_marks[std::size_t(q)].points;
+                    const double ds = (pts.front() - at).squaredNorm(),
+                                 dl = (pts.back() - at).squaredNorm();
+                    if (ds < best) {
+                        best = ds;
+                        pick = q;
+                        rev = false;
+                    }
+                    if (dl < best) {
+                        best = dl;
+                        pick = q;
+                        rev = true;
+                    }
+                }
+                used[std::size_t(pick)] = 1;
+                Mark m = contour_marks[std::size_t(pick)];
+                if (rev) std::reverse(m.points.begin(), m.points.end());
+                at = m.points.back();
+                marks.push_back(std::move(m));
+            }
+        }
+        const Eigen::Vector2d after_contours = at;
+        for (const std::vector<Stroke>* set : {&strokes_a, &strokes_b}) {
+            at = after_contours;
+            for (const auto& [k, rev] :
+                 order_strokes(*set, at, 4 * spacing + 2 * sample, spacing)) {
+                const Stroke& st = (*set)[std::size_t(k)];
+                if (!rev) {
+                    for (const Mark& m : st.pieces) marks.push_back(m);
+                } else {
+                    for (auto it = st.pieces.rbegin(); it != st.pieces.rend(); ++it) {
+                        Mark m = *it;
+                        std::reverse(m.points.begin(), m.points.end());
+                        marks.push_back(std::move(m));
+                    }
+                }
+            }
+        }
+        if (marks.empty()) {
+            // Nothing markable (all within the clearance): the layer changes nothing.
+            if (finishing) break;
+            continue;
+        }
+        prof.mark(7);
+        // (4) The hatch's dose (the tent model, read from the lines' samples: each column gets
+        // the values of the two nearest lines of each set, weighted by distance); with the
+        // contour's dose consumed: the surface model moves on.
+        laser_detail::parallel_chunks(
+            std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
+                for (std::size_t jj = jb; jj < je; ++jj) {
+                    const int j = hr.j0 + int(jj);
+                    for (int i = hr.i0; i <= hr.i1; ++i) {
+                        // Dose lands within a line spacing of a marked column (tent of half-width
+                        // h).
+                        const std::size_t c = g.index(i, j);
+                        if (!f.hatch_count[c] && !(i > hr.i0 && f.hatch_count[c - 1]) &&
+                            !(i < hr.i1 && f.hatch_count[c + 1]) &&
+                            !(j > hr.j0 && f.hatch_count[c - std::size_t(g.na)]) &&
+                            !(j < hr.j1 && f.hatch_count[c + std::size_t(g.na)]))
+                            continue;
+                        const Eigen::Vector2d rel = Eigen::Vector2d(g.a(i), g.b(j)) - o;
+                        const double sq = (rel.dot(dir) - os_lo) / sample;
+                        const int q0 = int(std::floor(sq));
+                        const double fq = sq - q0;
+                        double passes = 0.0;
+                        for (const LineSet* set : {&set_a, &set_b}) {
+                            const double u = rel.dot(nrm) / spacing - set->phase;
+                            const int k0 = int(std::floor(u));
+                            const double fu = u - k0;
+                            for (int e = 0; e < 2; ++e) {
+                                const int idx = k0 + e - set->k_lo;
+                                if (idx < 0 || idx >= int(set->lines.size())) continue;
+                                const LineSamples& ls = set->lines[std::size_t(idx)];
+                                if (ls.values.empty()) continue;
+                                const auto value = [&](int q) {
+                                    const int slot = q - ls.m0;
+                                    return slot >= 0 && slot < int(ls.values.size())
+                                               ? double(ls.values[std::size_t(slot)])
+                                               : 0.0;
+                                };
+                                const double v = (1 - fq) * value(q0) + fq * value(q0 + 1);
+                                passes += (e ? fu : 1 - fu) * v;
+                            }
+                        }
+                        if (passes > 0) dose.enamel[c] += float(passes);
+                    }
+                }
+            });
+        dose.i0 = std::min(dose.i0, hr.i0);
+        dose.i1 = std::max(dose.i1, hr.i1);
+        dose.j0 = std::min(dose.j0, hr.j0);
+        dose.j1 = std::max(dose.j1, hr.j1);
+        prof.mark(9);
+        if (dose.i1 >= dose.i0) {
+            laser_detail::parallel_chunks(
+                std::size_t(dose.j1 - dose.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
+                    for (std::size_t jj = jb; jj < je; ++jj) {
+                        const int j = dose.j0 + int(jj);
+                        for (int i = dose.i0; i <= dose.i1; ++i) {
+                            const std::size_t c = g.index(i, j);
+                            if (dose.enamel[c] > 0) {
+                                cols.consume(c, dose.enamel[c] * de, dose.enamel[c] * dd);
+                                dose.enamel[c] = 0.0f;
+                            }
+                        }
+                    }
+                });
+        }
+        dose.i0 = dose.j0 = std::numeric_limits<int>::max();
+        dose.i1 = dose.j1 = -1;
+
+        prof.mark(8);
+        PathLayer layer;
+        layer.index = int(path.layers.size());
+        layer.direction = im.beam;
+        layer.hatch_angle_rad = theta;
+        layer.mark_speed_mm_s = laser.scan_speed_mm_s;
+        layer.jump_speed_mm_s = laser.jump_speed_mm_s;
+        // The focal plane through the middle of the slab; its point on the long axis.
+        const Eigen::Vector3d plane_point = im.frame.to_world(0, 0, h_focus);
+        const double denom = im.axis.direction.dot(im.frame.w);
+        const double t =
+            std::abs(denom) > 1e-9 ? (plane_point - im.axis.origin).dot(im.frame.w) / denom : 0.0;
+        layer.focus = im.axis.origin + t * im.axis.direction;
+        layer.polylines = to_polylines(marks, im.frame, h_focus);
+        int passes = 1;
+        for (const PathPolyline& pl : layer.polylines) passes = std::max(passes, pl.last_pass);
+        layer.passes = passes;
+        path.layers.push_back(std::move(layer));
+    }
+    // What the model leaves: material above the floors.
+    double residual = 0.0;
+    for (std::size_t c = 0; c < n; ++c)
+        if (!cols.empty(c)) residual += cols.thickness_above(c, floor[c]);
+    path.predicted_residual_mm3 = residual * g.pitch * g.pitch;
+    (void)report;
+    path.totals = summarize_path(path);
+    progress.report(1.0, "planned");
+    return path;
+}
+
+Result<LaserPath> plan_laser_path(const TriMesh& original, const TriMesh& prepared,
+                                  const Axis& axis, const LaserParameters& laser,
+                                  const LaserPlanOptions& options, const TriMesh* enamel,
+                                  Report* report, const Progress& progress) {
+    auto planner =
+        LaserPlanner::create(original, prepared, axis, options, enamel, report, progress);
+    if (!planner) return planner.error();
+    return planner->plan(laser, report, progress);
+}
+
+}  // namespace crownprep::geo
