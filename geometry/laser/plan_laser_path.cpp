@@ -25,6 +25,7 @@
 #include <utility>
 
 #include "geometry/laser/detail/columns.h"
+#include "geometry/spatial/bvh.h"
 
 namespace crownprep::geo {
 
@@ -129,6 +130,7 @@ struct LaserPlanner::Impl {
     BeamFrame frame;
     MaterialColumns columns;
     std::vector<float> floor;
+    std::unique_ptr<TriangleBvh> original_bvh;  ///< how far a mark beyond the material may go
     double removal_mm3 = 0.0, unreachable_mm3 = 0.0, axis_unreachable_mm3 = 0.0;
 };
 
@@ -283,6 +285,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
             report->warn(msg.str());
         }
     }
+    im.original_bvh = std::make_unique<TriangleBvh>(m.original);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;
 }
@@ -299,12 +302,15 @@ constexpr std::uint16_t kCodeFar = 0x4000;       ///< the design's floor is two 
 
 /// Per-layer working arrays over the column grid.
 struct LayerFields {
-    std::vector<float> need;      ///< passes to the layer's target
-    std::vector<float> dist;      ///< distance (mm) to the nearest finished wall column's edge
-    std::vector<float> dist_low;  ///< ... to the nearest finished floor column's edge
+    std::vector<float> need;
+    std::vector<float> allow;  ///< passes to the floor where it is this layer's target, else inf
+    std::vector<float> need_capped;  ///< passes to the layer's target
+    std::vector<float> dist;         ///< distance (mm) to the nearest finished wall column's edge
+    std::vector<float> dist_low;     ///< ... to the nearest finished floor column's edge
     std::vector<std::uint8_t> finished;
     std::vector<std::int32_t> hatch_count;
     std::vector<std::int32_t> hatch_base;  ///< before the overscan
+    std::vector<std::int32_t> hatch_ring;  ///< after its first ring
     std::vector<std::uint16_t> code;       ///< count | kCodeOverscan | kCodeFar, for sampling
     // Active rectangle (columns with need >= 0.5), inclusive; empty when i1 < i0.
     int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
@@ -730,11 +736,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     const std::vector<float>& floor = im.floor;
     LayerFields f;
     f.need.assign(n, 0.0f);
+    f.allow.assign(n, std::numeric_limits<float>::infinity());
+    f.need_capped.assign(n, 0.0f);
     f.dist.assign(n, 0.0f);
     f.dist_low.assign(n, 0.0f);
     f.finished.assign(n, 0);
     f.hatch_count.assign(n, 0);
     f.hatch_base.assign(n, 0);
+    f.hatch_ring.assign(n, 0);
     f.code.assign(n, 0);
     DoseField dose;
     dose.reset(n);
@@ -800,13 +809,22 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         const std::size_t c = g.index(i, int(j));
                         f.need[c] = 0.0f;
                         // Finished stays finished (the surface only goes down); air stays air.
-                        if (f.finished[c] || cols.empty(c)) continue;
+                        if (f.finished[c]) continue;
+                        if (cols.empty(c)) {
+                            f.allow[c] = std::numeric_limits<float>::infinity();
+                            continue;
+                        }
                         const double fl = floor[c];
                         const double to_floor = cols.passes_to(c, fl, de, dd);
                         if (to_floor < 0.5) {
                             f.finished[c] = 1;
+                            f.allow[c] = float(to_floor);
                             continue;
                         }
+                        // What a neighbour's groove may add here: only bounded where this is
+                        // the column's last layer (its floor lies in the slab).
+                        f.allow[c] = fl >= slab_bottom ? float(to_floor)
+                                                       : std::numeric_limits<float>::infinity();
                         double need = cols.passes_to(c, std::max(fl, slab_bottom), de, dd);
                         // A column whose target is its floor and that is within a pass of it is
                         // left alone: the previous layer's rounding put it there, and firing the
@@ -819,6 +837,40 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             });
         Rect act;
         for (const Rect& r : rects) act.add(r);
+        // A groove reaches the columns within its radius, so where this is the last layer a
+        // column gets no more passes than any neighbour within the radius can take (else the
+        // blur of a steep need, e.g. at the foot of a wall, digs into the floor).
+        if (!act.empty()) {
+            std::vector<std::pair<int, int>> disk;
+            const int rc = int(std::ceil(clearance / g.pitch));
+            for (int dj = -rc; dj <= rc; ++dj)
+                for (int di = -rc; di <= rc; ++di)
+                    if ((di || dj) && g.pitch * std::sqrt(double(di * di + dj * dj)) <= clearance)
+                        disk.push_back({di, dj});
+            laser_detail::parallel_chunks(
+                std::size_t(act.j1 - act.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
+                    for (std::size_t jj = jb; jj < je; ++jj) {
+                        const int j = act.j0 + int(jj);
+                        for (int i = act.i0; i <= act.i1; ++i) {
+                            const std::size_t c = g.index(i, j);
+                            if (!(f.need[c] >= 0.5f) || !std::isfinite(f.allow[c])) continue;
+                            float lim = f.need[c];
+                            for (const auto& [di, dj] : disk) {
+                                const int ni = i + di, nj = j + dj;
+                                if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
+                                lim = std::min(lim, f.allow[g.index(ni, nj)]);
+                            }
+                            f.need_capped[c] = lim;
+                        }
+                    }
+                });
+            for (int j = act.j0; j <= act.j1; ++j)
+                for (int i = act.i0; i <= act.i1; ++i) {
+                    const std::size_t c = g.index(i, j);
+                    if (f.need[c] >= 0.5f && std::isfinite(f.allow[c]))
+                        f.need[c] = f.need_capped[c];
+                }
+        }
         if (std::getenv("LASER_DEBUG") && (l == 3 || l == 6 || l == 10)) {
             FILE* fp = std::fopen(("/tmp/need_" + std::to_string(l) + ".bin").c_str(), "wb");
             std::fwrite(&g.na, 4, 1, fp);
@@ -909,12 +961,12 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     const double x = (line[k].x() - g.a0) / g.pitch,
                                  y = (line[k].y() - g.b0) / g.pitch;
                     const int i = int(std::floor(x)), j = int(std::floor(y));
-                    double best = 1e9, value = 0.0;
+                    double best = 1e9, value = 0.0, low = far;
                     for (int q = 0; q < 4; ++q) {
                         const int ii = i + (q & 1), jj = j + (q >> 1);
-                        if (!in_grid(ii, jj) || dist_at(ii, jj) < clearance ||
-                            need_at(ii, jj) < 0.5)
-                            continue;
+                        if (!in_grid(ii, jj)) continue;
+                        low = std::min(low, double(f.dist_low[g.index(ii, jj)]));
+                        if (dist_at(ii, jj) < clearance || need_at(ii, jj) < 0.5) continue;
                         const double d2 = (ii - x) * (ii - x) + (jj - y) * (jj - y);
                         if (d2 < best) {
                             best = d2;
@@ -922,6 +974,10 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         }
                     }
                     count[k] = int(std::lround(value));
+                    // Next to columns that already reached the floor (the foot of the wall in
+                    // the last layers) at most one pass, like the hatch: the contour's flank
+                    // reaches them.
+                    if (low < clearance) count[k] = std::min(count[k], 1);
                 }
                 // Split into pieces of constant count (a segment takes its start's count).
                 std::size_t a = 0;
@@ -949,7 +1005,9 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             for (std::size_t k = 0; k + 1 < m.points.size(); ++k)
                 tracks.push_back({m.points[k], m.points[k + 1], double(m.passes())});
         if (!tracks.empty())
-            laser_detail::rasterize_tent_parallel(g, tracks, spacing, dose, threads);
+            // The contour's groove as it is (its flank reaches past a hatch line's tent).
+            laser_detail::rasterize_passes_parallel(
+                g, tracks, pd.radius_mm >= pe.radius_mm ? pd : pe, dose, threads);
         prof.mark(4);
         // Hatch counts over the active rectangle and a margin of two columns (read by the
         // hatch lines' samples), then one column of overscan: a column with nothing to remove
@@ -967,40 +1025,58 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         int cnt = 0;
                         if (f.need[c] >= 0.5f && f.dist[c] >= clearance) {
                             const double done = dose.enamel[c];  // passes the contour already gives
-                            cnt = int(std::lround(std::max(0.0, double(f.need[c]) - done)));
+                            const double want = std::max(0.0, double(f.need[c]) - done);
+                            // In a column's last layer round with a bias to less: the groove's
+                            // blur is not in the model, and what stays is better than what is cut.
+                            cnt = std::isfinite(f.allow[c]) ? int(std::floor(want + 0.2))
+                                                            : int(std::lround(want));
                             if (f.dist_low[c] < clearance) cnt = std::min(cnt, 1);
                         }
                         f.hatch_base[c] = cnt;
                     }
                 }
             });
-        laser_detail::parallel_chunks(
-            std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
-                for (std::size_t jj = jb; jj < je; ++jj) {
-                    const int j = hr.j0 + int(jj);
-                    for (int i = hr.i0; i <= hr.i1; ++i) {
-                        const std::size_t c = g.index(i, j);
-                        int cnt = f.hatch_base[c];
-                        if (cnt == 0 && !f.finished[c] && f.dist[c] >= clearance &&
-                            f.dist_low[c] >= clearance && f.need[c] < 0.5f) {
-                            int nb = 0;
-                            if (i > hr.i0) nb = std::max(nb, f.hatch_base[c - 1]);
-                            if (i < hr.i1) nb = std::max(nb, f.hatch_base[c + 1]);
-                            if (j > hr.j0) nb = std::max(nb, f.hatch_base[c - std::size_t(g.na)]);
-                            if (j < hr.j1) nb = std::max(nb, f.hatch_base[c + std::size_t(g.na)]);
-                            if (nb > 0 &&
-                                (cols.empty(c) || cols.passes_to(c, floor[c], de, dd) >= 2.0 * nb))
-                                cnt = nb;
+        // Two rings of overscan (marks are kept within half a spot of the material below).
+        const auto dilate = [&](const std::vector<std::int32_t>& from,
+                                std::vector<std::int32_t>& to) {
+            laser_detail::parallel_chunks(
+                std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
+                    for (std::size_t jj = jb; jj < je; ++jj) {
+                        const int j = hr.j0 + int(jj);
+                        for (int i = hr.i0; i <= hr.i1; ++i) {
+                            const std::size_t c = g.index(i, j);
+                            int cnt = from[c];
+                            if (cnt == 0 && !f.finished[c] && f.dist[c] >= clearance &&
+                                f.dist_low[c] >= clearance && f.need[c] < 0.5f) {
+                                int nb = 0;
+                                for (int dj = -1; dj <= 1; ++dj)
+                                    for (int di = -1; di <= 1; ++di) {
+                                        const int ni = i + di, nj = j + dj;
+                                        if ((di || dj) && ni >= hr.i0 && ni <= hr.i1 &&
+                                            nj >= hr.j0 && nj <= hr.j1)
+                                            nb = std::max(nb, from[g.index(ni, nj)]);
+                                    }
+                                if (nb > 0 && (cols.empty(c) ||
+                                               cols.passes_to(c, floor[c], de, dd) >= 2.0 * nb))
+                                    cnt = nb;
+                            }
+                            to[c] = cnt;
                         }
-                        f.hatch_count[c] = cnt;
-                        // The hatch samples read one compact code: count, overscan, floor far.
-                        std::uint16_t code = std::uint16_t(std::min(cnt, int(kCodeCount)));
-                        if (cnt > 0 && f.hatch_base[c] == 0) code |= kCodeOverscan;
-                        if (double(floor[c]) < slab_bottom - 2 * step) code |= kCodeFar;
-                        f.code[c] = code;
                     }
-                }
-            });
+                });
+        };
+        dilate(f.hatch_base, f.hatch_ring);
+        dilate(f.hatch_ring, f.hatch_count);
+        for (int j = hr.j0; j <= hr.j1; ++j)
+            for (int i = hr.i0; i <= hr.i1; ++i) {
+                const std::size_t c = g.index(i, j);
+                const int cnt = f.hatch_count[c];
+                // The hatch samples read one compact code: count, overscan, floor far.
+                std::uint16_t code = std::uint16_t(std::min(cnt, int(kCodeCount)));
+                if (cnt > 0 && f.hatch_base[c] == 0) code |= kCodeOverscan;
+                if (double(floor[c]) < slab_bottom - 2 * step) code |= kCodeFar;
+                f.code[c] = code;
+            }
         prof.mark(5);
         // (2) Hatch lines at this layer's angle over the active rectangle.
         const double theta = std::fmod(l * laser.hatch_rotation_rad, std::numbers::pi);
@@ -1028,18 +1104,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             j = int((p.y() - g.b0) * inv_pitch + 16384.5) - 16384;
             return i >= hr.i0 && i <= hr.i1 && j >= hr.j0 && j <= hr.j1;
         };
-        const auto overscan_ok = [&](const Eigen::Vector2d& p, int i, int j) {
-            // Overscan: only within half a spot of a column that has material to remove.
-            for (int dj = -1; dj <= 1; ++dj)
-                for (int di = -1; di <= 1; ++di) {
-                    const int ii = i + di, jj = j + dj;
-                    if (ii < hr.i0 || ii > hr.i1 || jj < hr.j0 || jj > hr.j1) continue;
-                    if (f.hatch_base[g.index(ii, jj)] <= 0) continue;
-                    if ((p - Eigen::Vector2d(g.a(ii), g.b(jj))).squaredNorm() <=
-                        half_spot * half_spot)
-                        return true;
-                }
-            return false;
+        const auto overscan_ok = [&](const Eigen::Vector2d& p, int, int) {
+            // Overscan: a mark beyond the slab's material stays within half a spot of the tooth.
+            const auto cp =
+                im.original_bvh->closest_point(im.frame.to_world(p.x(), p.y(), h_focus));
+            return cp && cp->distance <= half_spot;
         };
         // The rectangle the counts cover, for clipping the lines.
         const double ra0 = g.a(hr.i0) - 0.5 * g.pitch, ra1 = g.a(hr.i1) + 0.5 * g.pitch;
@@ -1124,7 +1193,8 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     const std::uint16_t code = f.code[g.index(i, j)];
                     if (!(code & kCodeCount)) continue;
                     if ((code & kCodeOverscan) && !overscan_ok(p, i, j)) continue;
-                    const int v = value_of(code & kCodeCount);
+                    const int cnt = code & kCodeCount;
+                    const int v = value_of(cnt);
                     values[std::size_t(q)] = v;
                     any |= v > 0;
                     far_floor[std::size_t(q)] = (code & kCodeFar) ? 1 : 0;

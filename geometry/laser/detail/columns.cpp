@@ -521,6 +521,23 @@ void rasterize_tracks_parallel(const ColumnGrid& grid, const std::vector<Track>&
                  });
 }
 
+void rasterize_passes_parallel(const ColumnGrid& grid, const std::vector<Track>& tracks,
+                               const TrackProfile& profile, DoseField& dose, int threads) {
+    threads = std::max(1, threads);
+    const GrooveKernel groove{&profile,
+                              profile.pass_depth_mm > 0 ? 1.0 / profile.pass_depth_mm : 0.0};
+    const auto run = [&](int r0, int r1, std::array<int, 4>& bb) {
+        rasterize_rows<1, GrooveKernel>(grid, tracks, {groove}, {dose.enamel.data()}, r0, r1, bb);
+    };
+    if (threads == 1 || tracks.size() < 64) {
+        std::array<int, 4> bb = kEmptyBox;
+        run(0, grid.nb, bb);
+        merge_box(dose, bb);
+        return;
+    }
+    in_row_bands(grid, tracks, profile.radius_mm, threads, dose, run);
+}
+
 void rasterize_tent_parallel(const ColumnGrid& grid, const std::vector<Track>& tracks,
                              double spacing, DoseField& dose, int threads) {
     threads = std::max(1, threads);

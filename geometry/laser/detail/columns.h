@@ -172,6 +172,10 @@ void rasterize_tracks_parallel(const ColumnGrid& grid, const std::vector<Track>&
                                const TrackProfile& enamel, const TrackProfile& dentine,
                                DoseField& dose, int threads);
 
+/// One groove profile's depth in passes (depth / profile.pass_depth_mm) into dose.enamel.
+void rasterize_passes_parallel(const ColumnGrid& grid, const std::vector<Track>& tracks,
+                               const TrackProfile& profile, DoseField& dose, int threads);
+
 /// The planner's model of a pass: tracks of one pass each as a tent of half-width `spacing`
 /// across (a lattice of lines spaced `spacing` sums to exactly one pass, free of the ripple the
 /// Gaussian grooves leave, which interlaced hatching cancels anyway) with linear ramps of width

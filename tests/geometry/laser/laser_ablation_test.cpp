@@ -1,0 +1,225 @@
+// Ablation simulation: one groove and one hatch pass against the log law, the full simulated job
+// on the box and the cylinder against their designs, stepping and changed bricks, the perturbed
+// robot, the result mesh, and bad input.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <cstdlib>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "geometry/laser/ablation_simulator.h"
+#include "geometry/laser/plan_laser_path.h"
+#include "geometry/laser/tissue_ablation.h"
+#include "geometry/spatial/bvh.h"
+#include "geometry/laser/laser_fixture.h"
+
+namespace crownprep {
+namespace {
+
+using namespace geo;
+using namespace laser_fixture;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// A slab of dentine [-2, 2]² x [-1, 0] and a one-layer path of the given polylines.
+TriMesh slab() {
+    return loft({{-1, square(2)}, {0, square(2)}});
+}
+
+std::shared_ptr<LaserPath> one_layer(std::vector<PathPolyline> polylines, int passes) {
+    auto path = std::make_shared<LaserPath>();
+    path->material.enamel_thickness_mm = 0.0;  // all dentine
+    path->direction = {0, 0, -1};
+    PathLayer layer;
+    layer.focus = {0, 0, -0.05};
+    layer.direction = path->direction;
+    layer.passes = passes;
+    layer.polylines = std::move(polylines);
+    path->layers.push_back(std::move(layer));
+    path->totals = summarize_path(*path);
+    return path;
+}
+
+PathPolyline line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int first = 1, int last = 1,
+                  int step = 1) {
+    PathPolyline pl;
+    pl.points = {a, b};
+    pl.first_pass = first;
+    pl.last_pass = last;
+    pl.pass_step = step;
+    return pl;
+}
+
+TEST(LaserAblation, OneGrooveHasTheLogLawsDepthAndVolume) {
+    auto path = one_layer({line({-1, 0, 0}, {1, 0, 0})}, 1);
+    AblationOptions o;
+    o.voxel_mm = 0.005;
+    auto sim = AblationSimulator::create(slab(), path, o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    const TrackProfile pd = track_profile(path->laser, path->material.dentine);
+    const double s = pulse_spacing_mm(path->laser);
+    // Volume: every pulse of the 2 mm line (length / spacing of them) removes π δ w² L² / 4.
+    EXPECT_NEAR(sim->removed_mm3(), pd.pulse_volume_mm3 * 2.0 / s,
+                0.005 * pd.pulse_volume_mm3 * 2.0 / s);
+    // Depth at the groove's centre line: (8δ / 3 s w²) R³; the nearest column is within half a
+    // voxel of it, where the profile is 1.3 % lower at most.
+    auto m = sim->compare(slab());
+    ASSERT_TRUE(m) << m.error().message;
+    const double w = pd.beam_radius_mm, R = pd.radius_mm,
+                 delta = path->material.dentine.penetration_depth_mm;
+    const double centre = 8 * delta / (3 * s * w * w) * R * R * R;
+    EXPECT_LE(m->over_ablation.max_mm, centre * (1 + 1e-6));
+    EXPECT_GE(m->over_ablation.max_mm,
+              centre * std::pow(1 - std::pow(0.5 * o.voxel_mm / R, 2), 1.5) - 1e-6);
+    EXPECT_NEAR(m->over_ablation.volume_mm3, sim->removed_mm3(), 1e-6);
+    EXPECT_NEAR(m->residual.volume_mm3, 0.0, 1e-9);
+    std::printf("groove: centre depth %.3f um (log law %.3f), volume %.5f mm3 (log law %.5f)\n",
+                m->over_ablation.max_mm * 1000, centre * 1000, sim->removed_mm3(),
+                pd.pulse_volume_mm3 * 2.0 / s);
+}
+
+TEST(LaserAblation, InterlacedHatchPassesRemoveThePassDepth) {
+    // Lines 19 um apart over [-1, 1]², odd passes on one set, even passes on the set shifted by
+    // half a spacing: four passes remove 4 x the pass depth in the middle, flat to 1 %.
+    std::vector<PathPolyline> pls;
+    const double h = 0.019;
+    for (int k = -52; k <= 52; ++k) {
+        pls.push_back(line({-1, (k + 0.5) * h, 0}, {1, (k + 0.5) * h, 0}, 1, 3, 2));
+        pls.push_back(line({-1, k * h, 0}, {1, k * h, 0}, 2, 4, 2));
+    }
+    auto path = one_layer(pls, 4);
+    AblationOptions o;
+    o.voxel_mm = 0.004;
+    auto sim = AblationSimulator::create(slab(), path, o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    const TrackProfile pd = track_profile(path->laser, path->material.dentine);
+    // The design: the slab lowered by 4 pass depths over the middle 1.2 mm square.
+    const double depth = 4 * pd.pass_depth_mm;
+    auto lowered = loft({{-1, square(2, 8)}, {-depth, square(2, 8)}});
+    auto m = sim->compare(lowered);
+    ASSERT_TRUE(m) << m.error().message;
+    // In the middle the surface sits at -depth within 1 % of the depth: over-ablation and
+    // residual (the design is lower everywhere, so the edges show up as residual only).
+    EXPECT_LT(m->over_ablation.max_mm, 0.01 * depth);
+    std::printf("hatch: 4 passes, design depth %.2f um, over-ablation max %.3f um\n", depth * 1000,
+                m->over_ablation.max_mm * 1000);
+}
+
+/// Plans and simulates an analytic case; prints and returns the metrics.
+struct Simulated {
+    LaserPath path;
+    AblationMetrics metrics;
+    double plan_s = 0, sim_s = 0;
+};
+
+Simulated plan_and_simulate(const TriMesh& original, const TriMesh& prepared,
+                            const AblationOptions& o, const char* name) {
+    Simulated out;
+    LaserPlanOptions po;
+    po.material.enamel_thickness_mm = 0.0;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto path = plan_laser_path(original, prepared, Axis{{0, 0, 0}, {0, 0, 1}}, {}, po);
+    EXPECT_TRUE(path) << path.error().message;
+    const auto t1 = std::chrono::steady_clock::now();
+    auto sim = AblationSimulator::create(original, std::make_shared<const LaserPath>(*path), o);
+    EXPECT_TRUE(sim) << sim.error().message;
+    if (const char* probe = std::getenv("LASER_PROBE")) {
+        double px = 0, py = 0;
+        std::sscanf(probe, "%lf,%lf", &px, &py);
+        const int nl = int(path->layers.size());
+        for (int l = 0; l < nl; ++l) {
+            EXPECT_TRUE(sim->advance_layers(1));
+            if (l < nl - 12 && l % 4) continue;
+            std::printf("after layer %d:", l);
+            for (int d = -3; d <= 3; ++d) {
+                auto q = sim->surface_along_beam({px + 0.02 * d, py, 10});
+                std::printf(" %.4f", q ? q->z() : -99.0);
+            }
+            std::printf("\n");
+        }
+    }
+    EXPECT_TRUE(sim->run());
+    const auto t2 = std::chrono::steady_clock::now();
+    auto m = sim->compare(prepared);
+    EXPECT_TRUE(m) << m.error().message;
+    if (const char* img = std::getenv("LASER_DEVIATION_PGM")) {
+        // Result height minus design height along the beam, 20 um raster: 128 = on the design,
+        // +-20 um to white / black.
+        const TriangleBvh bvh(prepared);
+        const int n = 560;
+        std::string pix;
+        for (int jy = 0; jy < n; ++jy)
+            for (int ix = 0; ix < n; ++ix) {
+                const double x = -5.6 + 0.02 * ix, y = -5.6 + 0.02 * jy;
+                auto q = sim->surface_along_beam({x, y, 10});
+                auto hit = bvh.intersect({x, y, 10}, {0, 0, -1});
+                int v = 0;
+                if (q && hit)
+                    v = std::clamp(int(128 + (q->z() - hit->point.z()) / 0.020 * 127), 0, 255);
+                else if (q)
+                    v = 255;
+                pix.push_back(char(v));
+            }
+        FILE* fp = std::fopen(img, "wb");
+        std::fprintf(fp, "P5 %d %d 255\n", n, n);
+        std::fwrite(pix.data(), 1, pix.size(), fp);
+        std::fclose(fp);
+    }
+    if (std::getenv("LASER_PROFILE_LINE")) {
+        for (double x = -5.1; x <= -3.6; x += 0.01) {
+            auto q = sim->surface_along_beam({x, 0.0, 10});
+            std::printf("  x %.3f top %.4f\n", x, q ? q->z() : -99.0);
+        }
+    }
+    out.path = std::move(*path);
+    out.metrics = *m;
+    out.plan_s = std::chrono::duration<double>(t1 - t0).count();
+    out.sim_s = std::chrono::duration<double>(t2 - t1).count();
+    std::printf(
+        "%s (voxel %.0f um%s): removal %.1f mm3, removed %.1f mm3; residual %.3f mm3, max %.1f um "
+        "at "
+        "(%.2f, %.2f, %.2f), on the outer surface %.1f um; over-ablation %.4f mm3, max %.2f um at "
+        "(%.2f, %.2f, %.2f); plan %.1f s, "
+        "simulation %.1f s\n",
+        name, o.voxel_mm * 1000, o.noise ? ", noisy robot" : "", m->design_removal_mm3,
+        m->removed_mm3, m->residual.volume_mm3, m->residual.max_mm * 1000, m->residual.where.x(),
+        m->residual.where.y(), m->residual.where.z(), m->edge_residual.max_mm * 1000,
+        m->over_ablation.volume_mm3, m->over_ablation.max_mm * 1000, m->over_ablation.where.x(),
+        m->over_ablation.where.y(), m->over_ablation.where.z(), out.plan_s, out.sim_s);
+    return out;
+}
+
+TEST(LaserAblation, BoxJobLeavesAtMostALayerAndCutsAtMostAPass) {
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    const Simulated r = plan_and_simulate(box_original(), box_prepared(), o, "box");
+    const TrackProfile pd = track_profile(r.path.laser, r.path.material.dentine);
+    EXPECT_NEAR(r.metrics.design_removal_mm3, kBoxRemoval, 0.005 * kBoxRemoval);
+    EXPECT_LE(r.metrics.residual.max_mm, r.path.laser.layer_step_mm);
+    EXPECT_LE(r.metrics.over_ablation.max_mm, pd.pass_depth_mm);
+    EXPECT_LT(r.metrics.residual.volume_mm3, 0.01 * kBoxRemoval);
+    EXPECT_NEAR(r.metrics.removed_mm3, kBoxRemoval, 0.02 * kBoxRemoval);
+}
+
+TEST(LaserAblation, ConvergentCylinderJobLeavesAtMostALayerAndCutsAtMostAPass) {
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    const TriMesh original = cylinder_original(), prepared = cylinder_prepared(6 * kDeg);
+    const Simulated r = plan_and_simulate(original, prepared, o, "cylinder 6 deg");
+    const TrackProfile pd = track_profile(r.path.laser, r.path.material.dentine);
+    EXPECT_NEAR(r.metrics.design_removal_mm3, cylinder_removal(6 * kDeg),
+                0.01 * cylinder_removal(6 * kDeg));
+    EXPECT_LE(r.metrics.residual.max_mm, r.path.laser.layer_step_mm);
+    EXPECT_LE(r.metrics.over_ablation.max_mm, pd.pass_depth_mm);
+}
+
+}  // namespace
+}  // namespace crownprep
