@@ -634,6 +634,7 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
     struct Candidate {
         float bound;
         Eigen::Vector3d point;
+        float cap;  ///< the value cannot exceed this (a floating piece's own thickness)
     };
     struct Acc {
         double residual = 0, over = 0, design_removal = 0;
@@ -680,14 +681,15 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
                         const double th = double(p.top) - double(p.bottom);
                         a.residual += th;
                         if (th > 1e-6) {
-                            // Its far end from the design; a piece that sits on the design is at
-                            // most its own length away from it.
-                            const float bound =
-                                p.touches ? float(th) : std::numeric_limits<float>::infinity();
+                            // Its thickness: the distance of its far end from the design,
+                            // which a piece sitting on the design bounds by its own length; a
+                            // piece clear of the design (the last skin of a bulge's underside) is
+                            // as thick as it is long.
+                            const float inf = std::numeric_limits<float>::infinity();
                             std::vector<Candidate>& into =
                                 on_outer_surface(i, int(j), p.top) ? a.edge : a.res;
-                            into.push_back({bound, at(p.top)});
-                            into.push_back({bound, at(p.bottom)});
+                            into.push_back({float(th), at(p.top), p.touches ? inf : float(th)});
+                            into.push_back({float(th), at(p.bottom), p.touches ? inf : float(th)});
                         }
                     }
                     // What the design removes at all.
@@ -701,7 +703,9 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
                         const double th = double(p.top) - double(p.bottom);
                         a.over += th;
                         // Its deepest point is where the result's surface is: the piece's bottom.
-                        if (th > 1e-6) a.ovr.push_back({float(th), at(p.bottom)});
+                        if (th > 1e-6)
+                            a.ovr.push_back(
+                                {float(th), at(p.bottom), std::numeric_limits<float>::infinity()});
                     }
                 }
         });
@@ -726,8 +730,9 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
         for (const Candidate& cnd : cand) {
             if (double(cnd.bound) <= dev.max_mm) break;
             const auto cp = bvh.closest_point(cnd.point);
-            if (cp && cp->distance > dev.max_mm) {
-                dev.max_mm = cp->distance;
+            const double value = cp ? std::min(cp->distance, double(cnd.cap)) : 0.0;
+            if (value > dev.max_mm) {
+                dev.max_mm = value;
                 dev.where = cnd.point;
             }
         }

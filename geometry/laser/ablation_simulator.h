@@ -67,8 +67,9 @@ struct BrickKey {
 /// Material the design removes that is still there, or design material that is gone.
 struct Deviation {
     double volume_mm3 = 0.0;
-    /// Largest distance from such material to the design surface (mm): the residual's
-    /// thickness, or the over-ablation's depth into the design.
+    /// Largest thickness (mm): for residual, how far it stands off the design surface (a piece
+    /// clear of the design, such as the last skin of a bulge's underside, counts with its own
+    /// thickness along the beam); for over-ablation, its depth into the design.
     double max_mm = 0.0;
     Eigen::Vector3d where = Eigen::Vector3d::Zero();  ///< where the max is (mm, scan frame)
 };

@@ -304,9 +304,11 @@ constexpr std::uint16_t kCodeFar = 0x4000;       ///< the design's floor is two 
 struct LayerFields {
     std::vector<float> need;
     std::vector<float> allow;  ///< passes to the floor where it is this layer's target, else inf
-    std::vector<float> need_capped;  ///< passes to the layer's target
-    std::vector<float> dist;         ///< distance (mm) to the nearest finished wall column's edge
-    std::vector<float> dist_low;     ///< ... to the nearest finished floor column's edge
+    std::vector<float> need_capped;
+    std::vector<std::uint8_t>
+        last;  ///< the column's floor lies in this layer's slab  ///< passes to the layer's target
+    std::vector<float> dist;      ///< distance (mm) to the nearest finished wall column's edge
+    std::vector<float> dist_low;  ///< ... to the nearest finished floor column's edge
     std::vector<std::uint8_t> finished;
     std::vector<std::int32_t> hatch_count;
     std::vector<std::int32_t> hatch_base;  ///< before the overscan
@@ -738,6 +740,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     f.need.assign(n, 0.0f);
     f.allow.assign(n, std::numeric_limits<float>::infinity());
     f.need_capped.assign(n, 0.0f);
+    f.last.assign(n, 0);
     f.dist.assign(n, 0.0f);
     f.dist_low.assign(n, 0.0f);
     f.finished.assign(n, 0);
@@ -821,15 +824,20 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                             f.allow[c] = float(to_floor);
                             continue;
                         }
-                        // What a neighbour's groove may add here: only bounded where this is
-                        // the column's last layer (its floor lies in the slab).
-                        f.allow[c] = fl >= slab_bottom ? float(to_floor)
-                                                       : std::numeric_limits<float>::infinity();
+                        // What a neighbour's groove may add here before it cuts the design
+                        // (unbounded where no design lies below: running out of material there
+                        // cuts nothing).
+                        f.allow[c] =
+                            fl > -1e30 ? float(to_floor) : std::numeric_limits<float>::infinity();
+                        f.last[c] = fl >= slab_bottom ? 1 : 0;  // the floor lies in this slab
                         double need = cols.passes_to(c, std::max(fl, slab_bottom), de, dd);
                         // A column whose target is its floor and that is within a pass of it is
                         // left alone: the previous layer's rounding put it there, and firing the
                         // noise would scatter one-pass pieces over the whole floor.
                         if (fl >= slab_bottom && need < 1.0) need = 0.0;
+                        // A skin of less than half a pass with no design near below it (the
+                        // last of a bulge's underside) gets a pass: left alone it would stay.
+                        if (need > 1e-3 && need < 0.5 && fl < slab_bottom - 2 * step) need = 1.0;
                         f.need[c] = float(need);
                         if (need >= 0.5) r.add(i, int(j));
                     }
@@ -837,9 +845,47 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             });
         Rect act;
         for (const Rect& r : rects) act.add(r);
-        // A groove reaches the columns within its radius, so where this is the last layer a
-        // column gets no more passes than any neighbour within the radius can take (else the
-        // blur of a steep need, e.g. at the foot of a wall, digs into the floor).
+        // Where the floor is still two layers or more below, the need is smoothed over the
+        // groove's width (1-2-1 in each direction): the beam cannot put different depths into
+        // neighbouring columns, and chasing column-scale roughness (a layer crossing from enamel
+        // into dentine, which goes twice as fast, leaves some) makes the model's columns follow
+        // commands that real ones, anywhere between them, do not.
+        if (!act.empty()) {
+            laser_detail::parallel_chunks(
+                std::size_t(act.j1 - act.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
+                    for (std::size_t jj = jb; jj < je; ++jj) {
+                        const int j = act.j0 + int(jj);
+                        for (int i = act.i0; i <= act.i1; ++i) {
+                            const std::size_t c = g.index(i, j);
+                            f.need_capped[c] = f.need[c];
+                            if (!(f.need[c] >= 0.5f) ||
+                                !(double(floor[c]) < slab_bottom - 2 * step))
+                                continue;
+                            double sum = 0.0, wsum = 0.0;
+                            for (int dj = -1; dj <= 1; ++dj)
+                                for (int di = -1; di <= 1; ++di) {
+                                    const int ni = i + di, nj = j + dj;
+                                    if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
+                                    const std::size_t nc = g.index(ni, nj);
+                                    if (!(f.need[nc] >= 0.5f))
+                                        continue;  // only among columns to be cut
+                                    const double w8 = (di ? 1.0 : 2.0) * (dj ? 1.0 : 2.0);
+                                    sum += w8 * f.need[nc];
+                                    wsum += w8;
+                                }
+                            f.need_capped[c] = float(sum / wsum);
+                        }
+                    }
+                });
+            for (int j = act.j0; j <= act.j1; ++j)
+                for (int i = act.i0; i <= act.i1; ++i)
+                    f.need[g.index(i, j)] = f.need_capped[g.index(i, j)];
+        }
+        // A groove reaches the columns within its radius, so a column gets no more passes than
+        // any neighbour within the radius can take before its floor (the dose there is an
+        // average of the counts around it). Else the blur of a steep need digs into the floor:
+        // at the foot of a wall, or where a layer crosses from enamel (4 um a pass) into dentine
+        // (9 um a pass) and neighbouring columns need twice the passes of each other.
         if (!act.empty()) {
             std::vector<std::pair<int, int>> disk;
             const int rc = int(std::ceil(clearance / g.pitch));
@@ -853,7 +899,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         const int j = act.j0 + int(jj);
                         for (int i = act.i0; i <= act.i1; ++i) {
                             const std::size_t c = g.index(i, j);
-                            if (!(f.need[c] >= 0.5f) || !std::isfinite(f.allow[c])) continue;
+                            if (!(f.need[c] >= 0.5f)) continue;
                             float lim = f.need[c];
                             for (const auto& [di, dj] : disk) {
                                 const int ni = i + di, nj = j + dj;
@@ -867,8 +913,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             for (int j = act.j0; j <= act.j1; ++j)
                 for (int i = act.i0; i <= act.i1; ++i) {
                     const std::size_t c = g.index(i, j);
-                    if (f.need[c] >= 0.5f && std::isfinite(f.allow[c]))
-                        f.need[c] = f.need_capped[c];
+                    if (f.need[c] >= 0.5f) f.need[c] = f.need_capped[c];
                 }
         }
         if (std::getenv("LASER_DEBUG") && (l == 3 || l == 6 || l == 10)) {
@@ -905,11 +950,29 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         for (int j = ext.j0; j <= ext.j1; ++j)
             for (int i = ext.i0; i <= ext.i1; ++i)
                 f.dist[g.index(i, j)] = f.dist_low[g.index(i, j)] = float(far);
+        // Steeper than 2:1 (63°), or at the design's edge.
+        const auto steep_floor = [&](int i, int j) {
+            const auto fl = [&](int a, int b) -> double {
+                if (a < 0 || b < 0 || a >= g.na || b >= g.nb)
+                    return -std::numeric_limits<double>::infinity();
+                return floor[g.index(a, b)];
+            };
+            const double c0 = fl(i, j),
+                         gx = std::max(std::abs(fl(i + 1, j) - c0), std::abs(fl(i - 1, j) - c0)),
+                         gy = std::max(std::abs(fl(i, j + 1) - c0), std::abs(fl(i, j - 1) - c0));
+            return !(std::max(gx, gy) <= 2.0 * g.pitch);
+        };
         for (int j = ext.j0; j <= ext.j1; ++j)
             for (int i = ext.i0; i <= ext.i1; ++i) {
                 const std::size_t c = g.index(i, j);
                 if (!f.finished[c]) continue;
-                std::vector<float>& field = cols.top(c) > slab_top + step ? f.dist : f.dist_low;
+                const bool wall = cols.top(c) > slab_top + step;
+                // A finished column at or below the slab caps its neighbours at one pass when
+                // its surface is flat enough for a groove's flank to cut into it; on a steep
+                // design surface (the root's flank under a bulge) the flank's vertical bite is a
+                // small normal one, and the material above must go.
+                if (!wall && steep_floor(i, j)) continue;
+                std::vector<float>& field = wall ? f.dist : f.dist_low;
                 const bool edge = (i > 0 && !f.finished[c - 1]) ||
                                   (i + 1 < g.na && !f.finished[c + 1]) ||
                                   (j > 0 && !f.finished[c - std::size_t(g.na)]) ||
@@ -961,18 +1024,19 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     const double x = (line[k].x() - g.a0) / g.pitch,
                                  y = (line[k].y() - g.b0) / g.pitch;
                     const int i = int(std::floor(x)), j = int(std::floor(y));
-                    double best = 1e9, value = 0.0, low = far;
-                    for (int q = 0; q < 4; ++q) {
-                        const int ii = i + (q & 1), jj = j + (q >> 1);
-                        if (!in_grid(ii, jj)) continue;
-                        low = std::min(low, double(f.dist_low[g.index(ii, jj)]));
-                        if (dist_at(ii, jj) < clearance || need_at(ii, jj) < 0.5) continue;
-                        const double d2 = (ii - x) * (ii - x) + (jj - y) * (jj - y);
-                        if (d2 < best) {
-                            best = d2;
-                            value = need_at(ii, jj);
+                    // The least need among the fireable columns around the vertex: the
+                    // contour's groove covers them all, so more would over-cut the least needy
+                    // (a lagging column in the clearance band must not set the count).
+                    double value = std::numeric_limits<double>::infinity(), low = far;
+                    for (int q = -1; q <= 2; ++q)
+                        for (int r2 = -1; r2 <= 2; ++r2) {
+                            const int ii = i + q, jj = j + r2;
+                            if (!in_grid(ii, jj)) continue;
+                            low = std::min(low, double(f.dist_low[g.index(ii, jj)]));
+                            if (dist_at(ii, jj) < clearance || need_at(ii, jj) < 0.5) continue;
+                            value = std::min(value, need_at(ii, jj));
                         }
-                    }
+                    if (!std::isfinite(value)) value = 0.0;
                     count[k] = int(std::lround(value));
                     // Next to columns that already reached the floor (the foot of the wall in
                     // the last layers) at most one pass, like the hatch: the contour's flank
@@ -1004,10 +1068,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         for (const Mark& m : contour_marks)
             for (std::size_t k = 0; k + 1 < m.points.size(); ++k)
                 tracks.push_back({m.points[k], m.points[k + 1], double(m.passes())});
+        // The planner's surface model removes exactly what the simulator will: the grooves of
+        // the log law in each tissue (any simpler model drifts away from it where the counts
+        // vary from column to column, at walls and where a layer crosses into dentine).
         if (!tracks.empty())
-            // The contour's groove as it is (its flank reaches past a hatch line's tent).
-            laser_detail::rasterize_passes_parallel(
-                g, tracks, pd.radius_mm >= pe.radius_mm ? pd : pe, dose, threads);
+            laser_detail::rasterize_tracks_parallel(g, tracks, pe, pd, dose, threads);
         prof.mark(4);
         // Hatch counts over the active rectangle and a margin of two columns (read by the
         // hatch lines' samples), then one column of overscan: a column with nothing to remove
@@ -1024,12 +1089,16 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         const std::size_t c = g.index(i, j);
                         int cnt = 0;
                         if (f.need[c] >= 0.5f && f.dist[c] >= clearance) {
-                            const double done = dose.enamel[c];  // passes the contour already gives
+                            // Passes the contour already gives, in the tissue on top.
+                            const bool enamel_top =
+                                !cols.empty(c) &&
+                                cols.segments[cols.cursor[c]].tissue == Tissue::Enamel;
+                            const double done =
+                                enamel_top ? dose.enamel[c] / de : dose.dentine[c] / dd;
                             const double want = std::max(0.0, double(f.need[c]) - done);
                             // In a column's last layer round with a bias to less: the groove's
                             // blur is not in the model, and what stays is better than what is cut.
-                            cnt = std::isfinite(f.allow[c]) ? int(std::floor(want + 0.2))
-                                                            : int(std::lround(want));
+                            cnt = f.last[c] ? int(std::floor(want + 0.2)) : int(std::lround(want));
                             if (f.dist_low[c] < clearance) cnt = std::min(cnt, 1);
                         }
                         f.hatch_base[c] = cnt;
@@ -1289,22 +1358,30 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             continue;
         }
         prof.mark(7);
-        // (4) The hatch's dose (the tent model, read from the lines' samples: each column gets
-        // the values of the two nearest lines of each set, weighted by distance); with the
-        // contour's dose consumed: the surface model moves on.
+        // (4) The hatch's dose, read from the lines' samples: across the lines a normalised
+        // groove kernel (each line within the groove's radius weighs (R² - y²)^{3/2}, the
+        // weights of the whole lattice summing to one, so uniform counts give exactly their
+        // passes, free of the ripple the interlacing cancels anyway, while a line with more
+        // passes reaches its neighbours as far as the real groove does); along a line the
+        // samples' values, linearly interpolated. With the contour's grooves the layer's dose
+        // is consumed: the surface model moves on.
+        const double kr = clearance / spacing;  // groove radius in line spacings
+        const double kr2 = kr * kr;
         laser_detail::parallel_chunks(
             std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
                 for (std::size_t jj = jb; jj < je; ++jj) {
                     const int j = hr.j0 + int(jj);
                     for (int i = hr.i0; i <= hr.i1; ++i) {
-                        // Dose lands within a line spacing of a marked column (tent of half-width
-                        // h).
+                        // Dose lands within the groove's radius (two columns) of a marked column.
                         const std::size_t c = g.index(i, j);
-                        if (!f.hatch_count[c] && !(i > hr.i0 && f.hatch_count[c - 1]) &&
-                            !(i < hr.i1 && f.hatch_count[c + 1]) &&
-                            !(j > hr.j0 && f.hatch_count[c - std::size_t(g.na)]) &&
-                            !(j < hr.j1 && f.hatch_count[c + std::size_t(g.na)]))
-                            continue;
+                        bool near = false;
+                        for (int dj = -2; dj <= 2 && !near; ++dj)
+                            for (int di = -2; di <= 2 && !near; ++di) {
+                                const int ni = i + di, nj = j + dj;
+                                near = ni >= hr.i0 && ni <= hr.i1 && nj >= hr.j0 && nj <= hr.j1 &&
+                                       f.hatch_count[g.index(ni, nj)] > 0;
+                            }
+                        if (!near) continue;
                         const Eigen::Vector2d rel = Eigen::Vector2d(g.a(i), g.b(j)) - o;
                         const double sq = (rel.dot(dir) - os_lo) / sample;
                         const int q0 = int(std::floor(sq));
@@ -1312,10 +1389,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         double passes = 0.0;
                         for (const LineSet* set : {&set_a, &set_b}) {
                             const double u = rel.dot(nrm) / spacing - set->phase;
-                            const int k0 = int(std::floor(u));
-                            const double fu = u - k0;
-                            for (int e = 0; e < 2; ++e) {
-                                const int idx = k0 + e - set->k_lo;
+                            double sum = 0.0, norm = 0.0;
+                            for (int k = int(std::ceil(u - kr)); k <= int(std::floor(u + kr));
+                                 ++k) {
+                                const double y2 = (u - k) * (u - k);
+                                if (!(y2 < kr2)) continue;
+                                const double t = kr2 - y2, wgt = t * std::sqrt(t);
+                                norm += wgt;
+                                const int idx = k - set->k_lo;
                                 if (idx < 0 || idx >= int(set->lines.size())) continue;
                                 const LineSamples& ls = set->lines[std::size_t(idx)];
                                 if (ls.values.empty()) continue;
@@ -1325,11 +1406,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                                                ? double(ls.values[std::size_t(slot)])
                                                : 0.0;
                                 };
-                                const double v = (1 - fq) * value(q0) + fq * value(q0 + 1);
-                                passes += (e ? fu : 1 - fu) * v;
+                                sum += wgt * ((1 - fq) * value(q0) + fq * value(q0 + 1));
                             }
+                            if (norm > 0) passes += sum / norm;
                         }
-                        if (passes > 0) dose.enamel[c] += float(passes);
+                        if (passes > 0) {
+                            dose.enamel[c] += float(passes * de);
+                            dose.dentine[c] += float(passes * dd);
+                        }
                     }
                 }
             });
@@ -1345,9 +1429,9 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         const int j = dose.j0 + int(jj);
                         for (int i = dose.i0; i <= dose.i1; ++i) {
                             const std::size_t c = g.index(i, j);
-                            if (dose.enamel[c] > 0) {
-                                cols.consume(c, dose.enamel[c] * de, dose.enamel[c] * dd);
-                                dose.enamel[c] = 0.0f;
+                            if (dose.enamel[c] > 0 || dose.dentine[c] > 0) {
+                                cols.consume(c, dose.enamel[c], dose.dentine[c]);
+                                dose.enamel[c] = dose.dentine[c] = 0.0f;
                             }
                         }
                     }
@@ -1356,6 +1440,22 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         dose.i0 = dose.j0 = std::numeric_limits<int>::max();
         dose.i1 = dose.j1 = -1;
 
+        if (const char* probe = std::getenv("LASER_PLAN_PROBE")) {
+            double px = 0, py = 0, pz = 0;
+            std::sscanf(probe, "%lf,%lf,%lf", &px, &py, &pz);
+            const Eigen::Vector3d fp = im.frame.to_frame({px, py, pz});
+            const int pi = int(std::lround((fp.x() - g.a0) / g.pitch)),
+                      pj = int(std::lround((fp.y() - g.b0) / g.pitch));
+            std::fprintf(stderr, "plan layer %d slab [%.3f %.3f]:", l, slab_bottom, slab_top);
+            for (int d = -2; d <= 2; ++d) {
+                const std::size_t c = g.index(pi + d, pj);
+                std::fprintf(stderr,
+                             " [top %.4f need %.1f cnt %d dist %.3f low %.3f fin %d fl %.3f]",
+                             cols.top(c), f.need[c], f.hatch_count[c], f.dist[c], f.dist_low[c],
+                             int(f.finished[c]), floor[c]);
+            }
+            std::fprintf(stderr, "\n");
+        }
         prof.mark(8);
         PathLayer layer;
         layer.index = int(path.layers.size());

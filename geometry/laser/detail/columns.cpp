@@ -207,22 +207,24 @@ double MaterialColumns::consume(std::size_t c, double de, double dd) {
 }
 
 Result<MeshArrays> dentine_core(const TriMesh& tooth, const BeamFrame& frame, double thickness,
-                                double h_min, double h_max) {
+                                double, double) {
+    // The whole tooth on a lattice anchored at the frame's origin: the planner and the
+    // simulator (same tooth, same beam, same frame) get the same core, so they agree on where
+    // a column crosses from enamel (4 um a pass) into dentine (9 um a pass).
     const MeshArrays soup = to_arrays(tooth);
     const BoundingBox fb = frame_bounds(soup, frame);
     const double pitch = std::clamp(thickness / 8.0, 0.03, 0.1);
-    const double lo_h = std::max(fb.min.z(), h_min) - 2 * pitch;
-    const double hi_h = std::min(fb.max.z(), h_max) + 2 * pitch;
-    if (!(hi_h > lo_h)) return MeshArrays{};
     VoxelGrid g;
     g.spacing_mm = Eigen::Vector3d::Constant(pitch);
     g.direction.col(0) = frame.u;
     g.direction.col(1) = frame.v;
     g.direction.col(2) = frame.w;
-    const Eigen::Vector3d lo(fb.min.x() - 2 * pitch, fb.min.y() - 2 * pitch, lo_h);
-    const Eigen::Vector3d hi(fb.max.x() + 2 * pitch, fb.max.y() + 2 * pitch, hi_h);
-    for (int a = 0; a < 3; ++a)
-        g.dims[std::size_t(a)] = int(std::ceil((hi[a] - lo[a]) / pitch)) + 1;
+    Eigen::Vector3d lo, hi;
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::floor(fb.min[a] / pitch - 2) * pitch;
+        hi[a] = std::ceil(fb.max[a] / pitch + 2) * pitch;
+        g.dims[std::size_t(a)] = int(std::lround((hi[a] - lo[a]) / pitch)) + 1;
+    }
     g.origin_mm = frame.to_world(lo.x(), lo.y(), lo.z());
     auto sd = signed_distance_field(tooth, Eigen::Isometry3d::Identity(), g);
     if (!sd) return sd.error();
@@ -299,8 +301,7 @@ Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const Tr
     m.offset.resize(n + 1);
     m.segments.reserve(T->z.size() / 2 + T->z.size() / 4);
     std::vector<Segment> tmp;
-    const float below =
-        std::isfinite(tissue.h_min) ? float(tissue.h_min) : -std::numeric_limits<float>::infinity();
+
     for (std::size_t c = 0; c < n; ++c) {
         m.offset[c] = std::uint32_t(m.segments.size());
         for (std::uint32_t k = 0; k < T->count(c); ++k) {
@@ -319,19 +320,7 @@ Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const Tr
                 else
                     m.segments.push_back(seg);
             };
-            for (const Segment& seg : tmp) {
-                // Below the computed core everything counts as dentine (the job does not go there).
-                if (!tissue.enamel && have_split && seg.bottom < below) {
-                    if (seg.top > below) {
-                        push({seg.top, below, seg.tissue});
-                        push({below, seg.bottom, Tissue::Dentine});
-                    } else {
-                        push({seg.top, seg.bottom, Tissue::Dentine});
-                    }
-                } else {
-                    push(seg);
-                }
-            }
+            for (const Segment& seg : tmp) push(seg);
         }
     }
     m.offset[n] = std::uint32_t(m.segments.size());
