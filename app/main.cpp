@@ -37,6 +37,17 @@ void print_usage() {
         "                               gingival margin by heuristic search, and the cut along it\n"
         "  axis --mesh MESH [--origin x,y,z] --out AXIS.json [--layers N]\n"
         "                               long axis from geodesic layers\n"
+        "  design --tooth FUSED.stl --margin MARGIN.json --axis AXIS.json --out PREP.stl [--preset NAME]\n"
+        "         [--occlusal MM --shoulder MM --convergence DEG ...]\n"
+        "                               parametric full-crown preparation\n"
+        "  evaluate --before ORIGINAL.stl --after PREP.stl --out METRICS.json [--axis A] [--design D]\n"
+        "                               measure a preparation (occlusal depth, shoulder, convergence)\n"
+        "  study --out DIR [--cases 20] [--seed S] [--real DIR]\n"
+        "                               the paper's accuracy study (Tables 1-6) on sample and real teeth\n"
+        "  laser --before ORIGINAL.stl --after PREP.stl --axis AXIS.json --out PATH.json\n"
+        "                               plan the laser path and its time\n"
+        "  ablate --tooth ORIGINAL.stl --path PATH.json --out RESULT.stl [--design PREP.stl] [--report R.json]\n"
+        "                               simulate the ablation; residual and over-ablation\n"
         "  run CASE.json --out DIR [--until STAGE]\n"
         "                               the whole plan of a case, headless; every result into DIR\n"
         "\n"
@@ -54,6 +65,11 @@ int dispatch(const std::string& command, const crownprep::cli::Args& args) {
     if (command == "fuse") return fuse_command(args);
     if (command == "margin") return margin_command(args);
     if (command == "axis") return axis_command(args);
+    if (command == "design") return design_command(args);
+    if (command == "evaluate") return evaluate_command(args);
+    if (command == "study") return study_command(args);
+    if (command == "laser") return laser_command(args);
+    if (command == "ablate") return ablate_command(args);
     if (command == "run") return run_command(args);
 #ifdef CROWNPREP_HAVE_GUI
     if (command == "gui") return crownprep::gui::gui_command(args);

@@ -33,6 +33,8 @@ enum class FieldStyle {
     None,       ///< plain material colour
     Deviation,  ///< signed distance, mm: blue (inside) .. green (within tolerance) .. red (outside)
     Bands,      ///< 0..1 normalised field in `bands` alternating layers (geodesic layers)
+    /// Thickness, mm: red below tolerance_mm (too thin), yellow .. green .. blue up to range_mm
+    Thickness,
 };
 
 struct FieldColoring {

@@ -17,7 +17,7 @@ uniform float u_exposure;
 uniform int u_clip_enabled;
 uniform vec3 u_clip_view_normal;  // the section plane's normal, view space
 uniform vec3 u_cap_albedo;        // linear RGB for the cut face
-uniform int u_field_style;        // 0 none, 1 deviation (mm), 2 bands (0..1)
+uniform int u_field_style;        // 0 none, 1 deviation (mm), 2 bands (0..1), 3 thickness (mm)
 uniform float u_field_range;      // deviation: |value| that saturates
 uniform float u_field_tolerance;  // deviation: |value| shown green
 uniform float u_field_bands;      // bands: number of layers
@@ -56,6 +56,15 @@ vec3 band_color(float t) {
     return mix(vec3(0.12, 0.13, 0.16), ramp, smoothstep(0.6, 1.6, edge));
 }
 
+// Thickness (reduction, dentine): red below the tolerance (too thin), then yellow .. green .. blue
+// up to the range. Same stops as render/colormap.h thickness_color().
+vec3 thickness_color(float t) {
+    if (t < u_field_tolerance) return vec3(0.86, 0.22, 0.20);
+    float f = clamp((t - u_field_tolerance) / max(u_field_range - u_field_tolerance, 1e-6), 0.0, 1.0);
+    return f < 0.5 ? mix(vec3(0.95, 0.84, 0.30), vec3(0.30, 0.74, 0.42), 2.0 * f)
+                   : mix(vec3(0.30, 0.74, 0.42), vec3(0.20, 0.45, 0.85), 2.0 * f - 1.0);
+}
+
 vec3 srgb_to_linear(vec3 c) { return pow(c, vec3(2.2)); }
 
 vec3 light(vec3 n, vec3 v, vec3 l, vec3 radiance, vec3 albedo, float wrap, float shininess,
@@ -75,7 +84,9 @@ void main() {
     vec3 n = normalize(v_view_normal);
     vec3 albedo = u_albedo;
     if (u_field_style != 0 && v_field < 1e29) {
-        albedo = srgb_to_linear(u_field_style == 1 ? deviation_color(v_field) : band_color(v_field));
+        albedo = srgb_to_linear(u_field_style == 1   ? deviation_color(v_field)
+                                : u_field_style == 3 ? thickness_color(v_field)
+                                                     : band_color(v_field));
     }
     float spec_strength = u_specular;
     bool cap = false;

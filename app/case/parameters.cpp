@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/case/assets.h"
+#include "geometry/prep/preparation_params.h"
 #include "app/case/stage_id.h"
 
 namespace crownprep::app {
@@ -51,21 +52,21 @@ const ParameterSpec kTable[] = {
      "inner angle).",
      kMarginTypeNames},
     {ParamId::ShoulderRadiusMm, "shoulder_radius_mm", "Shoulder rounding", "mm", ParamKind::Real,
-     0.0, 1.5, 0.3, 0.05, "%.2f mm", "--shoulder-radius", StageId::Preparation,
+     0.1, 1.5, 0.5, 0.05, "%.2f mm", "--shoulder-radius", StageId::Preparation,
      "Radius of the rounded shoulder's inner (axio-gingival) angle; unused by the plain shoulder."},
     {ParamId::LineAngleRadiusMm, "line_angle_radius_mm", "Line-angle rounding", "mm",
-     ParamKind::Real, 0.0, 1.5, 0.3, 0.05, "%.2f mm", "--line-angle-radius", StageId::Preparation,
+     ParamKind::Real, 0.0, 1.5, 0.0, 0.05, "%.2f mm", "--line-angle-radius", StageId::Preparation,
      "Rounding of the internal axio-occlusal line angle: sharp angles concentrate stress in "
      "ceramic crowns."},
-    {ParamId::MarginHeightMm, "margin_height_mm", "Margin height", "mm", ParamKind::Real, -2.0,
+    {ParamId::MarginHeightMm, "margin_height_mm", "Margin height", "mm", ParamKind::Real, -1.0,
      2.0, 0.0, 0.05, "%+.2f mm", "--margin-height", StageId::Preparation,
      "Margin position relative to the gingival margin along the axis: + supragingival, - "
      "subgingival."},
     {ParamId::FissureSmoothingMm, "fissure_smoothing_mm", "Fissure smoothing", "mm",
-     ParamKind::Real, 0.0, 2.0, 0.3, 0.05, "%.2f mm", "--fissure-smoothing",
+     ParamKind::Real, 0.0, 1.0, 0.08, 0.01, "%.2f mm", "--fissure-smoothing",
      StageId::Preparation,
-     "Width of the fissures and pits the prepared occlusal surface bridges; 0 follows the "
-     "original exactly at the reduction depth."},
+     "Smoothing of the reduced occlusal surface (Gaussian sigma): fissures and pits narrower than "
+     "about twice it flatten out; 0 follows the original exactly at the reduction depth."},
     {ParamId::LaserSpotUm, "laser_spot_um", "Spot diameter", "um", ParamKind::Real, 10, 200, 38,
      1, "%.0f um", "--spot-um", StageId::LaserPath,
      "Focal spot diameter of the ultra-short-pulse laser (published system: 38 um)."},
@@ -170,6 +171,33 @@ std::optional<double> ParameterPreset::get(ParamId id) const {
 
 namespace {
 
+const char* preset_title(geo::PreparationPreset k) {
+    switch (k) {
+        case geo::PreparationPreset::PaperStandardA: return "Paper standard A";
+        case geo::PreparationPreset::PaperStandardB: return "Paper standard B";
+        case geo::PreparationPreset::Zirconia: return "Monolithic zirconia";
+        case geo::PreparationPreset::LithiumDisilicate: return "Lithium disilicate";
+        case geo::PreparationPreset::MetalCeramic: return "Metal-ceramic";
+        case geo::PreparationPreset::FullMetal: return "Full metal (gold)";
+    }
+    return "";
+}
+
+const char* preset_source(geo::PreparationPreset k) {
+    switch (k) {
+        case geo::PreparationPreset::PaperStandardA:
+        case geo::PreparationPreset::PaperStandardB:
+            return "Liang & Yuan, Parametric design of full crown preparation (the study's standards)";
+        case geo::PreparationPreset::Zirconia:
+        case geo::PreparationPreset::LithiumDisilicate:
+            return "manufacturers' clinical guides for monolithic ceramics (geometry/prep/preparation_params.cpp)";
+        case geo::PreparationPreset::MetalCeramic:
+        case geo::PreparationPreset::FullMetal:
+            return "Shillingburg, Fundamentals of Fixed Prosthodontics (geometry/prep/preparation_params.cpp)";
+    }
+    return "";
+}
+
 std::vector<ParameterPreset> parse_presets(std::string_view asset) {
     std::vector<ParameterPreset> out;
     const nlohmann::json j = nlohmann::json::parse(asset_text(asset), nullptr, false);
@@ -200,10 +228,66 @@ std::vector<ParameterPreset> parse_presets(std::string_view asset) {
     return out;
 }
 
+/// The design presets are the designer's own (geometry/prep/preparation_params.cpp, where each
+/// value's source is documented): one list, so the CLI, the window and the study agree.
+std::vector<ParameterPreset> design_presets() {
+    std::vector<ParameterPreset> out;
+    for (geo::PreparationPreset k : geo::all_preparation_presets()) {
+        const geo::PreparationParams g = geo::preparation_preset(k);
+        ParameterPreset p;
+        p.key = geo::to_string(k);
+        char label[160];
+        std::snprintf(label, sizeof label, "%s (%.2g / %.2g / %.0f deg, %s)", preset_title(k),
+                      g.occlusal_reduction_mm, g.shoulder_width_mm, g.convergence_rad * 180.0 / M_PI,
+                      geo::to_string(g.margin_type));
+        p.label = label;
+        p.source = preset_source(k);
+        p.values = {{ParamId::OcclusalReductionMm, g.occlusal_reduction_mm},
+                    {ParamId::ShoulderWidthMm, g.shoulder_width_mm},
+                    {ParamId::ConvergenceDeg, g.convergence_rad * 180.0 / M_PI},
+                    {ParamId::MarginType, static_cast<double>(margin_type_from_geo(g.margin_type))},
+                    {ParamId::ShoulderRadiusMm, g.shoulder_radius_mm},
+                    {ParamId::LineAngleRadiusMm, g.line_angle_radius_mm}};
+        out.push_back(std::move(p));
+    }
+    return out;
+}
+
 }  // namespace
 
+MarginType margin_type_from_geo(geo::MarginType t) {
+    switch (t) {
+        case geo::MarginType::Shoulder: return MarginType::Shoulder;
+        case geo::MarginType::Chamfer: return MarginType::Chamfer;
+        case geo::MarginType::RoundedShoulder: return MarginType::RoundedShoulder;
+    }
+    return MarginType::Shoulder;
+}
+
+geo::MarginType to_geo(MarginType t) {
+    switch (t) {
+        case MarginType::Shoulder: return geo::MarginType::Shoulder;
+        case MarginType::Chamfer: return geo::MarginType::Chamfer;
+        case MarginType::RoundedShoulder: return geo::MarginType::RoundedShoulder;
+    }
+    return geo::MarginType::Shoulder;
+}
+
+geo::PreparationParams preparation_params(const ParameterValues& v) {
+    geo::PreparationParams p;
+    p.occlusal_reduction_mm = v.get(ParamId::OcclusalReductionMm);
+    p.shoulder_width_mm = v.get(ParamId::ShoulderWidthMm);
+    p.convergence_rad = v.get(ParamId::ConvergenceDeg) * M_PI / 180.0;
+    p.margin_type = to_geo(v.margin_type());
+    p.shoulder_radius_mm = v.get(ParamId::ShoulderRadiusMm);
+    p.line_angle_radius_mm = v.get(ParamId::LineAngleRadiusMm);
+    p.margin_height_mm = v.get(ParamId::MarginHeightMm);
+    p.fissure_smoothing_mm = v.get(ParamId::FissureSmoothingMm);
+    return p;
+}
+
 const std::vector<ParameterPreset>& presets(PresetKind kind) {
-    static const std::vector<ParameterPreset> design = parse_presets("presets/design.json");
+    static const std::vector<ParameterPreset> design = design_presets();
     static const std::vector<ParameterPreset> laser = parse_presets("presets/laser.json");
     return kind == PresetKind::Design ? design : laser;
 }

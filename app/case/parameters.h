@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "geometry/core/result.h"
+#include "geometry/prep/preparation_params.h"
 
 namespace crownprep::app {
 
@@ -108,7 +109,15 @@ struct ParameterPreset {
     std::optional<double> get(ParamId id) const;
 };
 
+/// The designer's margin type of ours, and back.
+MarginType margin_type_from_geo(geo::MarginType t);
+geo::MarginType to_geo(MarginType t);
+/// The design parameters of a parameter set (degrees to radians).
+geo::PreparationParams preparation_params(const ParameterValues& values);
+
 enum class PresetKind { Design, Laser };
+// Design presets come from the designer (geo::preparation_preset), laser presets from
+// assets/presets/laser.json.
 /// The presets of a kind, in file order. The assets are checked by the tests: a malformed one
 /// is a build error in practice, but at run time it only leaves the list shorter.
 const std::vector<ParameterPreset>& presets(PresetKind kind);

@@ -4,6 +4,9 @@
 // names say; everything not marked CT is in the scan frame (app/case/frames.h).
 
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
 
 #include <memory>
 #include <string>
@@ -17,6 +20,11 @@
 
 namespace crownprep::geo {
 class MarginTracer;
+struct PreparationDesign;
+struct Evaluation;
+struct LaserPath;
+struct PathTotals;
+struct AblationMetrics;
 }
 
 namespace crownprep::app {
@@ -93,12 +101,47 @@ struct ClinicalCrownOutput {
     MeshPtr root;   ///< below it
 };
 
+struct PreparationOutput {
+    std::shared_ptr<const geo::PreparationDesign> design;  ///< regions, loops, figures, pulp
+    MeshPtr tooth;  ///< the prepared tooth (closed; root unchanged), scan frame
+    /// Per vertex of `tooth`: distance to the original surface (mm), the reduction thickness;
+    /// kNoReduction where the surface is untouched (the root). Empty when not computed.
+    std::vector<float> thickness_mm;
+    /// Per vertex: 1 where a prepared face around it looks away from the insertion direction (the
+    /// axis, occlusal): a crown could not be seated over it. Empty when not computed.
+    std::vector<float> undercut;
+    double undercut_area_mm2 = 0;
+    double min_thickness_mm = 0;  ///< over the prepared surface (the thinnest reduction)
+    static constexpr float kNoReduction = 1e30f;
+};
+
+struct EvaluationOutput {
+    /// The full evaluation (sections, samples, maps); null when read back from evaluation.json.
+    std::shared_ptr<const geo::Evaluation> evaluation;
+    nlohmann::json metrics;  ///< the METRICS.json document (evaluation.json)
+};
+
+struct LaserPathOutput {
+    std::shared_ptr<const geo::LaserPath> path;  ///< layers, polylines, time model (scan frame)
+    double time_s = 0, length_mm = 0, volume_mm3 = 0;
+    std::uint64_t pulses = 0;
+    int layers = 0;
+    double tilt_deg = 0, unreachable_mm3 = 0;
+};
+
+struct AblationOutput {
+    MeshPtr surface;         ///< the simulated result (closed), scan frame
+    nlohmann::json report;   ///< REPORT.json (ablation.json)
+};
+
 /// One stored stage output of any type (empty: not computed).
 using StageValue =
     std::variant<std::monostate, std::shared_ptr<const ScanOutput>,
                  std::shared_ptr<const VolumeOutput>, std::shared_ptr<const CtToothOutput>,
                  std::shared_ptr<const MarginOutput>, std::shared_ptr<const ScanCrownOutput>,
                  std::shared_ptr<const RegistrationOutput>, std::shared_ptr<const FusionOutput>,
-                 std::shared_ptr<const AxisOutput>, std::shared_ptr<const ClinicalCrownOutput>>;
+                 std::shared_ptr<const AxisOutput>, std::shared_ptr<const ClinicalCrownOutput>,
+                 std::shared_ptr<const PreparationOutput>, std::shared_ptr<const EvaluationOutput>,
+                 std::shared_ptr<const LaserPathOutput>, std::shared_ptr<const AblationOutput>>;
 
 }  // namespace crownprep::app

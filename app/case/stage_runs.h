@@ -17,6 +17,8 @@
 #include "geometry/core/progress.h"
 #include "geometry/core/report.h"
 #include "geometry/core/result.h"
+#include "geometry/laser/ablation_simulator.h"
+#include "geometry/laser/laser_parameters.h"
 
 namespace crownprep::app {
 
@@ -114,5 +116,74 @@ struct AxisInputs {
 [[nodiscard]] geo::Result<ClinicalCrownOutput> run_clinical_crown(
     const geo::TriMesh& tooth, const std::vector<Eigen::Vector3d>& loop,
     const Eigen::Vector3d& occlusal);
+
+// [SECTION] 9 preparation
+
+struct PreparationInputs {
+    MeshPtr tooth;  ///< the fused tooth (closed), scan frame
+    MeshPtr pulp;   ///< may be null
+    std::vector<Eigen::Vector3d> margin;
+    geo::Axis axis;
+    ParameterValues parameters;  ///< the design parameters (parameters.h, stage Preparation)
+    bool maps = true;            ///< the reduction-thickness and undercut maps
+};
+/// The parametric preparation (geometry/prep). Reuses the designer of the last call when the
+/// tooth, pulp, margin and axis are the same (the live slider path: only design() runs).
+/// Errors: as geo::PreparationDesigner (InvalidInput with the reason and the place).
+[[nodiscard]] geo::Result<PreparationOutput> run_preparation(const PreparationInputs& in,
+                                                             const geo::Progress& progress,
+                                                             geo::Report& report);
+/// design.json: the parameters used (the three DESIGN.json keys at the top level, so the file
+/// feeds `evaluate --design`), the design's own figures and the pulp clearance.
+nlohmann::json design_json(const PreparationOutput& prep, const ParameterValues& parameters);
+
+// [SECTION] 10 evaluation
+
+struct EvaluationInputs {
+    MeshPtr original;  ///< the tooth before preparation (closed)
+    MeshPtr prepared;
+    MeshPtr pulp;                        ///< may be null
+    std::optional<geo::Axis> axis;       ///< unset: the evaluator finds it from the inner margin
+    std::optional<double> design_occlusal_mm, design_shoulder_mm, design_convergence_deg;
+};
+/// Measures the preparation independently of how it was made (geometry/evaluate).
+/// Errors: as geo::PreparationEvaluator.
+[[nodiscard]] geo::Result<EvaluationOutput> run_evaluation(const EvaluationInputs& in,
+                                                           const geo::Progress& progress,
+                                                           geo::Report& report);
+
+// [SECTION] 11 laser path
+
+struct LaserPathInputs {
+    MeshPtr original;
+    MeshPtr prepared;
+    geo::Axis axis;
+    ParameterValues parameters;  ///< laser_* (stage LaserPath)
+};
+/// The laser job (geometry/laser): layers, contour and hatch passes, time estimate. Reuses the
+/// planner's tooth model when the meshes and the axis are the same (laser sliders).
+/// Errors: as geo::LaserPlanner.
+[[nodiscard]] geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
+                                                          const geo::Progress& progress,
+                                                          geo::Report& report);
+/// The path's laser parameters from the parameter table (um to mm, kHz).
+geo::LaserParameters laser_parameters(const ParameterValues& values);
+
+// [SECTION] 12 ablation
+
+struct AblationInputs {
+    MeshPtr original;
+    std::shared_ptr<const geo::LaserPath> path;
+    MeshPtr design;  ///< may be null: no residual / over-ablation figures
+    double voxel_mm = 0.02;
+    double noise_mm = 0;  ///< robot position sigma; the focus sigma is twice it (published ratio)
+};
+/// Simulates the whole job (geometry/laser/ablation_simulator.h) and compares it with the design.
+/// Errors: as geo::AblationSimulator.
+[[nodiscard]] geo::Result<AblationOutput> run_ablation(const AblationInputs& in,
+                                                       const geo::Progress& progress,
+                                                       geo::Report& report);
+/// The robot noise for `noise_mm` (none at 0).
+std::optional<geo::RobotNoise> robot_noise(double noise_mm);
 
 }  // namespace crownprep::app

@@ -22,6 +22,11 @@ int register_command(const Args& args);  ///< crownprep register --moving CT.stl
 int fuse_command(const Args& args);      ///< crownprep fuse --ct CT.stl --scan SCAN.stl --transform T.json ...
 int margin_command(const Args& args);    ///< crownprep margin --mesh MESH --points ... --out MARGIN.json
 int axis_command(const Args& args);      ///< crownprep axis --mesh MESH --origin x,y,z --out AXIS.json
+int design_command(const Args& args);    ///< crownprep design --tooth T --margin M --axis A --out PREP.stl
+int evaluate_command(const Args& args);  ///< crownprep evaluate --before O --after P --out METRICS.json
+int study_command(const Args& args);     ///< crownprep study --out DIR [--cases N] [--real DIR]
+int laser_command(const Args& args);     ///< crownprep laser --before O --after P --axis A --out PATH.json
+int ablate_command(const Args& args);    ///< crownprep ablate --tooth O --path PATH.json --out RESULT.stl
 int run_command(const Args& args);       ///< crownprep run CASE.json --out DIR [--until STAGE]
 
 /// Folder where the built-in sample case lives (generated on first use): $XDG_CACHE_HOME or

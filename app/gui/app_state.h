@@ -66,6 +66,8 @@ inline constexpr const char* kFusedObject = "fused tooth";
 inline constexpr const char* kPulpObject = "pulp";
 inline constexpr const char* kClinicalCrownObject = "clinical crown";
 inline constexpr const char* kRootObject = "root";
+inline constexpr const char* kPreparationObject = "preparation";
+inline constexpr const char* kAblationObject = "ablation result";
 inline constexpr const char* kTruthObject = "tooth (truth)";
 
 /// One mesh in the scene: a view of a plan output, or a mesh file opened on its own.

@@ -33,6 +33,9 @@ struct ObjectSpec {
 const glm::vec3 kCrownTone(0.96f, 0.86f, 0.62f);
 const glm::vec3 kRootTone(0.80f, 0.66f, 0.52f);
 const glm::vec3 kPulpTone(0.86f, 0.33f, 0.33f);
+/// Cut dentine reads warmer and less glossy than enamel: the prepared tooth stands out from the
+/// translucent original around it.
+const glm::vec3 kPreparedTone(0.91f, 0.78f, 0.55f);
 
 const std::vector<ObjectSpec>& object_specs() {
     static const std::vector<ObjectSpec> specs = {
@@ -63,6 +66,12 @@ const std::vector<ObjectSpec>& object_specs() {
         {kRootObject, StageId::ClinicalCrown,
          [](const app::Plan& p) { auto o = p.output<app::ClinicalCrownOutput>(); return o ? o->root : nullptr; },
          kRootTone, false, false, false, {}},
+        {kPreparationObject, StageId::Preparation,
+         [](const app::Plan& p) { auto o = p.output<app::PreparationOutput>(); return o ? o->tooth : nullptr; },
+         kPreparedTone, false, false, true, {kClinicalCrownObject, kRootObject, kScanCrownObject}},
+        {kAblationObject, StageId::Ablation,
+         [](const app::Plan& p) { auto o = p.output<app::AblationOutput>(); return o ? o->surface : nullptr; },
+         kPreparedTone, false, false, false, {}},
     };
     return specs;
 }

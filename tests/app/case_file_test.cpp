@@ -214,10 +214,11 @@ TEST(ParameterTable, CaseFileRefusesWhatTheTableRefuses) {
 }
 
 TEST(ParameterTable, PresetsFromTheAssetsFillTheirKeys) {
-    // assets/presets/*.json are embedded at build time; every entry must read (a typo would drop it).
+    // Design presets from the designer; laser presets from assets/presets/laser.json (embedded at
+    // build time: every entry must read, a typo would drop it).
     EXPECT_EQ(app::presets(app::PresetKind::Design).size(), 6u);
     EXPECT_EQ(app::presets(app::PresetKind::Laser).size(), 2u);
-    const app::ParameterPreset* p = app::find_preset(app::PresetKind::Design, "paper-2");
+    const app::ParameterPreset* p = app::find_preset(app::PresetKind::Design, "paper-b");
     ASSERT_NE(p, nullptr);
     app::ParameterValues v;
     ASSERT_TRUE(app::apply_preset(*p, v));

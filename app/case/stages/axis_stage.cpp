@@ -125,16 +125,12 @@ geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::
 }
 
 geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
+    auto axis = read_axis_file(dir / "axis.json");
+    if (!axis) return axis.error();
     auto j = read_json_file(dir / "axis.json");
     if (!j) return j.error();
-    auto o = point_from_json(j->value("origin", json()), "axis.json: origin");
-    if (!o) return o.error();
-    auto d = point_from_json(j->value("direction", json()), "axis.json: direction");
-    if (!d) return d.error();
-    if (!(d->norm() > 1e-9))
-        return geo::make_error(geo::ErrorCode::InvalidInput, "axis.json: direction is zero");
     AxisOutput out;
-    out.axis = geo::Axis{*o, d->normalized()};
+    out.axis = *axis;
     if (auto p = point_from_json(j->value("origin_pick", json()), "origin_pick")) out.origin_pick = ScanPoint{*p};
     if (auto p = point_from_json(j->value("origin_used", json()), "origin_used")) out.origin_used = ScanPoint{*p};
     out.layers = j->value("layers", 10);

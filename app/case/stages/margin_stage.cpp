@@ -85,13 +85,11 @@ geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::
 }
 
 geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
-    auto j = read_json_file(dir / "margin.json");
-    if (!j) return j.error();
-    auto pts = points_from_json(j->value("points", json()), "margin.json: points");
+    auto pts = read_margin_file(dir / "margin.json");
     if (!pts) return pts.error();
-    if (pts->size() < 3)
-        return geo::make_error(geo::ErrorCode::InvalidInput, "margin.json: fewer than 3 points");
-    MarginOutput out{std::move(*pts), j->value("length_mm", 0.0)};
+    double length = 0;  // closed loop
+    for (std::size_t i = 0; i < pts->size(); ++i) length += ((*pts)[(i + 1) % pts->size()] - (*pts)[i]).norm();
+    MarginOutput out{std::move(*pts), length};
     return StageValue(std::make_shared<const MarginOutput>(std::move(out)));
 }
 

@@ -108,6 +108,32 @@ fs::path exact_copy(const fs::path& dir, const std::string& name) {
 
 }  // namespace
 
+geo::Result<std::vector<Eigen::Vector3d>> read_margin_file(const fs::path& file) {
+    auto j = read_json_file(file);
+    if (!j) return j.error();
+    const std::string name = file.filename().string();
+    if (!j->is_object()) return geo::make_error(geo::ErrorCode::InvalidInput, name + ": not a JSON object");
+    auto pts = points_from_json(j->value("points", json()), name + ": points");
+    if (!pts) return pts.error();
+    if (pts->size() < 3)
+        return geo::make_error(geo::ErrorCode::InvalidInput, name + ": fewer than 3 margin points");
+    return pts;
+}
+
+geo::Result<geo::Axis> read_axis_file(const fs::path& file) {
+    auto j = read_json_file(file);
+    if (!j) return j.error();
+    const std::string name = file.filename().string();
+    if (!j->is_object()) return geo::make_error(geo::ErrorCode::InvalidInput, name + ": not a JSON object");
+    auto o = point_from_json(j->value("origin", json()), name + ": origin");
+    if (!o) return o.error();
+    auto d = point_from_json(j->value("direction", json()), name + ": direction");
+    if (!d) return d.error();
+    if (!(d->norm() > 1e-9))
+        return geo::make_error(geo::ErrorCode::InvalidInput, name + ": direction is zero");
+    return geo::Axis{*o, d->normalized()};
+}
+
 geo::Result<void> write_mesh_result(const fs::path& dir, const std::string& name,
                                     const geo::TriMesh& mesh, std::vector<std::string>& files) {
     if (auto w = geo::write_mesh(dir / name, mesh); !w) return w;

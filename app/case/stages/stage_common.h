@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/case/stages.h"
+#include "geometry/axis/long_axis.h"
 #include "geometry/core/mesh.h"
 #include "geometry/core/result.h"
 
@@ -45,6 +46,12 @@ geo::Result<Eigen::Isometry3d> isometry_from_json(const json& j, const std::stri
 geo::Result<json> read_json_file(const fs::path& file);
 /// Writes `j` (indented) atomically. Errors: Io.
 geo::Result<void> write_json_file(const fs::path& file, const json& j);
+
+/// A MARGIN.json file ({"points": [[x,y,z], ...]}, >= 3 points). Errors: Io, InvalidInput.
+geo::Result<std::vector<Eigen::Vector3d>> read_margin_file(const fs::path& file);
+/// An AXIS.json file ({"origin": [..], "direction": [..]}; the direction normalised).
+/// Errors: Io, InvalidInput (missing, non-finite or zero direction).
+geo::Result<geo::Axis> read_axis_file(const fs::path& file);
 
 /// Writes a mesh result (binary STL) as dir/name and lists it. Errors: Io.
 geo::Result<void> write_mesh_result(const fs::path& dir, const std::string& name,

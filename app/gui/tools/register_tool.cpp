@@ -372,34 +372,15 @@ class RegisterTool final : public Tool {
     void draw_legend(ToolContext& ctx) {
         bool shown = false;
         for (const auto& o : ctx.state().objects)
-            if (o.visible && o.field.style == render::FieldStyle::Deviation) shown = true;
-        if (!shown || !ImGui::GetCurrentContext()) return;
-        ImDrawList* dl = ImGui::GetBackgroundDrawList();
-        const ImGuiIO& io = ImGui::GetIO();
-        const float s = ImGui::GetFontSize() / 17.0f;
-        const float x = io.DisplaySize.x - (340.0f + 160.0f) * s;
-        const float y0 = 60.0f * s, h = 200.0f * s, w = 18.0f * s;
-        auto rgba = [](float r, float g, float b, float a = 1) { return ImGui::GetColorU32(ImVec4(r, g, b, a)); };
-        dl->AddRectFilled(ImVec2(x - 10 * s, y0 - 30 * s), ImVec2(x + w + 135 * s, y0 + h + 40 * s),
-                          rgba(0.08f, 0.09f, 0.11f, 0.75f), 6.0f);
-        dl->AddText(ImVec2(x - 4 * s, y0 - 26 * s), rgba(0.9f, 0.9f, 0.9f), "CT - scan");
+            if (o.visible && o.field.style == render::FieldStyle::Deviation && o.field_key >= (1ull << 63))
+                shown = true;
+        if (!shown) return;
         char tol[48];
         std::snprintf(tol, sizeof tol, "green: within %.3f mm", tolerance_mm_);
-        dl->AddText(ImVec2(x - 4 * s, y0 + h + 18 * s), rgba(0.75f, 0.85f, 0.78f), tol);
-        const int steps = 64;
-        for (int i = 0; i < steps; ++i) {
-            const float d0 = range_mm_ * (1.0f - 2.0f * i / steps);
-            const glm::vec3 c = render::deviation_color(d0, range_mm_, tolerance_mm_);
-            dl->AddRectFilled(ImVec2(x, y0 + h * i / steps), ImVec2(x + w, y0 + h * (i + 1) / steps + 1),
-                              rgba(c.r, c.g, c.b));
-        }
-        for (float t : {range_mm_, range_mm_ / 2, 0.0f, -range_mm_ / 2, -range_mm_}) {
-            const float y = y0 + h * (0.5f - 0.5f * t / range_mm_);
-            char text[32];
-            std::snprintf(text, sizeof text, "%+.3f mm", t);
-            dl->AddLine(ImVec2(x + w, y), ImVec2(x + w + 4, y), rgba(0.9f, 0.9f, 0.9f));
-            dl->AddText(ImVec2(x + w + 7 * s, y - 7 * s), rgba(0.9f, 0.9f, 0.9f), text);
-        }
+        const float range = range_mm_, tolerance = tolerance_mm_;
+        ui::color_legend("CT - scan", tol, -range_mm_, range_mm_,
+                         [range, tolerance](float d) { return render::deviation_color(d, range, tolerance); },
+                         "%+.3f mm");
     }
 
     struct Cache {

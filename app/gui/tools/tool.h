@@ -143,5 +143,8 @@ std::unique_ptr<Tool> make_cbct_tool();
 std::unique_ptr<Tool> make_margin_tool();
 std::unique_ptr<Tool> make_register_tool();
 std::unique_ptr<Tool> make_axis_tool();
+std::unique_ptr<Tool> make_design_tool();
+std::unique_ptr<Tool> make_evaluation_tool();
+std::unique_ptr<Tool> make_laser_tool();
 
 }  // namespace crownprep::gui

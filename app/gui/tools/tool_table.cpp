@@ -37,6 +37,9 @@ ToolSet::ToolSet() {
     tools_.push_back(make_register_tool());
     tools_.push_back(make_margin_tool());
     tools_.push_back(make_axis_tool());
+    tools_.push_back(make_design_tool());
+    tools_.push_back(make_evaluation_tool());
+    tools_.push_back(make_laser_tool());
 }
 
 ToolSet::~ToolSet() = default;

@@ -1,0 +1,153 @@
+// Stage 11: the laser path (geometry/laser/plan_laser_path.h): the removal volume (inside the
+// original, outside the preparation) peeled in focal layers along one beam direction within a
+// cone about the long axis, each layer a clearance contour and an interlaced hatch, with the
+// job's time estimate.
+
+#include <cmath>
+#include <mutex>
+#include <optional>
+
+#include "app/case/stage_runs.h"
+#include "app/case/stages/stage_common.h"
+#include "geometry/laser/path_json.h"
+#include "geometry/laser/plan_laser_path.h"
+
+namespace crownprep::app {
+
+geo::LaserParameters laser_parameters(const ParameterValues& v) {
+    geo::LaserParameters l;
+    l.spot_diameter_mm = v.get(ParamId::LaserSpotUm) / 1000.0;
+    l.overlap = v.get(ParamId::LaserOverlap);
+    l.scan_speed_mm_s = v.get(ParamId::LaserSpeedMmS);
+    l.repetition_rate_khz = v.get(ParamId::LaserRateKhz);
+    l.layer_step_mm = v.get(ParamId::LaserLayerMm);
+    return l;
+}
+
+namespace {
+
+using namespace stages;
+
+/// The planner of the last (original, prepared, axis): its column model of the tooth is the
+/// expensive part; the laser sliders only re-run plan(), which is const and thread-safe.
+struct PlannerCache {
+    std::mutex mutex;
+    MeshPtr original, prepared;
+    geo::Axis axis;
+    std::shared_ptr<const geo::LaserPlanner> planner;
+};
+
+PlannerCache& planner_cache() {
+    static PlannerCache cache;
+    return cache;
+}
+
+}  // namespace
+
+geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
+                                            const geo::Progress& progress, geo::Report& report) {
+    if (!in.original || !in.prepared)
+        return geo::make_error(geo::ErrorCode::InvalidInput, "Laser path: no original or prepared tooth");
+    std::shared_ptr<const geo::LaserPlanner> planner;
+    {
+        PlannerCache& cache = planner_cache();
+        std::lock_guard lock(cache.mutex);
+        if (cache.planner && cache.original == in.original && cache.prepared == in.prepared &&
+            cache.axis.origin == in.axis.origin && cache.axis.direction == in.axis.direction) {
+            planner = cache.planner;
+        } else {
+            progress.report(0.05, "modelling the tooth along the beam");
+            geo::LaserPlanOptions opt;
+            opt.threads = 2;
+            auto p = geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt, nullptr,
+                                               &report, progress);
+            if (!p) return p.error();
+            planner = std::make_shared<const geo::LaserPlanner>(std::move(*p));
+            cache.planner = planner;
+            cache.original = in.original;
+            cache.prepared = in.prepared;
+            cache.axis = in.axis;
+        }
+    }
+    progress.report(0.6, "laying out the layers");
+    auto path = planner->plan(laser_parameters(in.parameters), &report, progress);
+    if (!path) return path.error();
+    LaserPathOutput out;
+    out.time_s = path->totals.time_s;
+    out.length_mm = path->totals.length_mm;
+    out.volume_mm3 = path->volume_mm3;
+    out.pulses = path->totals.pulses;
+    out.layers = static_cast<int>(path->layers.size());
+    out.tilt_deg = planner->tilt_rad() * 180.0 / M_PI;
+    out.unreachable_mm3 = path->unreachable_mm3;
+    out.path = std::make_shared<const geo::LaserPath>(std::move(*path));
+    return out;
+}
+
+namespace {
+
+StageDeps deps(const Case&) { return {{StageId::Fusion, StageId::Preparation, StageId::Axis}, {}}; }
+
+geo::Result<StageRun> prepare(const Plan& plan) {
+    auto fused = need_output<FusionOutput>(plan, StageId::LaserPath, StageId::Fusion);
+    if (!fused) return fused.error();
+    auto prep = need_output<PreparationOutput>(plan, StageId::LaserPath, StageId::Preparation);
+    if (!prep) return needs(StageId::LaserPath, "no preparation yet: design it first");
+    auto axis = need_output<AxisOutput>(plan, StageId::LaserPath, StageId::Axis);
+    if (!axis) return axis.error();
+    LaserPathInputs in;
+    in.original = (*fused)->tooth;
+    in.prepared = (*prep)->tooth;
+    in.axis = (*axis)->axis;
+    in.parameters = plan.doc().parameters;
+    return StageRun{StageId::LaserPath, plan.expected_input_id(StageId::LaserPath),
+                    [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
+                        auto out = run_laser_path(in, p, r);
+                        if (!out) return out.error();
+                        return StageValue(std::make_shared<const LaserPathOutput>(std::move(*out)));
+                    }};
+}
+
+json figures(const Plan& plan) {
+    auto l = plan.output<LaserPathOutput>();
+    if (!l) return nullptr;
+    return {{"time_s", l->time_s},         {"time_min", l->time_s / 60.0},
+            {"length_mm", l->length_mm},   {"volume_mm3", l->volume_mm3},
+            {"pulses", l->pulses},         {"layers", l->layers},
+            {"beam_tilt_deg", l->tilt_deg}, {"unreachable_mm3", l->unreachable_mm3}};
+}
+
+geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::string>& files) {
+    auto l = plan.output<LaserPathOutput>();
+    if (!l) return {};
+    auto j = json::parse(geo::path_to_json(*l->path), nullptr, false);
+    if (j.is_discarded()) return geo::make_error(geo::ErrorCode::Internal, "laser path: bad JSON");
+    if (auto w = write_json_file(dir / "laser_path.json", j); !w) return w;
+    files.push_back("laser_path.json");
+    return {};
+}
+
+geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
+    auto j = read_json_file(dir / "laser_path.json");
+    if (!j) return j.error();
+    auto path = geo::path_from_json(j->dump());
+    if (!path) return path.error();
+    LaserPathOutput out;
+    out.time_s = path->totals.time_s;
+    out.length_mm = path->totals.length_mm;
+    out.volume_mm3 = path->volume_mm3;
+    out.pulses = path->totals.pulses;
+    out.layers = static_cast<int>(path->layers.size());
+    out.unreachable_mm3 = path->unreachable_mm3;
+    out.path = std::make_shared<const geo::LaserPath>(std::move(*path));
+    return StageValue(std::make_shared<const LaserPathOutput>(std::move(out)));
+}
+
+}  // namespace
+
+const StageDef& laser_path_stage() {
+    static const StageDef def{StageId::LaserPath, deps, false, false, prepare, figures, write, read};
+    return def;
+}
+
+}  // namespace crownprep::app

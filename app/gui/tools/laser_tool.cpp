@@ -1,0 +1,469 @@
+// The Laser tool (stages 11-12): the laser parameters as sliders, the planned path and its time,
+// and the robot at work: the handpiece moves from layer to layer, the spot sweeps the hatch, the
+// tooth loses material as it goes (only the changed bricks of the simulated surface are rebuilt),
+// the path done and still to do drawn differently; at the end the result coloured by residual and
+// over-ablation against the design.
+
+#include <imgui.h>
+
+#include <cmath>
+#include <future>
+#include <map>
+#include <memory>
+
+#include "app/gui/tools/tool.h"
+#include "app/gui/tools/tool_ui.h"
+#include "geometry/laser/ablation_simulator.h"
+#include "geometry/laser/laser_path.h"
+#include "geometry/measure/signed_distance.h"
+#include "render/colormap.h"
+#include "render/mesh_renderable.h"
+
+namespace crownprep::gui {
+
+namespace {
+
+using app::ParamId;
+using app::StageId;
+
+constexpr float kResidualRangeMm = 0.10f, kResidualToleranceMm = 0.02f;
+
+/// A small handpiece along +z from the origin (its nozzle tip): a tapered nozzle and a body.
+geo::MeshArrays make_handpiece() {
+    geo::MeshArrays m;
+    const int n = 32;
+    // Rings (z, radius): the nozzle tip, the cone's top, the body, the cap.
+    const double rings[][2] = {{0.0, 0.45}, {3.0, 1.1}, {3.0, 1.5}, {15.0, 1.5}, {15.0, 0.0}};
+    const int r_count = 5;
+    for (int r = 0; r < r_count; ++r)
+        for (int i = 0; i < n; ++i) {
+            const double a = 2.0 * M_PI * i / n;
+            m.positions.emplace_back(rings[r][1] * std::cos(a), rings[r][1] * std::sin(a), rings[r][0]);
+        }
+    for (int r = 0; r + 1 < r_count; ++r)
+        for (int i = 0; i < n; ++i) {
+            const auto a = static_cast<std::uint32_t>(r * n + i), b = static_cast<std::uint32_t>(r * n + (i + 1) % n);
+            const auto c = a + static_cast<std::uint32_t>(n), d = b + static_cast<std::uint32_t>(n);
+            m.triangles.push_back({a, c, b});
+            m.triangles.push_back({b, c, d});
+        }
+    return m;
+}
+
+glm::mat4 frame_along(const Eigen::Vector3d& origin, const Eigen::Vector3d& z_dir) {
+    const Eigen::Vector3d z = z_dir.normalized();
+    Eigen::Vector3d x = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    x = (x - z * z.dot(x)).normalized();
+    const Eigen::Vector3d y = z.cross(x);
+    glm::mat4 m(1.0f);
+    for (int r = 0; r < 3; ++r) {
+        m[0][r] = static_cast<float>(x[r]);
+        m[1][r] = static_cast<float>(y[r]);
+        m[2][r] = static_cast<float>(z[r]);
+        m[3][r] = static_cast<float>(origin[r]);
+    }
+    return m;
+}
+
+class LaserTool final : public Tool {
+  public:
+    const char* key() const override { return "laser"; }
+    const char* label() const override { return "Laser"; }
+    const char* help() const override {
+        return "Plan the laser path, then watch the robot ablate it: play, pause, scrub, step by layer.";
+    }
+    std::vector<ToolAction> actions() const override {
+        return {{"laser", 0, 0, "", "plan the laser path"},
+                {"ablate", 0, 0, "", "simulate the whole job (the ablation stage)"},
+                {"animate", 0, 1, "[SPEED]", "play the ablation (SPEED job seconds per second; default: the job in a minute)"},
+                {"animate-to", 1, 1, "FRACTION", "jump the animation to a fraction of the job (0..1)"},
+                {"laser-preset", 1, 1, "NAME", "apply a laser preset (published, ...)"}};
+    }
+
+    geo::Result<void> run_action(ToolContext& ctx, const std::string& name,
+                                 const std::vector<std::string>& args) override {
+        if (name == "laser") return ctx.run_stage(StageId::LaserPath, "Plan the laser path");
+        if (name == "ablate") return ctx.run_stage(StageId::Ablation, "Simulate the ablation");
+        if (name == "laser-preset") {
+            const app::ParameterPreset* p = app::find_preset(app::PresetKind::Laser, args[0]);
+            if (!p) return geo::make_error(geo::ErrorCode::InvalidInput, "laser-preset: unknown preset '" + args[0] + "'");
+            app::ParameterValues next = ctx.plan().doc().parameters;
+            if (auto ok = app::apply_preset(*p, next); !ok) return ok;
+            ctx.edit("laser preset " + p->label, [next](app::Case& c) { c.parameters = next; });
+            return {};
+        }
+        if (name == "animate") {
+            double speed = 0;
+            if (!args.empty()) {
+                char* end = nullptr;
+                speed = std::strtod(args[0].c_str(), &end);
+                if (end == args[0].c_str() || !(speed > 0))
+                    return geo::make_error(geo::ErrorCode::InvalidInput, "animate: SPEED must be a positive number");
+            }
+            return start(ctx, speed);
+        }
+        if (name == "animate-to") {
+            char* end = nullptr;
+            const double f = std::strtod(args[0].c_str(), &end);
+            if (end == args[0].c_str() || !(f >= 0 && f <= 1))
+                return geo::make_error(geo::ErrorCode::InvalidInput, "animate-to: FRACTION in [0, 1]");
+            if (!ctx.state().playback.owned_by(key()))
+                if (auto ok = start(ctx, 0); !ok) return ok;
+            ctx.state().playback.seek(f * ctx.state().playback.duration());
+            ctx.state().playback.pause();
+            return {};
+        }
+        return Tool::run_action(ctx, name, args);
+    }
+
+    bool busy(const ToolContext& ctx) const override {
+        return creating_.valid() || ctx.state().playback.playing() && ctx.state().playback.owned_by(key());
+    }
+
+    void update(ToolContext& ctx) override {
+        // A new path (or design) ends an animation of the old one.
+        auto path = ctx.plan().output<app::LaserPathOutput>();
+        if (sim_path_ && (!path || path->path != sim_path_)) stop(ctx);
+        if (creating_.valid() && creating_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+            auto sim = creating_.get();
+            if (!sim) {
+                ctx.log().error("ablation: " + sim.error().message);
+                stop(ctx);
+            } else {
+                sim_ = std::make_unique<geo::AblationSimulator>(std::move(*sim));
+                bricks_.clear();
+                result_.reset();
+                ctx.state().playback.start(key(), sim_->job_time_s(), speed_);
+            }
+        }
+        if (!sim_ || !ctx.state().playback.owned_by(key())) return;
+        const double t = ctx.state().playback.time();
+        if (t + 1e-9 < sim_->time_s()) {
+            // Scrubbing back: the removal cannot be undone, so start over and run up to t.
+            auto fresh = geo::AblationSimulator::create(*original_, sim_path_, options(ctx));
+            if (!fresh) return;
+            sim_ = std::make_unique<geo::AblationSimulator>(std::move(*fresh));
+            bricks_.clear();
+            pending_.clear();
+            result_.reset();
+        }
+        if (t > sim_->time_s()) (void)sim_->advance_to(t);
+        // Re-extract at most a few dozen changed bricks per frame (each is a small marching-cubes
+        // job): the rest wait a frame, so a fast playback stays at display rate.
+        for (const geo::BrickKey& b : sim_->take_dirty_bricks()) pending_.insert(brick_id(b), b);
+        int budget = kBricksPerFrame;
+        while (!pending_.empty() && budget-- > 0) {
+            const geo::BrickKey b = pending_.begin()->second;
+            pending_.erase(pending_.begin());
+            geo::MeshArrays piece = sim_->brick_surface(b);
+            const std::uint64_t k = brick_id(b);
+            if (piece.triangles.empty()) {
+                bricks_.erase(k);
+                continue;
+            }
+            auto& r = bricks_[k];
+            if (!r) r = std::make_unique<render::MeshRenderable>();
+            r->set_data(render::prepare_mesh_data(piece));
+        }
+        if (sim_->finished() && !result_ && pending_.empty()) finish(ctx);
+    }
+
+    void add_to_scene(const ToolContext& ctx, render::RenderScene& scene, float r) const override {
+        const bool animating = sim_ && ctx.state().playback.owned_by(key());
+        if (!animating) return;
+        render::Material mat;
+        mat.color = {0.91f, 0.78f, 0.55f};
+        mat.gloss = 0.45f;
+        if (result_) {
+            render::DrawObject o;
+            o.mesh = result_.get();
+            o.material = mat;
+            o.field.style = render::FieldStyle::Deviation;
+            o.field.range_mm = kResidualRangeMm;
+            o.field.tolerance_mm = kResidualToleranceMm;
+            scene.objects.push_back(o);
+        } else {
+            for (const auto& [k, b] : bricks_) {
+                render::DrawObject o;
+                o.mesh = b.get();
+                o.material = mat;
+                scene.objects.push_back(o);
+            }
+        }
+        if (result_) return;
+        const geo::PathSchedule& schedule = sim_->schedule();
+        const geo::PathSchedule::Position pos = sim_->position();
+        const geo::LaserPath& path = schedule.path();
+        const double t = sim_->time_s();
+        // The current layer's path: done, still to do, and the line under the spot.
+        if (pos.layer >= 0 && pos.layer < static_cast<int>(path.layers.size())) {
+            const geo::PathLayer& layer = path.layers[static_cast<std::size_t>(pos.layer)];
+            render::Polyline done, todo, now;
+            done.segments = todo.segments = now.segments = true;
+            done.color = {0.35f, 0.55f, 0.65f, 0.55f};
+            todo.color = {0.92f, 0.95f, 1.0f, 0.85f};
+            now.color = {1.0f, 0.25f, 0.2f, 1.0f};
+            now.width_px = 3.0f;
+            for (int i = 0; i < static_cast<int>(layer.polylines.size()); ++i) {
+                const geo::PathPolyline& pl = layer.polylines[static_cast<std::size_t>(i)];
+                if (!pl.laser || pl.points.size() < 2) continue;
+                const auto& timing = schedule.polyline_timing(pos.layer, i);
+                render::Polyline& into = i == pos.polyline ? now
+                                         : t >= timing.last_start_s + timing.duration_s ? done
+                                                                                         : todo;
+                for (std::size_t k = 0; k + 1 < pl.points.size(); ++k) {
+                    into.points.push_back(ui::to_glm(pl.points[k]));
+                    into.points.push_back(ui::to_glm(pl.points[k + 1]));
+                }
+            }
+            for (auto* l : {&done, &todo, &now})
+                if (!l->points.empty()) scene.polylines.push_back(std::move(*l));
+        }
+        // The handpiece above the spot, its beam and focus cone.
+        const Eigen::Vector3d dir = path.direction.normalized();
+        const Eigen::Vector3d spot = pos.head;
+        const Eigen::Vector3d tip = spot - kStandoffMm * dir;
+        render::DrawObject head;
+        head.mesh = &handpiece_;
+        head.material.color = {0.78f, 0.80f, 0.84f};
+        head.material.gloss = 0.8f;
+        head.material.specular = 0.7f;
+        head.model = frame_along(tip, -dir);
+        scene.objects.push_back(head);
+        render::Polyline beam;
+        beam.points = {ui::to_glm(tip), ui::to_glm(spot)};
+        beam.color = pos.laser ? glm::vec4(1.0f, 0.2f, 0.15f, 0.95f) : glm::vec4(0.6f, 0.6f, 0.6f, 0.35f);
+        beam.width_px = 2.0f;
+        beam.show_hidden = true;
+        scene.polylines.push_back(std::move(beam));
+        const glm::mat4 f = frame_along(spot, -dir);
+        render::Polyline cone;
+        cone.segments = true;
+        cone.color = {1.0f, 0.45f, 0.3f, 0.6f};
+        for (int i = 0; i < 12; ++i) {
+            const double a = 2.0 * M_PI * i / 12;
+            const glm::vec4 p = f * glm::vec4(0.5f * std::cos(a), 0.5f * std::sin(a), 2.0f, 1.0f);
+            cone.points.push_back(glm::vec3(p));
+            cone.points.push_back(ui::to_glm(spot));
+        }
+        scene.polylines.push_back(std::move(cone));
+        if (pos.laser) scene.markers.push_back({ui::to_glm(spot), 0.35f * r, {1.0f, 0.35f, 0.2f}, true});
+    }
+
+    void overlay(ToolContext& ctx) override {
+        if (result_ && ctx.state().playback.owned_by(key()))
+            ui::color_legend("Result - design", "green: within 0.02 mm", -kResidualRangeMm, kResidualRangeMm,
+                             [](float d) { return render::deviation_color(d, kResidualRangeMm, kResidualToleranceMm); },
+                             "%+.3f mm");
+    }
+
+    void panel(ToolContext& ctx) override {
+        ui::hint(help());
+        const auto& presets = app::presets(app::PresetKind::Laser);
+        if (ImGui::BeginCombo("Laser preset", "(choose)")) {
+            for (const auto& p : presets)
+                if (ImGui::Selectable(p.label.c_str())) (void)run_action(ctx, "laser-preset", {p.key});
+            ImGui::EndCombo();
+        }
+        for (ParamId id : {ParamId::LaserSpotUm, ParamId::LaserOverlap, ParamId::LaserSpeedMmS,
+                           ParamId::LaserRateKhz, ParamId::LaserLayerMm})
+            ui::parameter_slider(ctx, id);
+        const bool ready = ctx.plan().has(StageId::Preparation);
+        if (!ready) ui::hint("Design the preparation first (Design).");
+        if (ui::wide_button("Plan the laser path", ready && !ctx.stage_running(StageId::LaserPath)))
+            (void)run_action(ctx, "laser", {});
+        ui::stage_line(ctx, StageId::LaserPath);
+        auto path = ctx.plan().output<app::LaserPathOutput>();
+        if (path) {
+            ImGui::Text("Job %.1f min (published system: about 17 min per molar)", path->time_s / 60.0);
+            ImGui::Text("%d layers, %.1f mm3, %.2e pulses", path->layers, path->volume_mm3,
+                        static_cast<double>(path->pulses));
+            ImGui::Text("Marked %.0f mm, beam tilt %.1f deg", path->length_mm, path->tilt_deg);
+            if (path->unreachable_mm3 > 1e-3)
+                ImGui::TextColored(ImVec4(0.95f, 0.6f, 0.3f, 1), "%.3f mm3 the beam cannot reach", path->unreachable_mm3);
+        }
+        ImGui::Separator();
+        ui::heading("The robot at work");
+        for (ParamId id : {ParamId::AblationVoxelMm, ParamId::RobotNoiseMm}) ui::parameter_slider(ctx, id);
+        Playback& pb = ctx.state().playback;
+        const bool mine = pb.owned_by(key()) && sim_;
+        if (!mine) {
+            if (ui::wide_button(creating_.valid() ? "Preparing the simulation..." : "Animate the ablation",
+                                path && !creating_.valid()))
+                (void)start(ctx, 0);
+        } else {
+            if (ImGui::Button(pb.playing() ? "Pause" : "Play")) pb.playing() ? pb.pause() : pb.resume();
+            ImGui::SameLine();
+            if (ImGui::Button("Next layer")) {
+                const auto p = sim_->position();
+                const int next = std::min(p.layer + 1, sim_->schedule().num_layers() - 1);
+                pb.seek(p.layer + 1 < sim_->schedule().num_layers() ? sim_->schedule().layer_start_s(next)
+                                                                    : pb.duration());
+                pb.pause();
+            }
+            ImGui::SameLine();
+            if (ImGui::Button("Stop")) stop(ctx);
+            if (!sim_) return;
+            float minutes = static_cast<float>(pb.time() / 60.0);
+            if (ImGui::SliderFloat("Job time", &minutes, 0.0f, static_cast<float>(pb.duration() / 60.0), "%.2f min"))
+                pb.seek(minutes * 60.0);
+            const char* speeds[] = {"real time", "x 10", "x 100", "the job in a minute"};
+            int s = speed_index_;
+            if (ImGui::Combo("Speed", &s, speeds, 4)) {
+                speed_index_ = s;
+                speed_ = speed_for(s, pb.duration());
+                pb.set_speed(speed_);
+            }
+            const auto p = sim_->position();
+            const int secs = static_cast<int>(pb.time());
+            const int total = static_cast<int>(pb.duration());
+            ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d", secs / 60, secs % 60, total / 60,
+                        total % 60, p.layer + 1, sim_->schedule().num_layers());
+            ImGui::ProgressBar(static_cast<float>(sim_->fraction_removed()), ImVec2(-1, 0), nullptr);
+            ImGui::Text("%.0f %% removed (%.2f mm3)", 100.0 * sim_->fraction_removed(), sim_->removed_mm3());
+            if (metrics_) {
+                ImGui::Text("Residual %.3f mm3, max %.3f mm", metrics_->residual.volume_mm3, metrics_->residual.max_mm);
+                ImGui::Text("Over-ablation %.3f mm3, max %.3f mm", metrics_->over_ablation.volume_mm3,
+                            metrics_->over_ablation.max_mm);
+            }
+        }
+        if (ui::wide_button("Simulate the whole job (no animation)", path && !ctx.stage_running(StageId::Ablation)))
+            (void)run_action(ctx, "ablate", {});
+        ui::stage_line(ctx, StageId::Ablation);
+        if (auto a = ctx.plan().output<app::AblationOutput>()) {
+            const auto& j = a->report;
+            if (j.contains("residual") && j["residual"].is_object())
+                ImGui::Text("Residual max %.3f mm, over-ablation max %.3f mm", j["residual"].value("max_mm", 0.0),
+                            j.contains("over_ablation") ? j["over_ablation"].value("max_mm", 0.0) : 0.0);
+        }
+    }
+
+    nlohmann::json state_json(const ToolContext& ctx) const override {
+        auto path = ctx.plan().output<app::LaserPathOutput>();
+        nlohmann::json j = {{"has_path", path != nullptr},
+                            {"animating", sim_ != nullptr && ctx.state().playback.owned_by(key())},
+                            {"bricks", bricks_.size()},
+                            {"finished", result_ != nullptr}};
+        if (path) {
+            j["time_s"] = path->time_s;
+            j["layers"] = path->layers;
+        }
+        if (sim_) {
+            j["job_time_s"] = sim_->time_s();
+            j["fraction_removed"] = sim_->fraction_removed();
+            j["layer"] = sim_->position().layer;
+        }
+        if (metrics_) {
+            j["residual_max_mm"] = metrics_->residual.max_mm;
+            j["over_ablation_max_mm"] = metrics_->over_ablation.max_mm;
+        }
+        return j;
+    }
+
+  private:
+    static constexpr double kStandoffMm = 9.0;  ///< nozzle tip to focus (drawn, not simulated)
+    static constexpr int kBricksPerFrame = 48;
+
+    static std::uint64_t brick_id(const geo::BrickKey& b) {
+        return (static_cast<std::uint64_t>(b.i & 0xFFFFF) << 40) | (static_cast<std::uint64_t>(b.j & 0xFFFFF) << 20) |
+               static_cast<std::uint64_t>(b.k & 0xFFFFF);
+    }
+    static double speed_for(int index, double job_s) {
+        switch (index) {
+            case 0: return 1.0;
+            case 1: return 10.0;
+            case 2: return 100.0;
+            default: return std::max(1.0, job_s / 60.0);
+        }
+    }
+
+    geo::AblationOptions options(const ToolContext& ctx) const {
+        geo::AblationOptions o;
+        o.voxel_mm = ctx.plan().doc().parameters.get(ParamId::AblationVoxelMm);
+        o.noise = app::robot_noise(ctx.plan().doc().parameters.get(ParamId::RobotNoiseMm));
+        o.threads = 2;
+        return o;
+    }
+
+    geo::Result<void> start(ToolContext& ctx, double speed) {
+        auto path = ctx.plan().output<app::LaserPathOutput>();
+        auto fused = ctx.plan().output<app::FusionOutput>();
+        auto prep = ctx.plan().output<app::PreparationOutput>();
+        if (!path || !fused || !prep)
+            return geo::make_error(geo::ErrorCode::NotFound, "animate: plan the laser path first (laser)");
+        stop(ctx);
+        sim_path_ = path->path;
+        original_ = fused->tooth;
+        design_ = prep->tooth;
+        speed_index_ = speed > 0 ? -1 : 3;
+        speed_ = speed > 0 ? speed : std::max(1.0, path->time_s / 60.0);
+        const geo::AblationOptions opt = options(ctx);
+        auto original = original_;
+        auto p = sim_path_;
+        creating_ = std::async(std::launch::async, [original, p, opt] {
+            return geo::AblationSimulator::create(*original, p, opt);
+        });
+        if (ViewObject* o = ctx.state().find(kFusedObject)) o->visible = false;
+        if (ViewObject* o = ctx.state().find(kPreparationObject)) o->visible = false;
+        if (handpiece_.num_triangles() == 0) handpiece_.set_data(render::prepare_mesh_data(make_handpiece()));
+        return {};
+    }
+
+    void stop(ToolContext& ctx) {
+        if (creating_.valid()) creating_.wait();
+        creating_ = {};
+        if (ctx.state().playback.owned_by(key())) ctx.state().playback.stop();
+        sim_.reset();
+        sim_path_.reset();
+        bricks_.clear();
+        pending_.clear();
+        result_.reset();
+        metrics_.reset();
+        if (ViewObject* o = ctx.state().find(kPreparationObject)) o->visible = true;
+    }
+
+    /// The end of the job: the whole result once, coloured by its distance to the design.
+    void finish(ToolContext& ctx) {
+        auto surface = sim_->surface();
+        if (!surface) return;
+        auto mesh = geo::build_trimesh(*surface);
+        if (!mesh) return;
+        if (design_) {
+            const geo::TriangleBvh bvh(*design_);
+            auto d = geo::signed_distances(*mesh, Eigen::Isometry3d::Identity(), *design_, bvh, 2.0);
+            result_ = std::make_unique<render::MeshRenderable>(render::prepare_mesh_data(*mesh));
+            result_->set_field(std::move(d));
+            auto m = sim_->compare(*design_);
+            if (m) metrics_ = *m;
+        } else {
+            result_ = std::make_unique<render::MeshRenderable>(render::prepare_mesh_data(*mesh));
+        }
+        bricks_.clear();
+        ctx.log().info("ablation finished");
+    }
+
+    std::future<geo::Result<geo::AblationSimulator>> creating_;
+    std::unique_ptr<geo::AblationSimulator> sim_;
+    std::shared_ptr<const geo::LaserPath> sim_path_;
+    app::MeshPtr original_, design_;
+    std::map<std::uint64_t, std::unique_ptr<render::MeshRenderable>> bricks_;
+    struct PendingBricks {
+        std::map<std::uint64_t, geo::BrickKey> keys;
+        void insert(std::uint64_t id, const geo::BrickKey& b) { keys.emplace(id, b); }
+        bool empty() const { return keys.empty(); }
+        auto begin() { return keys.begin(); }
+        void erase(std::map<std::uint64_t, geo::BrickKey>::iterator it) { keys.erase(it); }
+        void clear() { keys.clear(); }
+    } pending_;
+    std::unique_ptr<render::MeshRenderable> result_;
+    std::optional<geo::AblationMetrics> metrics_;
+    mutable render::MeshRenderable handpiece_;
+    double speed_ = 1.0;
+    int speed_index_ = 3;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_laser_tool() { return std::make_unique<LaserTool>(); }
+
+}  // namespace crownprep::gui

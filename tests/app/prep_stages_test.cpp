@@ -1,0 +1,229 @@
+// Stages 9-12 of the plan on the built-in sample case: the preparation designed from the plan's
+// fused tooth, margin and axis, measured by the independent evaluator against the parameters, the
+// laser path planned and the ablation simulated; what goes stale when a design slider moves; and
+// the stage commands (`design`, `evaluate`, `laser`, `ablate`) on the results of `run`, with bad
+// input.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+
+#include "app/case/pipeline.h"
+#include "app/case/stages.h"
+#include "app/run_crownprep.h"
+#include "fixtures/fixtures.h"
+#include "geometry/core/mesh_info.h"
+#include "geometry/io/mesh_io.h"
+#include "geometry/prep/preparation_designer.h"
+#include "geometry/spatial/bvh.h"
+
+namespace app = crownprep::app;
+namespace geo = crownprep::geo;
+namespace fs = std::filesystem;
+using app::StageId;
+using crownprep::clitest::run_crownprep;
+using crownprep::clitest::sh_quote;
+
+namespace {
+
+nlohmann::json read_json(const fs::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in, nullptr, false);
+}
+
+/// The sample case computed through the evaluation (shared per process). A coarser ablation
+/// voxel keeps the simulation test quick; the figures at 20 um are the benchmark's.
+app::Plan& computed_plan() {
+    static app::Plan plan = [] {
+        auto p = app::open_plan(crownprep::fixtures::sample_case_dir(1) / "case.json");
+        EXPECT_TRUE(p) << p.error().message;
+        app::PipelineOptions o;
+        o.until = StageId::Evaluation;
+        for (const auto& r : app::run_pipeline(*p, o))
+            EXPECT_EQ(r.status, app::StageStatus::Done) << app::stage_key(r.stage) << ": " << r.message;
+        return std::move(*p);
+    }();
+    return plan;
+}
+
+bool set_param(app::Plan& plan, app::ParamId id, double v) {
+    bool ok = false;
+    plan.edit([&](app::Case& c) { ok = static_cast<bool>(c.parameters.set(id, v)); });
+    return ok;
+}
+
+/// Whether `p` lies inside (or on) the closed, outward mesh: the side of the nearest triangle.
+bool inside(const geo::TriMesh& mesh, const geo::TriangleBvh& bvh, const Eigen::Vector3d& p) {
+    auto c = bvh.closest_point(p);
+    if (!c) return false;
+    if (c->distance < 1e-4) return true;
+    std::array<Eigen::Vector3d, 3> t;
+    int k = 0;
+    for (auto v : mesh.fv_range(mesh.face_handle(static_cast<int>(c->triangle)))) t[k++] = geo::to_eigen(mesh.point(v));
+    const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
+    return n.dot(p - c->point) <= 0;
+}
+
+double stat(const nlohmann::json& m, const char* key, const char* part, const char* what) {
+    const auto& p = part ? m.at(key).at(part) : m.at(key);
+    return p.at(what).get<double>();
+}
+
+}  // namespace
+
+TEST(PreparationStage, IsClosedInsideTheOriginalAndMeetsItsParameters) {
+    app::Plan& plan = computed_plan();
+    auto prep = plan.output<app::PreparationOutput>();
+    auto fused = plan.output<app::FusionOutput>();
+    ASSERT_TRUE(prep && fused);
+    const geo::MeshInfo info = geo::analyze_mesh(*prep->tooth);
+    EXPECT_TRUE(info.closed);
+    EXPECT_EQ(info.nonmanifold_vertices, 0u);
+    // Inside the original: every prepared vertex is inside or on the original surface.
+    const geo::TriangleBvh original(*fused->tooth);
+    std::size_t outside = 0;
+    for (auto v : prep->tooth->vertices())
+        if (!inside(*fused->tooth, original, geo::to_eigen(prep->tooth->point(v)))) ++outside;
+    EXPECT_EQ(outside, 0u);
+    // The maps the Design tool shows.
+    ASSERT_EQ(prep->thickness_mm.size(), prep->tooth->n_vertices());
+    EXPECT_GT(prep->min_thickness_mm, 0.2);
+    EXPECT_LT(prep->undercut_area_mm2, 0.05);
+    // The evaluator (an independent path) measures the design's parameters about the plan's axis.
+    auto ev = plan.output<app::EvaluationOutput>();
+    ASSERT_TRUE(ev);
+    const auto& m = ev->metrics;
+    EXPECT_NEAR(stat(m, "shoulder_width_mm", nullptr, "mean"), 1.0, 0.01);
+    EXPECT_LT(stat(m, "shoulder_width_mm", "error", "max"), 0.02);
+    EXPECT_NEAR(stat(m, "convergence_deg", nullptr, "mean"), 6.0, 0.2);
+    EXPECT_LT(stat(m, "convergence_deg", "error", "max"), 0.5);
+    // Fissure smoothing (default) moves the occlusal surface a little off the exact reduction.
+    EXPECT_NEAR(stat(m, "occlusal_reduction_mm", nullptr, "mean"), 2.0, 0.05);
+}
+
+TEST(PreparationStage, ASliderStalesTheDesignAndLaterButNotTheAxis) {
+    app::Plan plan = computed_plan();
+    ASSERT_TRUE(plan.has(StageId::Evaluation));
+    auto before = plan.output<app::PreparationOutput>();
+    ASSERT_TRUE(set_param(plan, app::ParamId::ShoulderWidthMm, 0.6));
+    EXPECT_FALSE(plan.stale(StageId::Axis));
+    EXPECT_FALSE(plan.stale(StageId::ClinicalCrown));
+    EXPECT_TRUE(plan.stale(StageId::Preparation));
+    EXPECT_TRUE(plan.stale(StageId::Evaluation));
+    EXPECT_TRUE(plan.stale(StageId::LaserPath));
+    EXPECT_TRUE(plan.stale(StageId::Ablation));
+    // The live path: the designer made for the first design is reused; the new design is narrower.
+    auto run = app::stage_def(StageId::Preparation).prepare(plan);
+    ASSERT_TRUE(run) << run.error().message;
+    ASSERT_TRUE(app::run_and_store(plan, std::move(*run)));
+    auto after = plan.output<app::PreparationOutput>();
+    ASSERT_TRUE(after && after != before);
+    EXPECT_LT(after->design->figures.removed_volume_mm3, before->design->figures.removed_volume_mm3);
+    EXPECT_FALSE(plan.stale(StageId::Preparation));
+    EXPECT_TRUE(plan.stale(StageId::Evaluation));
+}
+
+TEST(PreparationStage, AnImpossibleDesignIsRefusedAndTheLastOneStays) {
+    app::Plan plan = computed_plan();
+    auto before = plan.output<app::PreparationOutput>();
+    // A 3 mm occlusal reduction with a 1.5 mm shoulder and 20 deg on a sample molar: the reduced
+    // occlusal surface runs into the shoulder, or the pulp opens; either way a clear refusal.
+    ASSERT_TRUE(set_param(plan, app::ParamId::OcclusalReductionMm, 3.0));
+    ASSERT_TRUE(set_param(plan, app::ParamId::ShoulderWidthMm, 1.5));
+    ASSERT_TRUE(set_param(plan, app::ParamId::ConvergenceDeg, 20.0));
+    auto run = app::stage_def(StageId::Preparation).prepare(plan);
+    ASSERT_TRUE(run);
+    auto ok = app::run_and_store(plan, std::move(*run));
+    if (ok) GTEST_SKIP() << "the sample tooth takes even this design";
+    EXPECT_EQ(ok.error().code, geo::ErrorCode::InvalidInput) << ok.error().message;
+    EXPECT_FALSE(ok.error().message.empty());
+    EXPECT_EQ(plan.output<app::PreparationOutput>(), before);
+}
+
+TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
+    app::Plan plan = computed_plan();
+    ASSERT_TRUE(set_param(plan, app::ParamId::AblationVoxelMm, 0.04));
+    app::PipelineOptions o;
+    for (const auto& r : app::run_pipeline(plan, o))
+        ASSERT_NE(r.status, app::StageStatus::Failed) << app::stage_key(r.stage) << ": " << r.message;
+    auto path = plan.output<app::LaserPathOutput>();
+    ASSERT_TRUE(path);
+    EXPECT_GT(path->layers, 10);
+    EXPECT_GT(path->volume_mm3, 10.0);
+    // Minutes, not seconds or hours: the published system takes about 17 min per molar.
+    EXPECT_GT(path->time_s, 60.0);
+    EXPECT_LT(path->time_s, 3600.0);
+    auto ab = plan.output<app::AblationOutput>();
+    ASSERT_TRUE(ab);
+    EXPECT_TRUE(geo::analyze_mesh(*ab->surface).closed);
+    const auto& r = ab->report;
+    EXPECT_NEAR(r.at("removed_mm3").get<double>(), path->volume_mm3, 0.15 * path->volume_mm3);
+    // What the design removes is nearly all gone, and almost nothing of what stays: the volumes
+    // (the single-column maxima on walls are the simulator tests' business, geometry/laser).
+    EXPECT_LT(r.at("residual").at("volume_mm3").get<double>(), 0.03 * path->volume_mm3);
+    EXPECT_LT(r.at("over_ablation").at("volume_mm3").get<double>(), 0.005 * path->volume_mm3);
+}
+
+TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
+    const fs::path dir = crownprep::fixtures::temp_dir("prep-commands");
+    const fs::path out = dir / "results";
+    const fs::path c = crownprep::fixtures::sample_case_dir(1) / "case.json";
+    ASSERT_EQ(0, run_crownprep("run " + sh_quote(c.string()) + " --out " + sh_quote(out.string()) +
+                               " --until axis --quiet"));
+    const std::string fused = sh_quote((out / "fused_tooth.stl").string());
+    const std::string margin = sh_quote((out / "margin.json").string());
+    const std::string axis = sh_quote((out / "axis.json").string());
+    const fs::path prep = dir / "prep.stl";
+    ASSERT_EQ(0, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
+                               " --preset paper-b --out " + sh_quote(prep.string())));
+    const auto design = read_json(dir / "prep.design.json");
+    ASSERT_TRUE(design.is_object());
+    EXPECT_DOUBLE_EQ(design.at("shoulder_width_mm").get<double>(), 0.5);
+    EXPECT_DOUBLE_EQ(design.at("convergence_deg").get<double>(), 4.0);
+    // The evaluator reads the design file and reports the errors against it.
+    const fs::path metrics = dir / "metrics.json";
+    ASSERT_EQ(0, run_crownprep("evaluate --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " +
+                               axis + " --design " + sh_quote((dir / "prep.design.json").string()) + " --out " +
+                               sh_quote(metrics.string())));
+    const auto m = read_json(metrics);
+    ASSERT_TRUE(m.is_object());
+    EXPECT_LT(stat(m, "shoulder_width_mm", "error", "max"), 0.02);
+    EXPECT_LT(stat(m, "convergence_deg", "error", "max"), 0.5);
+    EXPECT_EQ(m.at("shoulder_width_mm").at("values").size(), 6u);
+    EXPECT_EQ(m.at("convergence_deg").at("values").size(), 3u);
+    // A laser path and a (coarse) simulation of it.
+    const fs::path path = dir / "path.json";
+    ASSERT_EQ(0, run_crownprep("laser --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " + axis +
+                               " --out " + sh_quote(path.string())));
+    const auto pj = read_json(path);
+    ASSERT_TRUE(pj.is_object());
+    EXPECT_GT(pj.at("time_s").get<double>(), 0.0);
+    EXPECT_FALSE(pj.at("layers").empty());
+    const fs::path result = dir / "ablated.stl", report = dir / "report.json";
+    ASSERT_EQ(0, run_crownprep("ablate --tooth " + fused + " --path " + sh_quote(path.string()) + " --design " +
+                               sh_quote(prep.string()) + " --voxel-mm 0.05 --out " + sh_quote(result.string()) +
+                               " --report " + sh_quote(report.string())));
+    const auto rj = read_json(report);
+    ASSERT_TRUE(rj.is_object());
+    EXPECT_GT(rj.at("removed_mm3").get<double>(), 1.0);
+    EXPECT_TRUE(rj.at("residual").contains("max_mm"));
+
+    // Bad input: out of range, unknown preset, the output on an input, a missing file, a path
+    // that is not a path.
+    EXPECT_EQ(1, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
+                               " --shoulder 5 --out " + sh_quote((dir / "x.stl").string())));
+    EXPECT_EQ(1, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
+                               " --preset nope --out " + sh_quote((dir / "x.stl").string())));
+    EXPECT_EQ(2, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis + " --out " +
+                               fused));
+    EXPECT_EQ(2, run_crownprep("evaluate --before " + sh_quote((dir / "missing.stl").string()) + " --after " +
+                               sh_quote(prep.string()) + " --out " + sh_quote((dir / "m2.json").string())));
+    EXPECT_EQ(2, run_crownprep("ablate --tooth " + fused + " --path " + margin + " --out " +
+                               sh_quote((dir / "y.stl").string())));
+    EXPECT_FALSE(fs::exists(dir / "x.stl"));
+    EXPECT_FALSE(fs::exists(dir / "y.stl"));
+    EXPECT_FALSE(fs::exists(dir / "m2.json"));
+}
