@@ -149,6 +149,7 @@ struct Generator {
     Eigen::Vector3d corner = Eigen::Vector3d::Zero();  ///< C, axis frame
     Eigen::Vector2d n = Eigen::Vector2d::UnitX();      ///< outward outline normal
     double lambda_top = 0.0;                           ///< A' = C + λ·(sin β, cos β)
+    double dl = 0.0;                                   ///< the Δl found (horizontal, mm)
     Eigen::Vector2d cap_slope_dir = Eigen::Vector2d::Zero();
     double cap_gradient = 0.0;  ///< d(height)/ds of the reduced surface at A', inward
     OcclusalField::Hit hit;     ///< the cap triangle under O
@@ -471,7 +472,8 @@ namespace {
 /// Δl·cot β) is positive at 0 (the reduced surface above the shoulder) and the angle of CA' to
 /// the axis equals β exactly where g = 0. Steps of g·tan β (where the wall reaches the current
 /// surface height; capped at half an edge so no thin feature is jumped) bracket the first sign
-/// change; false position (Illinois) then closes it to 1e-11 mm.
+/// change; false position (Illinois) then closes it to 1e-11 mm. `hint`: a top triangle near the
+/// corner (a neighbour's answer) where the surface queries start walking.
 struct SearchOutcome {
     enum Kind { Ok, NoSurfaceAtCorner, TooShort, SurfaceEnds } kind = Ok;
     double dl = 0.0;
@@ -483,11 +485,13 @@ struct SearchOutcome {
 
 SearchOutcome delta_l_search(const OcclusalField& field, const std::vector<double>& zr,
                              const Eigen::Vector2d& c, double cz, const Eigen::Vector2d& inward,
-                             double tan_beta, double min_height) {
+                             double tan_beta, double min_height, std::uint32_t hint = 0xffffffffu) {
     SearchOutcome out;
     const double cot_beta = 1.0 / tan_beta;
     auto eval = [&](double l, double& g, OcclusalField::Hit& hit) {
-        const auto h = field.locate(c + l * inward);
+        const auto h =
+            hint == 0xffffffffu ? field.locate(c + l * inward) : field.locate(c + l * inward, hint);
+        if (h) hint = h->triangle;
         if (!h) return false;
         hit = *h;
         g = field.height(*h, zr) - (cz + l * cot_beta);
@@ -505,7 +509,7 @@ SearchOutcome delta_l_search(const OcclusalField& field, const std::vector<doubl
         return out;
     }
     const double cap = 0.5 * field.mean_edge_mm();
-    double lo = 0.0, glo = g, hi = -1.0, ghi = 0.0;
+    double lo = l, glo = g, hi = -1.0, ghi = 0.0;
     OcclusalField::Hit hit_lo = hit, hit_hi = hit;
     for (int it = 0; it < 2000; ++it) {
         const double step = std::min(g * tan_beta, cap);
@@ -594,13 +598,15 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
 
     // Generators at the margin points.
     auto make_generator = [&](double param, const Eigen::Vector3d& corner, const Eigen::Vector2d& n,
-                              bool original, Generator& g) -> Result<void> {
+                              bool original, Generator& g, const Generator* near) -> Result<void> {
         g.param = param;
         g.original = original;
         g.corner = corner;
         g.n = n;
         const SearchOutcome s =
-            delta_l_search(field, zr, corner.head<2>(), corner.z(), -n, tb, 0.0);
+            near ? delta_l_search(field, zr, corner.head<2>(), corner.z(), -n, tb, 0.0,
+                                  near->hit.triangle)
+                 : delta_l_search(field, zr, corner.head<2>(), corner.z(), -n, tb, 0.0);
         switch (s.kind) {
             case SearchOutcome::Ok:
                 break;
@@ -620,6 +626,7 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
                         " (abutment too short: " + fmt(s.g0 + 0.0) +
                         " mm there); reduce the occlusal reduction or raise the margin");
         }
+        g.dl = s.dl;
         g.lambda_top = s.dl / sb;
         g.hit = s.hit;
         g.cap_gradient = field.gradient(s.hit.triangle, zr).dot(-n);
@@ -692,7 +699,7 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
     std::vector<Generator> originals(nm);
     for (std::size_t i = 0; i < nm; ++i)
         if (auto ok = make_generator(static_cast<double>(i), corners[i], gen_normals[i], true,
-                                     originals[i]);
+                                     originals[i], i > 0 ? &originals[i - 1] : nullptr);
             !ok)
             return ok.error();
     std::size_t inserted = 0;
@@ -700,6 +707,8 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
     refine = [&](const Generator& a, const Generator& b, double ta, double tb_,
                  int depth) -> Result<void> {
         if (depth >= kDensifyDepth) return {};
+        // Both ends on one triangle of the cap: the surface between them is flat, the chord exact.
+        if (a.hit.triangle == b.hit.triangle) return {};
         const double tm = 0.5 * (ta + tb_);
         const std::size_t i = static_cast<std::size_t>(std::floor(a.param));
         const std::size_t j = (i + 1) % nm;
@@ -707,7 +716,9 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
         const Eigen::Vector3d corner = (1 - t) * corners[i] + t * corners[j];
         const Eigen::Vector2d n = ((1 - t) * gen_normals[i] + t * gen_normals[j]).normalized();
         Generator g;
-        if (auto ok = make_generator(static_cast<double>(i) + t, corner, n, false, g); !ok)
+        if (auto ok = make_generator(static_cast<double>(i) + t, corner, n, false, g,
+                                     a.dl < b.dl ? &a : &b);
+            !ok)
             return ok;
         if ((g.o - 0.5 * (a.o + b.o)).norm() <= kDensifyToleranceMm) return {};
         if (auto ok = refine(a, g, ta, tm, depth + 1); !ok) return ok;
@@ -943,8 +954,10 @@ Result<PreparationDesign> PreparationDesigner::Impl::assemble(
     }
     // The axial wall must stay inside the original tooth: from the middle of each generator's
     // straight wall, the first surface crossing outward along the outline normal is an exit.
-    for (std::size_t k = 0; k < ng; ++k) {
+    // Every other margin point's generator (the wall between is their interpolation).
+    for (std::size_t k = 0, o = 0; k < ng; ++k) {
         const Generator& g = gens[k];
+        if (!g.original || o++ % 2) continue;
         const Eigen::Vector3d top = g.rows.size() > 1 ? g.rows[1] : g.o;
         for (double f : {0.5, 0.95}) {
             const Eigen::Vector3d x = (1 - f) * g.rows[0] + f * top;

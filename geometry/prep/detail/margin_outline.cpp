@@ -202,10 +202,17 @@ Result<MarginOutline> make_margin_outline(const TriMesh& tooth,
                                           double normal_half_window_mm) {
     CutOptions co;
     co.crown_point = frame.to_world(Eigen::Vector3d(0, 0, top_z + 10.0));
-    // Finer snapping than the cut's default (0.2): the ledge is built from the cut loop, and a
-    // loop that wiggles by 0.02 mm about the margin (0.2 of an edge) makes the width depend on
-    // the exact section direction by a few µm; at 0.05 it follows the margin within ~0.005 mm.
-    co.snap_fraction = 0.05;
+    // Finer snapping than the cut's default (0.2 of an edge): the ledge is built from the cut
+    // loop, and a loop that wiggles about the margin makes the width depend on the exact section
+    // direction by a few µm. At most 0.005 mm (0.05 of a 0.1 mm edge; less on coarse meshes).
+    double edge_sum = 0.0;
+    std::size_t edge_n = 0;
+    for (auto e : tooth.edges()) {
+        edge_sum += tooth.calc_edge_length(e);
+        ++edge_n;
+    }
+    const double mean_edge = edge_n ? edge_sum / static_cast<double>(edge_n) : 0.1;
+    co.snap_fraction = std::clamp(0.005 / std::max(mean_edge, 1e-6), 0.005, 0.05);
     auto cut = cut_along_polyline(tooth, margin, co);
     if (!cut)
         return make_error(

@@ -234,6 +234,36 @@ std::optional<OcclusalField::Hit> OcclusalField::locate(const Eigen::Vector2d& x
     return locate_in(buckets_, xy_, z_, triangles_, xy);
 }
 
+std::optional<OcclusalField::Hit> OcclusalField::locate(const Eigen::Vector2d& p,
+                                                        std::uint32_t hint) const {
+    // The visible top surface does not overlap itself, so the triangle holding p is the answer;
+    // walk towards p across the edge it lies beyond.
+    std::uint32_t t = hint;
+    for (int step = 0; step < 12 && t < triangles_.size(); ++step) {
+        const auto& tv = triangles_[t];
+        const Eigen::Vector2d &a = xy_[tv[0]], &b = xy_[tv[1]], &c = xy_[tv[2]];
+        const double area = orient2d(a, b, c);
+        if (!(area > 0.0)) break;
+        const Eigen::Vector3d w(orient2d(p, b, c) / area, orient2d(a, p, c) / area,
+                                orient2d(a, b, p) / area);
+        int k_min = 0;
+        for (int k = 1; k < 3; ++k)
+            if (w[k] < w[k_min]) k_min = k;
+        if (w[k_min] >= -1e-12) {
+            Hit hit;
+            hit.triangle = t;
+            hit.bary = w.cwiseMax(0.0);
+            hit.bary /= hit.bary.sum();
+            return hit;
+        }
+        // Beyond the edge opposite corner k_min: edge (k_min + 1, k_min + 2).
+        const std::int32_t nb = neighbours_[t][static_cast<std::size_t>((k_min + 1) % 3)];
+        if (nb < 0) break;
+        t = static_cast<std::uint32_t>(nb);
+    }
+    return locate(p);
+}
+
 Eigen::Vector2d OcclusalField::gradient(std::uint32_t t, const std::vector<double>& z) const {
     const auto& tv = triangles_[t];
     const Eigen::Vector2d e1 = xy_[tv[1]] - xy_[tv[0]], e2 = xy_[tv[2]] - xy_[tv[0]];

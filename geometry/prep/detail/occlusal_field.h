@@ -37,6 +37,9 @@ class OcclusalField {
 
     /// The top triangle whose projection contains `xy` (the highest one if several do).
     std::optional<Hit> locate(const Eigen::Vector2d& xy) const;
+    /// The same, starting from triangle `hint` (a recent answer nearby): a few steps across edges
+    /// towards xy, then the bucket grid if that does not find it.
+    std::optional<Hit> locate(const Eigen::Vector2d& xy, std::uint32_t hint) const;
 
     /// Height at a hit with per-vertex heights `z` (#top vertices).
     double height(const Hit& hit, const std::vector<double>& z) const {

@@ -453,8 +453,8 @@ struct SectionStats {
     ErrorStats convergence;  ///< radians: 2 × measured wall lean - total convergence, per section
     ErrorStats opposite_total;  ///< radians: sum of the leans of opposite walls - total convergence
     std::size_t sections_used = 0, sections_skipped = 0;
-    std::size_t sections_at_corners =
-        0;  ///< not measured: the outline is sharper there than min_outline_radius_mm
+    /// Not measured: near an outline corner sharper than the preparation's depth.
+    std::size_t sections_at_corners = 0;
 };
 
 struct SectionOptions {
@@ -470,7 +470,12 @@ struct SectionOptions {
     const std::vector<V2>* exact_normals = nullptr;
     const std::vector<char>* exact_mask = nullptr;
     int exact_stride = 8;
-    double min_outline_radius_mm = 2.0;
+    /// Outline corners sharper than this (mm) fold any inward offset as deep as the preparation
+    /// (the wall reaches w + 6 mm·tan(c/2) + the line-angle radius inward): the wall there has a
+    /// crease. < 0: that depth, from the design's parameters.
+    double min_outline_radius_mm = -1.0;
+    /// Sections this close (arc length, mm) to such a corner are skipped; < 0: twice the depth.
+    double corner_reach_mm = -1.0;
 };
 
 /// The wall lean and the virtual-corner width in one vertical section through margin point `M`
@@ -678,12 +683,24 @@ inline SectionStats measure_sections(const geo::PreparationDesign& d,
             }
             const V3 M = loop[best_i] + best_u * (loop[(best_i + 1) % n] - loop[best_i]);
             const double s_m = cum[best_i] + best_u * (cum[best_i + 1] - cum[best_i]);
-            // At outline corners sharper than 2 mm the wall is a creased (true-offset) corner:
-            // width and lean perpendicular to the outline are not defined there.
-            const V2 n_before = outline_normal(s_m - 0.3), n_after = outline_normal(s_m + 0.3);
-            const double turn = std::atan2(n_before.x() * n_after.y() - n_before.y() * n_after.x(),
-                                           n_before.dot(n_after));
-            if (turn > 0 && 0.6 / turn < opt.min_outline_radius_mm) {
+            // Near outline corners sharper than min_outline_radius_mm the prepared wall has a
+            // crease (the two sides' walls meet, as in a true offset): within reach of such a
+            // corner width and lean perpendicular to the outline are not defined.
+            const double depth = d.params.shoulder_width_mm +
+                                 6.0 * std::tan(0.5 * d.params.convergence_rad) +
+                                 d.params.line_angle_radius_mm + 0.1;
+            const double min_radius =
+                opt.min_outline_radius_mm >= 0 ? opt.min_outline_radius_mm : depth;
+            const double reach = opt.corner_reach_mm >= 0 ? opt.corner_reach_mm : 2.0 * depth;
+            bool near_corner = false;
+            for (double ds = -reach; ds <= reach + 1e-9 && !near_corner; ds += 0.25) {
+                const V2 n_before = outline_normal(s_m + ds - 0.3),
+                         n_after = outline_normal(s_m + ds + 0.3);
+                const double turn = std::atan2(
+                    n_before.x() * n_after.y() - n_before.y() * n_after.x(), n_before.dot(n_after));
+                near_corner = turn > 0 && 0.6 / turn < min_radius;
+            }
+            if (near_corner) {
                 ++st.sections_at_corners;
                 leans.push_back(0);
                 ok.push_back(0);
