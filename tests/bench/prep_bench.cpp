@@ -2,6 +2,11 @@
 // (PreparationDesigner::create: the cut, the occlusal height field, the BVH, the pulp grid) and
 // the live redesign (design() with the parameters changed every iteration, as a slider does);
 // target for the redesign: one 60 Hz frame (16 ms) on 2 cores.
+//
+// Measured 2026-12-17 on the 2-core build machine (load average ~6, shared; medians of 5
+// repetitions, wall / CPU): create 844 / 535 ms (with pulp 2005 / 898 ms); redesign 7.8 / 3.2 ms
+// (with pulp 9.0 / 4.4 ms; 96k output triangles); smoothing drag 13.8 / 5.4 ms; a new margin
+// height 1466 / 563 ms (a re-cut; the last four heights stay cached).
 
 #include <benchmark/benchmark.h>
 
