@@ -210,6 +210,14 @@ TEST(PreparationSample, MaterialPresetsAndMarginHeights) {
         ASSERT_TRUE(d) << to_string(s) << ": " << d.error().message;
         expect_valid(*d, c.original, to_string(s));
         measure(*d, *c.bvh, t, to_string(s));
+        const auto& f = d->figures;
+        EXPECT_NEAR(f.original_volume_mm3 - f.prepared_volume_mm3, f.removed_volume_mm3, 1e-6);
+        EXPECT_GT(f.removed_volume_mm3, 0.0);
+        std::printf(
+            "[ %-24s ] abutment %.2f-%.2f mm, straight wall >= %.2f mm, occlusal %.1f mm², "
+            "removed %.1f of %.1f mm³\n",
+            to_string(s), f.min_abutment_height_mm, f.max_abutment_height_mm, f.min_wall_height_mm,
+            f.occlusal_area_mm2, f.removed_volume_mm3, f.original_volume_mm3);
     }
     expect_targets(t, "materials");
     // +2 mm with the 1 mm reduction: with 2 mm the distal abutment would be 0 mm (refused).
