@@ -13,10 +13,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -776,32 +773,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     const int max_layers = int(std::ceil((h_top - h_low) / step)) + 1;
     const int radius_cells = int(std::ceil((clearance + 2 * g.pitch) / g.pitch));
     const double far = clearance + 3 * g.pitch;
-    struct Prof {
-        bool on = std::getenv("LASER_PROFILE") != nullptr;
-        std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
-        double t[10] = {};
-        int at = -1;
-        void mark(int k) {
-            if (!on) return;
-            const auto now = std::chrono::steady_clock::now();
-            if (at >= 0) t[at] += std::chrono::duration<double>(now - last).count();
-            last = now;
-            at = k;
-        }
-        ~Prof() {
-            if (!on) return;
-            mark(0);
-            for (int k = 0; k < 10; ++k) std::fprintf(stderr, "phase %d: %.3f s\n", k, t[k]);
-        }
-    } prof;
     for (int l = 0; l < max_layers; ++l) {
         if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
         progress.report(std::min(1.0, double(l) / max_layers), "planning layers");
         const double slab_top = h_top - std::min(l, max_layers - 1) * step;
         const double slab_bottom = slab_top - step;
-        const bool finishing = false;
-
-        prof.mark(0);
         // Fields: need (passes to max(floor, slab bottom)), finished columns.
         std::vector<Rect> rects(static_cast<std::size_t>(threads));
         laser_detail::parallel_chunks_indexed(
@@ -916,28 +892,9 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     if (f.need[c] >= 0.5f) f.need[c] = f.need_capped[c];
                 }
         }
-        if (std::getenv("LASER_DEBUG") && (l == 3 || l == 6 || l == 10)) {
-            FILE* fp = std::fopen(("/tmp/need_" + std::to_string(l) + ".bin").c_str(), "wb");
-            std::fwrite(&g.na, 4, 1, fp);
-            std::fwrite(&g.nb, 4, 1, fp);
-            std::fwrite(f.need.data(), 4, n, fp);
-            std::fclose(fp);
-        }
-        if (std::getenv("LASER_DEBUG") && (l == 1 || l == 2 || l == 10)) {
-            const int j = g.nb / 2;
-            std::fprintf(stderr, "layer %d need row:", l);
-            for (int i = g.na / 2 - 20; i < g.na / 2 + 20; ++i)
-                std::fprintf(stderr, " %.2f", f.need[g.index(i, j)]);
-            std::fprintf(stderr, "\n top:");
-            for (int i = g.na / 2 - 20; i < g.na / 2 + 20; ++i)
-                std::fprintf(stderr, " %.4f", cols.top(g.index(i, j)));
-            std::fprintf(stderr, "\n");
-        }
         if (act.empty()) {
-            if (finishing) break;
             continue;
         }
-        prof.mark(1);
         // Clearance: distance to the nearest finished column, stamped from the boundary of the
         // finished set within reach of the active rectangle. Finished columns standing above
         // the slab are walls (dist): nothing is marked within the clearance of them, and their
@@ -1003,7 +960,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         };
 
         const double h_focus = slab_top - 0.5 * step;
-        prof.mark(2);
         // (1) Contours along finished design surfaces, offset by the clearance.
         std::vector<Mark> contour_marks;
         {
@@ -1062,7 +1018,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 }
             }
         }
-        prof.mark(3);
         // The contour's dose, then the hatch needs what remains.
         std::vector<Track> tracks;
         for (const Mark& m : contour_marks)
@@ -1073,7 +1028,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // vary from column to column, at walls and where a layer crosses into dentine).
         if (!tracks.empty())
             laser_detail::rasterize_tracks_parallel(g, tracks, pe, pd, dose, threads);
-        prof.mark(4);
         // Hatch counts over the active rectangle and a margin of two columns (read by the
         // hatch lines' samples), then one column of overscan: a column with nothing to remove
         // in this layer next to one that has gets its neighbour's count when it is air or far
@@ -1098,7 +1052,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                             const double want = std::max(0.0, double(f.need[c]) - done);
                             // In a column's last layer round with a bias to less: the groove's
                             // blur is not in the model, and what stays is better than what is cut.
-                            cnt = f.last[c] ? int(std::floor(want + 0.2)) : int(std::lround(want));
+                            cnt = f.last[c] ? int(std::floor(want)) : int(std::lround(want));
                             if (f.dist_low[c] < clearance) cnt = std::min(cnt, 1);
                         }
                         f.hatch_base[c] = cnt;
@@ -1146,7 +1100,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 if (double(floor[c]) < slab_bottom - 2 * step) code |= kCodeFar;
                 f.code[c] = code;
             }
-        prof.mark(5);
         // (2) Hatch lines at this layer's angle over the active rectangle.
         const double theta = std::fmod(l * laser.hatch_rotation_rad, std::numbers::pi);
         const Eigen::Vector2d dir(std::cos(theta), std::sin(theta)),
@@ -1300,7 +1253,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         };
         const std::vector<Stroke> strokes_a = build_strokes(0.5, true);
         const std::vector<Stroke> strokes_b = build_strokes(0.0, false);
-        prof.mark(6);
         // (3) Order: contours (nearest first), then each hatch set as a serpentine.
         std::vector<Mark> marks;
         Eigen::Vector2d at = !contour_marks.empty() ? contour_marks.front().points.front()
@@ -1354,10 +1306,8 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         }
         if (marks.empty()) {
             // Nothing markable (all within the clearance): the layer changes nothing.
-            if (finishing) break;
             continue;
         }
-        prof.mark(7);
         // (4) The hatch's dose, read from the lines' samples: across the lines a normalised
         // groove kernel (each line within the groove's radius weighs (R² - y²)^{3/2}, the
         // weights of the whole lattice summing to one, so uniform counts give exactly their
@@ -1421,7 +1371,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         dose.i1 = std::max(dose.i1, hr.i1);
         dose.j0 = std::min(dose.j0, hr.j0);
         dose.j1 = std::max(dose.j1, hr.j1);
-        prof.mark(9);
         if (dose.i1 >= dose.i0) {
             laser_detail::parallel_chunks(
                 std::size_t(dose.j1 - dose.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
@@ -1439,24 +1388,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         }
         dose.i0 = dose.j0 = std::numeric_limits<int>::max();
         dose.i1 = dose.j1 = -1;
-
-        if (const char* probe = std::getenv("LASER_PLAN_PROBE")) {
-            double px = 0, py = 0, pz = 0;
-            std::sscanf(probe, "%lf,%lf,%lf", &px, &py, &pz);
-            const Eigen::Vector3d fp = im.frame.to_frame({px, py, pz});
-            const int pi = int(std::lround((fp.x() - g.a0) / g.pitch)),
-                      pj = int(std::lround((fp.y() - g.b0) / g.pitch));
-            std::fprintf(stderr, "plan layer %d slab [%.3f %.3f]:", l, slab_bottom, slab_top);
-            for (int d = -2; d <= 2; ++d) {
-                const std::size_t c = g.index(pi + d, pj);
-                std::fprintf(stderr,
-                             " [top %.4f need %.1f cnt %d dist %.3f low %.3f fin %d fl %.3f]",
-                             cols.top(c), f.need[c], f.hatch_count[c], f.dist[c], f.dist_low[c],
-                             int(f.finished[c]), floor[c]);
-            }
-            std::fprintf(stderr, "\n");
-        }
-        prof.mark(8);
         PathLayer layer;
         layer.index = int(path.layers.size());
         layer.direction = im.beam;

@@ -137,6 +137,7 @@ struct MarkDistances {
                pitch * Eigen::Vector2d(double(k % std::size_t(nx)), double(k / std::size_t(nx)));
     }
 };
+/// Distance to the marks of `pass` (every pass where pass <= 0) on a raster over [lo, hi].
 inline MarkDistances distance_to_marks(const geo::PathLayer& layer, int pass,
                                        const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
                                        double pitch) {
@@ -147,7 +148,7 @@ inline MarkDistances distance_to_marks(const geo::PathLayer& layer, int pass,
     out.ny = int(std::ceil((hi.y() - lo.y()) / pitch)) + 1;
     std::vector<std::uint8_t> mask(std::size_t(out.nx) * std::size_t(out.ny), 0);
     for (const geo::PathPolyline& pl : layer.polylines) {
-        if (!pl.laser || !pl.active(pass)) continue;
+        if (!pl.laser || (pass > 0 && !pl.active(pass))) continue;
         for (std::size_t s = 0; s + 1 < pl.points.size(); ++s) {
             const Eigen::Vector2d a = pl.points[s].head<2>(), b = pl.points[s + 1].head<2>();
             const int steps = int(std::ceil((b - a).norm() / (0.5 * pitch))) + 1;

@@ -193,8 +193,9 @@ TEST(LaserPlan, BoxLeavesNoUnreachedArea) {
     const double h = path.laser.spot_diameter_mm * (1 - path.laser.overlap);
     const TrackProfile pd = track_profile(path.laser, path.material.dentine);
     // Every point of a layer's removal cross-section, away from the design walls by the beam's
-    // clearance (the groove radius), lies within one line spacing of a mark of that layer (in
-    // its first pass, which marks every piece). Distances come from a distance transform of
+    // clearance (the groove radius), lies within one line spacing of a mark of that layer (all its
+    // passes together: a piece whose count is reached early stops marking, so no single pass
+    // need cover all of it). Distances come from a distance transform of
     // the marks drawn on a 4 um raster (quantisation below 3 um).
     int layers = 0, worst_layer = -1;
     double worst = 0;
@@ -210,7 +211,7 @@ TEST(LaserPlan, BoxLeavesNoUnreachedArea) {
             return r < 5.0 - 0.001 && r > inner && p.minCoeff() > 0.6;
         };
         // One quadrant holds every kind of boundary: the outline, its corner, the core's wall.
-        const auto d = laser_fixture::distance_to_marks(l, 1, {0.5, 0.5}, {5.1, 5.1}, 0.004);
+        const auto d = laser_fixture::distance_to_marks(l, 0, {0.5, 0.5}, {5.1, 5.1}, 0.004);
         for (std::size_t k = 0; k < d.values.size(); ++k) {
             const Eigen::Vector2d p = d.position(k);
             if (!in_region(p)) continue;
