@@ -94,6 +94,16 @@ inline TriMesh box_prepared() {
 }
 inline constexpr double kBoxRemoval = 392.0;
 
+/// A small dentine block [-1.5, 1.5]² x [-1, 0.5] and its preparation: a 2 x 2 core up to
+/// z = 0.2 on the full-width base below z = -0.1 (removal 9·0.6 - 4·0.3 = 4.2 mm³); a few layers,
+/// fast enough for API tests.
+inline TriMesh small_original() {
+    return loft({{-1, square(1.5)}, {0.5, square(1.5)}});
+}
+inline TriMesh small_prepared() {
+    return loft({{-1, square(1.5)}, {-0.1, square(1.5)}, {-0.1, square(1.0)}, {0.2, square(1.0)}});
+}
+
 /// Cylinder tooth r = 5, z in [-2, 6], and a preparation: shoulder 1 mm wide at z = 0, walls
 /// converging by `convergence` (total), flat occlusal surface at z = 4 (reduction 2 mm).
 inline TriMesh cylinder_original(int n = 192) {

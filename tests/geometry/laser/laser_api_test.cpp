@@ -1,0 +1,290 @@
+// What the app's stages and the Laser panel rely on: PATH.json out and back in (and its errors),
+// the steppable simulator (stepping by passes, layers and time gives what one run gives; the
+// clock, progress and fraction removed; only the dirty bricks change), the result mesh,
+// REPORT.json, and the simulator's bad-input errors. A small box keeps it fast.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+
+#include "geometry/core/mesh_info.h"
+#include "geometry/laser/ablation_simulator.h"
+#include "geometry/laser/laser_fixture.h"
+#include "geometry/laser/path_json.h"
+#include "geometry/laser/plan_laser_path.h"
+
+namespace crownprep {
+namespace {
+
+using namespace geo;
+using namespace laser_fixture;
+
+/// The small block's job (laser_fixture.h), all dentine, default laser; planned once.
+const std::shared_ptr<const LaserPath>& small_path() {
+    static const std::shared_ptr<const LaserPath> path = [] {
+        LaserPlanOptions po;
+        po.material.enamel_thickness_mm = 0.0;
+        auto p =
+            plan_laser_path(small_original(), small_prepared(), Axis{{0, 0, 0}, {0, 0, 1}}, {}, po);
+        EXPECT_TRUE(p) << p.error().message;
+        return std::make_shared<const LaserPath>(std::move(*p));
+    }();
+    return path;
+}
+
+TEST(LaserApi, PathJsonRoundTrip) {
+    const LaserPath& a = *small_path();
+    ASSERT_GT(a.layers.size(), 3u);
+    const std::string text = path_to_json(a);
+    auto b = path_from_json(text);
+    ASSERT_TRUE(b) << b.error().message;
+    ASSERT_EQ(b->layers.size(), a.layers.size());
+    double worst = 0;
+    for (std::size_t l = 0; l < a.layers.size(); ++l) {
+        const PathLayer &la = a.layers[l], &lb = b->layers[l];
+        EXPECT_EQ(la.passes, lb.passes);
+        ASSERT_EQ(la.polylines.size(), lb.polylines.size());
+        for (std::size_t k = 0; k < la.polylines.size(); ++k) {
+            const PathPolyline &pa = la.polylines[k], &pb = lb.polylines[k];
+            EXPECT_EQ(pa.laser, pb.laser);
+            EXPECT_EQ(pa.contour, pb.contour);
+            EXPECT_EQ(std::tie(pa.first_pass, pa.last_pass, pa.pass_step),
+                      std::tie(pb.first_pass, pb.last_pass, pb.pass_step));
+            ASSERT_EQ(pa.points.size(), pb.points.size());
+            for (std::size_t q = 0; q < pa.points.size(); ++q)
+                worst = std::max(worst, (pa.points[q] - pb.points[q]).cwiseAbs().maxCoeff());
+        }
+    }
+    EXPECT_LE(worst, 1e-6);  // written to 1 nm
+    EXPECT_NEAR(b->totals.time_s, a.totals.time_s, 1e-6 * a.totals.time_s);
+    EXPECT_NEAR(b->totals.length_mm, a.totals.length_mm, 1e-6 * a.totals.length_mm);
+    EXPECT_EQ(b->totals.passes, a.totals.passes);
+    EXPECT_NEAR(b->volume_mm3, a.volume_mm3, 1e-6);
+    EXPECT_DOUBLE_EQ(b->laser.scan_speed_mm_s, a.laser.scan_speed_mm_s);
+    EXPECT_DOUBLE_EQ(b->material.dentine.penetration_depth_mm,
+                     a.material.dentine.penetration_depth_mm);
+}
+
+TEST(LaserApi, PathJsonBadInputNamesThePlace) {
+    const auto fails = [](const std::string& text) {
+        auto r = path_from_json(text);
+        EXPECT_FALSE(r) << text.substr(0, 80);
+        if (r) return std::string();
+        EXPECT_EQ(r.error().code, ErrorCode::InvalidInput);
+        return r.error().message;
+    };
+    EXPECT_FALSE(fails("not json {").empty());
+    EXPECT_FALSE(fails("[]").empty());
+    EXPECT_FALSE(fails(R"({"format": "something-else", "version": 1, "layers": []})").empty());
+    const std::string good = path_to_json(*small_path());
+    // A point with two coordinates in the first polyline of the first layer.
+    std::string two = good;
+    const auto at = two.find("\"points\"");
+    ASSERT_NE(at, std::string::npos);
+    const auto open = two.find("[[", at);
+    const auto close = two.find(']', open);
+    two.replace(open, close - open + 1, "[[1, 2]");
+    const std::string msg = fails(two);
+    EXPECT_NE(msg.find("layers[0]"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("points[0]"), std::string::npos) << msg;
+    // Passes out of the layer's range.
+    std::string passes = good;
+    const auto pa = passes.find("\"passes\": [");
+    if (pa != std::string::npos) {
+        passes.replace(pa, std::string("\"passes\": [").size(), "\"passes\": [999, ");
+        EXPECT_FALSE(fails(passes).empty());
+    }
+}
+
+TEST(LaserApi, SteppingByPassesLayersAndTimeGivesWhatOneRunGives) {
+    const auto path = small_path();
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto whole = AblationSimulator::create(small_original(), path, o);
+    ASSERT_TRUE(whole) << whole.error().message;
+    EXPECT_DOUBLE_EQ(whole->time_s(), 0.0);
+    EXPECT_DOUBLE_EQ(whole->removed_mm3(), 0.0);
+    EXPECT_FALSE(whole->finished());
+    ASSERT_TRUE(whole->run());
+    EXPECT_TRUE(whole->finished());
+    EXPECT_NEAR(whole->job_time_s(), path->totals.time_s, 1e-9 * path->totals.time_s);
+
+    // By passes.
+    auto by_pass = AblationSimulator::create(small_original(), path, o);
+    ASSERT_TRUE(by_pass);
+    double last_t = 0, last_f = 0;
+    int steps = 0;
+    while (!by_pass->finished() && steps < 100000) {
+        ASSERT_TRUE(by_pass->advance_passes(1));
+        EXPECT_GE(by_pass->time_s(), last_t);
+        EXPECT_GE(by_pass->fraction_removed(), last_f - 1e-12);
+        last_t = by_pass->time_s();
+        last_f = by_pass->fraction_removed();
+        ++steps;
+    }
+    EXPECT_EQ(std::uint64_t(steps), path->totals.passes);
+    EXPECT_NEAR(by_pass->removed_mm3(), whole->removed_mm3(), 1e-5 * whole->removed_mm3());
+
+    // By time, in uneven steps that cut passes and segments anywhere.
+    auto by_time = AblationSimulator::create(small_original(), path, o);
+    ASSERT_TRUE(by_time);
+    const double total = by_time->job_time_s();
+    for (double t = 0.0137 * total; t < total; t += 0.0713 * total) {
+        ASSERT_TRUE(by_time->advance_to(t));
+        EXPECT_NEAR(by_time->time_s(), t, 1e-9 * total);
+        const auto at = by_time->position();
+        EXPECT_GE(at.layer, 0);
+        EXPECT_LT(at.layer, int(path->layers.size()));
+    }
+    // Going back is an error; the simulation stays where it was.
+    const double now = by_time->time_s();
+    auto back = by_time->advance_to(0.5 * now);
+    ASSERT_FALSE(back);
+    EXPECT_EQ(back.error().code, ErrorCode::InvalidInput);
+    EXPECT_DOUBLE_EQ(by_time->time_s(), now);
+    EXPECT_FALSE(by_time->advance_to(std::nan("")));
+    ASSERT_TRUE(by_time->advance_to(2 * total));  // clamped to the end
+    EXPECT_TRUE(by_time->finished());
+    EXPECT_NEAR(by_time->removed_mm3(), whole->removed_mm3(), 1e-5 * whole->removed_mm3());
+    EXPECT_NEAR(by_time->fraction_removed(), whole->removed_mm3() / path->volume_mm3, 1e-5);
+
+    // By layers.
+    auto by_layer = AblationSimulator::create(small_original(), path, o);
+    ASSERT_TRUE(by_layer);
+    int layers = 0;
+    while (!by_layer->finished() && layers < 10000) {
+        ASSERT_TRUE(by_layer->advance_layers(1));
+        ++layers;
+    }
+    EXPECT_EQ(layers, int(path->layers.size()));
+    EXPECT_NEAR(by_layer->removed_mm3(), whole->removed_mm3(), 1e-5 * whole->removed_mm3());
+}
+
+TEST(LaserApi, OnlyDirtyBricksChange) {
+    const auto path = small_path();
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    o.brick_cells = 8;
+    auto sim = AblationSimulator::create(small_original(), path, o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    const auto key = [](const BrickKey& b) { return std::make_tuple(b.i, b.j, b.k); };
+    std::map<std::tuple<int, int, int>, MeshArrays> shown;
+    const auto all = sim->take_dirty_bricks();
+    ASSERT_GT(all.size(), 4u);
+    const auto area = [](const MeshArrays& m) {
+        double a = 0;
+        for (const auto& t : m.triangles)
+            a += 0.5 * (m.positions[t[1]] - m.positions[t[0]])
+                           .cross(m.positions[t[2]] - m.positions[t[0]])
+                           .norm();
+        return a;
+    };
+    double bricks_area = 0;
+    for (const BrickKey& b : all) {
+        shown[key(b)] = sim->brick_surface(b);
+        bricks_area += area(shown[key(b)]);
+    }
+    EXPECT_TRUE(sim->take_dirty_bricks().empty());  // nothing happened since
+    auto whole = sim->surface();
+    ASSERT_TRUE(whole) << whole.error().message;
+    // The bricks tile the surface: the welded whole has their area to 0.3 % (welding merges the
+    // vertices that land on one lattice edge and drops the slivers that collapse; measured
+    // 0.08 % on this block).
+    EXPECT_NEAR(area(*whole), bricks_area, 3e-3 * bricks_area);
+
+    for (int step = 0; step < 3; ++step) {
+        ASSERT_TRUE(sim->advance_layers(1));
+        const auto dirty = sim->take_dirty_bricks();
+        ASSERT_FALSE(dirty.empty()) << "layer " << step;
+        EXPECT_LT(dirty.size(), shown.size() + 64);
+        std::map<std::tuple<int, int, int>, bool> is_dirty;
+        for (const BrickKey& b : dirty) is_dirty[key(b)] = true;
+        // Every brick not listed shows what it showed before.
+        for (const auto& [k, mesh] : shown) {
+            if (is_dirty.count(k)) continue;
+            const MeshArrays now =
+                sim->brick_surface({std::get<0>(k), std::get<1>(k), std::get<2>(k)});
+            ASSERT_EQ(now.positions.size(), mesh.positions.size());
+            for (std::size_t v = 0; v < now.positions.size(); ++v)
+                ASSERT_EQ(now.positions[v], mesh.positions[v]);
+        }
+        for (const BrickKey& b : dirty) shown[key(b)] = sim->brick_surface(b);
+    }
+}
+
+TEST(LaserApi, ResultMeshIsClosedAndHoldsWhatRemains) {
+    const auto path = small_path();
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    const TriMesh design = small_prepared();
+    auto r = simulate_ablation(small_original(), *path, o, &design);
+    ASSERT_TRUE(r) << r.error().message;
+    auto mesh = build_trimesh(r->surface);
+    ASSERT_TRUE(mesh) << mesh.error().message;
+    const MeshInfo info = analyze_mesh(*mesh);
+    EXPECT_TRUE(info.closed) << info.boundary_edges << " boundary edges";
+    // Volume enclosed = original - removed, to the mesh pitch's quantisation of the outline.
+    const double original = 3.0 * 3.0 * 1.5;
+    ASSERT_TRUE(info.volume_mm3);
+    EXPECT_NEAR(*info.volume_mm3, original - r->removed_mm3, 0.02 * original);
+    ASSERT_TRUE(r->metrics);
+    EXPECT_NEAR(r->metrics->design_removal_mm3, 4.2, 0.02 * 4.2);
+    const std::string json = ablation_report_to_json(*r);
+    for (const char* field :
+         {"\"removed_mm3\"", "\"residual\"", "\"over_ablation\"", "\"design_removal_mm3\"",
+          "\"time_s\"", "\"pulses\"", "\"voxel_mm\"", "\"noise\""})
+        EXPECT_NE(json.find(field), std::string::npos) << field;
+}
+
+TEST(LaserApi, NoisyRobotDoesWorse) {
+    const auto path = small_path();
+    const TriMesh design = small_prepared();
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto ideal = simulate_ablation(small_original(), *path, o, &design);
+    o.noise = RobotNoise{};
+    auto noisy = simulate_ablation(small_original(), *path, o, &design);
+    ASSERT_TRUE(ideal && noisy);
+    EXPECT_GT(noisy->metrics->over_ablation.volume_mm3,
+              2 * ideal->metrics->over_ablation.volume_mm3);
+    EXPECT_GT(noisy->metrics->over_ablation.max_mm, ideal->metrics->over_ablation.max_mm);
+    // Another seed, another result; the same seed, the same.
+    o.noise->seed = 2;
+    auto other = simulate_ablation(small_original(), *path, o, &design);
+    o.noise->seed = 1;
+    auto again = simulate_ablation(small_original(), *path, o, &design);
+    ASSERT_TRUE(other && again);
+    EXPECT_NE(other->metrics->over_ablation.volume_mm3, noisy->metrics->over_ablation.volume_mm3);
+    EXPECT_DOUBLE_EQ(again->metrics->over_ablation.volume_mm3,
+                     noisy->metrics->over_ablation.volume_mm3);
+}
+
+TEST(LaserApi, SimulatorBadInputIsAnError) {
+    const auto path = small_path();
+    const auto code = [](const auto& r) { return r ? ErrorCode::Internal : r.error().code; };
+    EXPECT_EQ(code(AblationSimulator::create(TriMesh{}, path)), ErrorCode::InvalidInput);
+    EXPECT_EQ(code(AblationSimulator::create(small_original(), nullptr)), ErrorCode::InvalidInput);
+    AblationOptions o;
+    o.voxel_mm = 0.0005;
+    EXPECT_EQ(code(AblationSimulator::create(small_original(), path, o)), ErrorCode::InvalidInput);
+    o.voxel_mm = std::nan("");
+    EXPECT_EQ(code(AblationSimulator::create(small_original(), path, o)), ErrorCode::InvalidInput);
+    o = {};
+    o.noise = RobotNoise{-1.0, 0.1, 1};
+    EXPECT_EQ(code(AblationSimulator::create(small_original(), path, o)), ErrorCode::InvalidInput);
+    auto broken = std::make_shared<LaserPath>(*path);
+    broken->layers[0].passes = 0;
+    EXPECT_EQ(code(AblationSimulator::create(small_original(), broken)), ErrorCode::InvalidInput);
+    auto sim = AblationSimulator::create(small_original(), path);
+    ASSERT_TRUE(sim);
+    EXPECT_EQ(code(sim->compare(TriMesh{})), ErrorCode::InvalidInput);
+}
+
+}  // namespace
+}  // namespace crownprep
