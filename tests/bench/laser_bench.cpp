@@ -1,0 +1,169 @@
+// Laser job on the sample molar (seed 1, the preparation of laser_molar_test.cpp: occlusal
+// reduction 2 mm, shoulder 1 mm, 6° convergence, shoulder 0.4 mm above the CEJ): planning (the
+// column model plus the layers; and the layers alone, what a parameter slider re-runs) and the
+// full ablation simulation at 20 um and 10 um dexels, default laser. Targets (issue 12): plan
+// <= 1 s, full simulation <= 10 s on 2 cores. Counters: the simulator's own bytes and the
+// process's peak resident set (VmHWM, so it includes everything run before in the process).
+//
+// Run: build/tests/laser_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "geometry/laser/ablation_simulator.h"
+#include "geometry/laser/plan_laser_path.h"
+#include "geometry/laser/prep_fixture.h"
+#include "geometry/sample/molar.h"
+
+namespace {
+
+using namespace crownprep;
+using namespace crownprep::geo;
+
+/// Peak resident set of this process, MB (0 where /proc is absent).
+double peak_rss_mb() {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    return 0.0;
+}
+
+const laser_fixture::PreparedTooth& molar() {
+    static const laser_fixture::PreparedTooth c = [] {
+        auto anatomy = make_molar(molar_params_from_seed(1));
+        if (!anatomy) {
+            std::fprintf(stderr, "make_molar: %s\n", anatomy.error().message.c_str());
+            std::abort();
+        }
+        const Axis axis{anatomy->axis_origin, anatomy->axis_direction};
+        double cej_top = -1e9;
+        for (const auto& p : anatomy->cej)
+            cej_top = std::max(cej_top, (p - axis.origin).dot(axis.direction.normalized()));
+        laser_fixture::PrepShape s;
+        s.shoulder_height_mm = cej_top + 0.4;
+        return laser_fixture::make_prepared(anatomy->tooth, axis, s);
+    }();
+    return c;
+}
+
+const std::shared_ptr<const LaserPath>& molar_path() {
+    static const std::shared_ptr<const LaserPath> p = [] {
+        const auto& c = molar();
+        auto path = plan_laser_path(c.original, c.prepared, c.axis);
+        if (!path) {
+            std::fprintf(stderr, "plan: %s\n", path.error().message.c_str());
+            std::abort();
+        }
+        return std::make_shared<const LaserPath>(std::move(*path));
+    }();
+    return p;
+}
+
+void BM_LaserPlanSampleMolar(benchmark::State& state) {
+    const auto& c = molar();
+    double minutes = 0;
+    for (auto _ : state) {
+        auto path = plan_laser_path(c.original, c.prepared, c.axis);
+        if (!path) {
+            state.SkipWithError(path.error().message.c_str());
+            return;
+        }
+        minutes = path->totals.time_s / 60.0;
+        benchmark::DoNotOptimize(path->layers.size());
+    }
+    state.counters["job_min"] = minutes;
+    state.counters["rss_peak_MB"] = peak_rss_mb();
+}
+
+void BM_LaserPlanLayersOnly(benchmark::State& state) {
+    const auto& c = molar();
+    auto planner = LaserPlanner::create(c.original, c.prepared, c.axis);
+    if (!planner) {
+        state.SkipWithError(planner.error().message.c_str());
+        return;
+    }
+    for (auto _ : state) {
+        auto path = planner->plan(LaserParameters{});
+        benchmark::DoNotOptimize(path.has_value());
+    }
+}
+
+void BM_LaserSimulateSampleMolar(benchmark::State& state) {
+    const auto& c = molar();
+    const auto& path = molar_path();
+    AblationOptions o;
+    o.voxel_mm = double(state.range(0)) * 1e-3;
+    std::size_t bytes = 0;
+    double removed = 0;
+    for (auto _ : state) {
+        auto sim = AblationSimulator::create(c.original, path, o);
+        if (!sim) {
+            state.SkipWithError(sim.error().message.c_str());
+            return;
+        }
+        if (!sim->run()) {
+            state.SkipWithError("run failed");
+            return;
+        }
+        bytes = sim->memory_bytes();
+        removed = sim->removed_mm3();
+    }
+    state.counters["sim_MB"] = double(bytes) / 1e6;
+    state.counters["removed_mm3"] = removed;
+    state.counters["rss_peak_MB"] = peak_rss_mb();
+}
+
+/// One display-rate step of the Laser panel: advance 1/600 of the job (a 10 s animation at
+/// 60 Hz) and re-extract the dirty bricks' surface.
+void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
+    const auto& c = molar();
+    const auto& path = molar_path();
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim = AblationSimulator::create(c.original, path, o);
+    if (!sim) {
+        state.SkipWithError(sim.error().message.c_str());
+        return;
+    }
+    (void)sim->take_dirty_bricks();
+    const double dt = sim->job_time_s() / 600.0;
+    double bricks = 0, frames = 0;
+    for (auto _ : state) {
+        if (sim->finished()) {
+            state.PauseTiming();
+            sim = AblationSimulator::create(c.original, path, o);
+            (void)sim->take_dirty_bricks();
+            state.ResumeTiming();
+        }
+        if (!sim->advance_to(sim->time_s() + dt)) {
+            state.SkipWithError("advance failed");
+            return;
+        }
+        const auto dirty = sim->take_dirty_bricks();
+        std::size_t tris = 0;
+        for (const BrickKey& b : dirty) tris += sim->brick_surface(b).triangles.size();
+        benchmark::DoNotOptimize(tris);
+        bricks += double(dirty.size());
+        frames += 1;
+    }
+    state.counters["dirty_bricks"] = frames > 0 ? bricks / frames : 0.0;
+}
+
+BENCHMARK(BM_LaserPlanSampleMolar)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_LaserPlanLayersOnly)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_LaserSimulateSampleMolar)
+    ->Arg(20)
+    ->Arg(10)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_LaserSimulateAnimationFrame)->Unit(benchmark::kMillisecond)->Iterations(120);
+
+}  // namespace
+
+BENCHMARK_MAIN();
