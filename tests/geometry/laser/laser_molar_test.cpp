@@ -78,6 +78,28 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
         (unsigned long long)t.passes, t.time_s / 60, t.marking_time_s / 60, t.jump_time_s / 60,
         (unsigned long long)t.jumps, t.layer_change_time_s / 60, t.length_mm / 1000,
         double(t.pulses), pe.pass_depth_mm * 1000, pd.pass_depth_mm * 1000, plan_s);
+    // Beside the published 17 min (Yuan et al. 2016): the removal rate per tissue at our fluence
+    // (300 uJ in a 38 um spot: 53 J/cm² peak, ~7x the optimum of Chen et al. 2015, where the log
+    // law gives only ~55 % of the optimum's mm³/J) against the rate at the optimum fluence with
+    // the same 30 W, and the job's own effective rate (volume / marking time).
+    const double h = line_spacing_mm(path->laser), v = path->laser.scan_speed_mm_s;
+    const double rate_e = pe.pass_depth_mm * h * v, rate_d = pd.pass_depth_mm * h * v;
+    const double power = path->laser.average_power_w;
+    const double effective = path->volume_mm3 / t.marking_time_s;
+    const double at_optimum_s = t.marking_time_s * 0.5 *
+                                (pe.efficiency_mm3_per_j / 0.009 + pd.efficiency_mm3_per_j / 0.020);
+    std::printf(
+        "  beside 17 min: enamel %.4f mm3/J (%.3f mm3/s; optimum 0.009, %.2f mm3/s), dentine "
+        "%.4f mm3/J (%.3f mm3/s; optimum 0.020, %.2f mm3/s); job %.3f mm3/s over the marking; "
+        "at the optimum fluence the marking would take ~%.1f min, the job ~%.1f min; jumps %.1f "
+        "min of which delays %.1f (%.0f us each)\n",
+        pe.efficiency_mm3_per_j, rate_e, 0.009 * power, pd.efficiency_mm3_per_j, rate_d,
+        0.020 * power, effective, at_optimum_s / 60,
+        (at_optimum_s + t.jump_time_s + t.layer_change_time_s) / 60, t.jump_time_s / 60,
+        double(t.jumps) * path->laser.jump_delay_s / 60, path->laser.jump_delay_s * 1e6);
+    // The marking is not wasteful: its rate lies between the enamel's and the dentine's.
+    EXPECT_GT(effective, 0.9 * rate_e);
+    EXPECT_LT(effective, rate_d);
     for (int noisy = 0; noisy < 2; ++noisy) {
         AblationOptions o;
         o.voxel_mm = voxel_mm;
@@ -132,8 +154,11 @@ TEST(LaserMolar, SampleMolarJobBesideThePublished17Minutes) {
     const JobFigures r = run_job(c, "sample molar", 0.02);
     EXPECT_NEAR(r.path.volume_mm3, c.design_removal_mm3, 0.03 * c.design_removal_mm3);
     EXPECT_LT(r.path.unreachable_mm3, 0.01 * r.path.volume_mm3);
-    // The published system prepared a molar in about 17 min (Yuan et al. 2016); with their
-    // laser's 30 W and the fs-derived ablation constants the estimate lands in the same range.
+    // The published system prepared a molar in about 17 min (Yuan et al. 2016); ours is ~2x
+    // that: at 300 uJ in a 38 um spot the fluence is ~7x the optimum of the fs-derived
+    // constants, which gives ~55 % of the optimum's mm³/J (at the optimum fluence the same job
+    // would take ~21 min), plus ~5 min of jumps (settling delays of 100 us, assumed), and the
+    // published volume is not known (their preparation may remove less).
     EXPECT_GT(r.path.totals.time_s, 8 * 60.0);
     EXPECT_LT(r.path.totals.time_s, 40 * 60.0);
     expect_within_tolerances(r);
