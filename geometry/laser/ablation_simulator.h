@@ -132,7 +132,9 @@ class AblationSimulator {
     /// the first call after create lists every brick that holds surface.
     std::vector<BrickKey> take_dirty_bricks();
     /// That brick's part of the current surface (mm, scan frame; outward normals); empty when
-    /// the brick holds none. Bricks tile the surface: their union is surface().
+    /// the brick holds none. Bricks tile the surface: their union is surface() up to welding
+    /// (surface() merges the vertices bricks share and drops slivers that collapse on a lattice
+    /// point; area within 0.1 %).
     MeshArrays brick_surface(const BrickKey& brick) const;
     /// The whole current surface as one closed, welded mesh.
     [[nodiscard]] Result<MeshArrays> surface(const Progress& progress = {}) const;

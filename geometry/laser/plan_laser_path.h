@@ -38,6 +38,11 @@
 // Time estimate: marking length / scan speed + jumps (length / jump_speed_mm_s +
 // jump_delay_s each) + layer changes (layer_change_s each); see LaserParameters for the
 // assumed jump and layer-change figures.
+// For the sample molar with default parameters it is ~35 min (30 marking, 5 jumps, 0.5 layer
+// changes) against the published ~17 min per molar (Yuan et al. 2016): the 300 uJ pulses in a
+// 38 um spot give 53 J/cm², ~7x the optimum fluence of the material constants, where the log
+// law yields ~55 % of the optimum's mm³/J (at the optimum the marking would take ~16 min, the
+// job ~21); the jump delays are assumed, and the published removal volume is not known.
 
 #include <Eigen/Core>
 
