@@ -51,9 +51,64 @@ const PreparedTooth& sample_case() {
     return c;
 }
 
+/// The result against the design along the beam over the design's floors (faces within 30° of
+/// facing the beam: the occlusal surface and the shoulder), on a 20 um raster across the beam:
+/// the share of that area where the residual stands more than one layer step above the design
+/// and where the cut goes deeper than one pass depth, and the 99th percentiles of both.
+struct FloorShares {
+    double area_mm2 = 0, residual_beyond = 0, over_beyond = 0, residual_p99_mm = 0, over_p99_mm = 0;
+};
+
+FloorShares floor_shares(const AblationSimulator& sim, const PreparedTooth& c, double layer_mm,
+                         double pass_mm) {
+    FloorShares out;
+    const TriangleBvh bvh(c.prepared);
+    const Eigen::Vector3d w = c.axis.direction.normalized();
+    Eigen::Vector3d u =
+        (std::abs(w.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
+    u = (u - u.dot(w) * w).normalized();
+    const Eigen::Vector3d v = w.cross(u);
+    const double pitch = 0.02;
+    const int n = 800;
+    std::vector<double> res, ovr;
+    std::size_t count = 0, res_beyond = 0, ovr_beyond = 0;
+    for (int jy = 0; jy < n; ++jy)
+        for (int ix = 0; ix < n; ++ix) {
+            const Eigen::Vector3d q0 =
+                c.axis.origin + (-8 + pitch * ix) * u + (-8 + pitch * jy) * v + 20 * w;
+            const auto hit = bvh.intersect(q0, -w);
+            if (!hit) continue;
+            const auto f = c.prepared.face_handle(int(hit->triangle));
+            const auto fn = c.prepared.calc_face_normal(f);
+            const Eigen::Vector3d nrm(fn[0], fn[1], fn[2]);
+            if (nrm.normalized().dot(w) < std::cos(30 * std::numbers::pi / 180)) continue;
+            const auto q = sim.surface_along_beam(q0);
+            if (!q) continue;
+            const double d = (*q - hit->point).dot(w);  // > 0: material left above the design
+            ++count;
+            res.push_back(std::max(0.0, d));
+            ovr.push_back(std::max(0.0, -d));
+            res_beyond += d > layer_mm;
+            ovr_beyond += -d > pass_mm;
+        }
+    if (count == 0) return out;
+    const auto p99 = [](std::vector<double>& x) {
+        const std::size_t k = std::size_t(0.99 * double(x.size() - 1));
+        std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(k), x.end());
+        return x[k];
+    };
+    out.area_mm2 = double(count) * pitch * pitch;
+    out.residual_beyond = double(res_beyond) / double(count);
+    out.over_beyond = double(ovr_beyond) / double(count);
+    out.residual_p99_mm = p99(res);
+    out.over_p99_mm = p99(ovr);
+    return out;
+}
+
 struct JobFigures {
     LaserPath path;
     AblationMetrics ideal, noisy;
+    FloorShares ideal_floor, noisy_floor;
 };
 
 /// Plans and simulates (ideal and perturbed robot) a prepared tooth; prints the figures.
@@ -112,6 +167,14 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
         auto m = sim->compare(c.prepared);
         EXPECT_TRUE(m) << m.error().message;
         (noisy ? out.noisy : out.ideal) = *m;
+        const FloorShares fs = floor_shares(*sim, c, path->laser.layer_step_mm, pd.pass_depth_mm);
+        (noisy ? out.noisy_floor : out.ideal_floor) = fs;
+        std::printf(
+            "  %s robot on the floors (%.1f mm2 facing the beam within 30 deg): residual above "
+            "one layer on %.3f %%, 99th percentile %.1f um; cut deeper than one dentine pass on "
+            "%.3f %%, 99th percentile %.1f um\n",
+            noisy ? "perturbed" : "ideal", fs.area_mm2, 100 * fs.residual_beyond,
+            fs.residual_p99_mm * 1000, 100 * fs.over_beyond, fs.over_p99_mm * 1000);
         std::printf(
             "  %s robot (voxel %.0f um): removed %.1f of %.1f mm3; residual %.3f mm3, max %.1f um "
             "at (%.2f, "
@@ -147,6 +210,18 @@ void expect_within_tolerances(const JobFigures& r) {
     EXPECT_GT(r.noisy.over_ablation.max_mm, 2 * r.ideal.over_ablation.max_mm);
     EXPECT_GT(r.noisy.over_ablation.volume_mm3, 20 * r.ideal.over_ablation.volume_mm3);
     EXPECT_GT(r.noisy.residual.volume_mm3, r.ideal.residual.volume_mm3);
+    // The maxima are single spots: over the floors (occlusal surface and shoulder) the issue's
+    // targets hold on 99 % of the area (measured: residual beyond one layer on 0.5 % / 0.2 %,
+    // cut beyond one pass on 0.3 % / 0.1 %, sample molar / FDI 36), and the noisy robot misses
+    // them on far more.
+    const TrackProfile pd = track_profile(r.path.laser, r.path.material.dentine);
+    EXPECT_GT(r.ideal_floor.area_mm2, 20.0);
+    EXPECT_LT(r.ideal_floor.residual_beyond, 0.01);
+    EXPECT_LT(r.ideal_floor.over_beyond, 0.01);
+    EXPECT_LE(r.ideal_floor.residual_p99_mm, r.path.laser.layer_step_mm);
+    EXPECT_LE(r.ideal_floor.over_p99_mm, pd.pass_depth_mm);
+    EXPECT_GT(r.noisy_floor.over_beyond, 10 * r.ideal_floor.over_beyond);
+    EXPECT_GT(r.noisy_floor.residual_beyond, 5 * r.ideal_floor.residual_beyond);
 }
 
 TEST(LaserMolar, SampleMolarJobBesideThePublished17Minutes) {
