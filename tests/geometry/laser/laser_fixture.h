@@ -94,6 +94,16 @@ inline TriMesh box_prepared() {
 }
 inline constexpr double kBoxRemoval = 392.0;
 
+/// A small dentine block [-1.5, 1.5]² x [-1, 0.5] and its preparation: a 2 x 2 core up to
+/// z = 0.2 on the full-width base below z = -0.1 (removal 9·0.6 - 4·0.3 = 4.2 mm³); a few layers,
+/// fast enough for API tests.
+inline TriMesh small_original() {
+    return loft({{-1, square(1.5)}, {0.5, square(1.5)}});
+}
+inline TriMesh small_prepared() {
+    return loft({{-1, square(1.5)}, {-0.1, square(1.5)}, {-0.1, square(1.0)}, {0.2, square(1.0)}});
+}
+
 /// Cylinder tooth r = 5, z in [-2, 6], and a preparation: shoulder 1 mm wide at z = 0, walls
 /// converging by `convergence` (total), flat occlusal surface at z = 4 (reduction 2 mm).
 inline TriMesh cylinder_original(int n = 192) {
@@ -137,6 +147,7 @@ struct MarkDistances {
                pitch * Eigen::Vector2d(double(k % std::size_t(nx)), double(k / std::size_t(nx)));
     }
 };
+/// Distance to the marks of `pass` (every pass where pass <= 0) on a raster over [lo, hi].
 inline MarkDistances distance_to_marks(const geo::PathLayer& layer, int pass,
                                        const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
                                        double pitch) {
@@ -147,7 +158,7 @@ inline MarkDistances distance_to_marks(const geo::PathLayer& layer, int pass,
     out.ny = int(std::ceil((hi.y() - lo.y()) / pitch)) + 1;
     std::vector<std::uint8_t> mask(std::size_t(out.nx) * std::size_t(out.ny), 0);
     for (const geo::PathPolyline& pl : layer.polylines) {
-        if (!pl.laser || !pl.active(pass)) continue;
+        if (!pl.laser || (pass > 0 && !pl.active(pass))) continue;
         for (std::size_t s = 0; s + 1 < pl.points.size(); ++s) {
             const Eigen::Vector2d a = pl.points[s].head<2>(), b = pl.points[s + 1].head<2>();
             const int steps = int(std::ceil((b - a).norm() / (0.5 * pitch))) + 1;
