@@ -27,9 +27,8 @@ struct SampleCaseSummary {
     Eigen::Isometry3d ct_to_scan = Eigen::Isometry3d::Identity();
 };
 
-/// The rigid CT→scan transform used for `seed` (deterministic; a rotation of 10-30° about a
-/// tilted axis plus a translation that puts the tooth where a lower left first molar sits in
-/// DICOM patient coordinates).
+/// The rigid CT→scan transform used for `seed`: forwards to geo::sample_ct_to_scan
+/// (geometry/sample/sample_frames.h), where the geometry tests can reach it too.
 Eigen::Isometry3d sample_ct_to_scan(std::uint64_t seed);
 
 /// Generates the whole sample case for `seed` into `dir`, atomically: everything is written into

@@ -10,7 +10,8 @@ using Eigen::Vector3d;
 namespace {
 
 std::vector<Vector3d> picks() {  // four cusp-tip-like, non-coplanar points (mm)
-    return {{3.1, 2.4, 7.0}, {-2.9, 2.2, 6.6}, {3.0, -2.5, 6.8}, {-3.2, -2.6, 6.1}, {0.2, 0.1, 5.0}};
+    return {
+        {3.1, 2.4, 7.0}, {-2.9, 2.2, 6.6}, {3.0, -2.5, 6.8}, {-3.2, -2.6, 6.1}, {0.2, 0.1, 5.0}};
 }
 
 Eigen::Isometry3d some_motion() {
@@ -41,27 +42,40 @@ TEST(AlignLandmarks, RecoversExactRigidMotion) {
 TEST(AlignLandmarks, NoisyPicksGiveTheLeastSquaresAnswer) {
     const std::vector<Vector3d> m = picks();
     const Eigen::Isometry3d T = some_motion();
-    const std::vector<Vector3d> noise = {{0.3, -0.2, 0.1}, {-0.1, 0.4, -0.3}, {0.2, 0.2, 0.2}, {-0.4, 0.0, 0.1}, {0.0, -0.3, 0.25}};
+    const std::vector<Vector3d> noise = {
+        {0.3, -0.2, 0.1}, {-0.1, 0.4, -0.3}, {0.2, 0.2, 0.2}, {-0.4, 0.0, 0.1}, {0.0, -0.3, 0.25}};
     std::vector<Vector3d> f;
     for (std::size_t i = 0; i < m.size(); ++i) f.push_back(T * m[i] + noise[i]);
     geo::LandmarkReport rep;
     auto r = geo::align_landmarks(m, f, &rep);
     ASSERT_TRUE(r) << r.error().message;
     // Optimality: the residuals sum to zero (translation) and sum (R m_i') x f_i' = 0 (rotation).
-    Vector3d cm = Vector3d::Zero(), cf = Vector3d::Zero(), rs = Vector3d::Zero(), torque = Vector3d::Zero();
-    for (std::size_t i = 0; i < m.size(); ++i) { cm += m[i]; cf += f[i]; rs += *r * m[i] - f[i]; }
+    Vector3d cm = Vector3d::Zero(), cf = Vector3d::Zero(), rs = Vector3d::Zero(),
+             torque = Vector3d::Zero();
+    for (std::size_t i = 0; i < m.size(); ++i) {
+        cm += m[i];
+        cf += f[i];
+        rs += *r * m[i] - f[i];
+    }
     cm /= 5.0;
     cf /= 5.0;
-    for (std::size_t i = 0; i < m.size(); ++i) torque += (r->linear() * (m[i] - cm)).cross(f[i] - cf);
+    for (std::size_t i = 0; i < m.size(); ++i)
+        torque += (r->linear() * (m[i] - cm)).cross(f[i] - cf);
     EXPECT_LT(rs.norm(), 1e-9);
     EXPECT_LT(torque.norm(), 1e-9);
     // and it beats small perturbations of itself
-    auto cost = [&](const Eigen::Isometry3d& X) { double s = 0; for (std::size_t i = 0; i < m.size(); ++i) s += (X * m[i] - f[i]).squaredNorm(); return s; };
+    auto cost = [&](const Eigen::Isometry3d& X) {
+        double s = 0;
+        for (std::size_t i = 0; i < m.size(); ++i) s += (X * m[i] - f[i]).squaredNorm();
+        return s;
+    };
     const double best = cost(*r);
     for (int k = 0; k < 6; ++k) {
         Eigen::Isometry3d P = *r;
-        if (k < 3) P.prerotate(Eigen::AngleAxisd(1e-3, Vector3d::Unit(k)));
-        else P.pretranslate(1e-3 * Vector3d::Unit(k - 3));
+        if (k < 3)
+            P.prerotate(Eigen::AngleAxisd(1e-3, Vector3d::Unit(k)));
+        else
+            P.pretranslate(1e-3 * Vector3d::Unit(k - 3));
         EXPECT_GT(cost(P), best);
     }
     double ss = 0;
@@ -79,7 +93,8 @@ TEST(AlignLandmarks, TooFewOrMismatched) {
     r = geo::align_landmarks({m[0], m[1], m[2], m[3]}, {m[0], m[1], m[2]});
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, geo::ErrorCode::InvalidInput);
-    EXPECT_NE(r.error().message.find("moving has 4 points but fixed has 3"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("moving has 4 points but fixed has 3"), std::string::npos)
+        << r.error().message;
     r = geo::align_landmarks({}, {});
     ASSERT_FALSE(r);
 }
@@ -92,12 +107,15 @@ TEST(AlignLandmarks, DuplicatedPickIsNamed) {
     auto r = geo::align_landmarks(m, f);
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, geo::ErrorCode::InvalidInput);
-    EXPECT_NE(r.error().message.find("moving point 3 duplicates point 1"), std::string::npos) << r.error().message;
-    m = picks(); m.resize(4);
+    EXPECT_NE(r.error().message.find("moving point 3 duplicates point 1"), std::string::npos)
+        << r.error().message;
+    m = picks();
+    m.resize(4);
     f[3] = f[1];
     r = geo::align_landmarks(m, f);
     ASSERT_FALSE(r);
-    EXPECT_NE(r.error().message.find("fixed point 4 duplicates point 2"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("fixed point 4 duplicates point 2"), std::string::npos)
+        << r.error().message;
 }
 
 TEST(AlignLandmarks, CollinearPicksAreRejected) {
@@ -105,24 +123,55 @@ TEST(AlignLandmarks, CollinearPicksAreRejected) {
     auto r = geo::align_landmarks(m, m);
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, geo::ErrorCode::InvalidInput);
-    EXPECT_NE(r.error().message.find("nearly collinear; pick a point away from the line"), std::string::npos)
+    EXPECT_NE(r.error().message.find("nearly collinear; pick a point away from the line"),
+              std::string::npos)
         << r.error().message;
 }
 
-TEST(AlignLandmarks, DisagreeingPairIsNamed) {
+// A disagreeing pair is not refused any more (issue 9: ICP converges from picks 1-1.5 mm off):
+// it is aligned, and the report's warning names it.
+TEST(AlignLandmarks, DisagreeingPairIsAlignedAndNamed) {
     std::vector<Vector3d> m = picks(), f;
     m.resize(4);
     const Eigen::Isometry3d T = some_motion();
     for (const auto& p : m) f.push_back(T * p);
     f[1] += T.linear() * Vector3d(0.0, -4.0, 0.0);  // pair 2 picked on the wrong cusp
-    auto r = geo::align_landmarks(m, f);
-    ASSERT_FALSE(r);
-    EXPECT_EQ(r.error().code, geo::ErrorCode::InvalidInput);
-    EXPECT_NE(r.error().message.find("pair 2 disagrees: distance to pair "), std::string::npos) << r.error().message;
-    EXPECT_NE(r.error().message.find("on moving"), std::string::npos);
-    // a 0.5 mm pick error is fine
+    geo::LandmarkReport rep;
+    auto r = geo::align_landmarks(m, f, &rep);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_NEAR(r->linear().determinant(), 1.0, 1e-12);
+    EXPECT_EQ(rep.inconsistent_pair, 1);
+    EXPECT_GT(rep.max_distance_mismatch_mm, 1.5);
+    ASSERT_EQ(rep.warnings.size(), 1u);
+    EXPECT_NE(rep.warnings[0].find("pair 2 disagrees: distance to pair "), std::string::npos)
+        << rep.warnings[0];
+    EXPECT_NE(rep.warnings[0].find("on moving"), std::string::npos);
+    EXPECT_NE(rep.warnings[0].find("pick pair 2 again"), std::string::npos);
+    // It is still the least-squares fit: the residuals sum to zero.
+    Vector3d rs = Vector3d::Zero();
+    for (std::size_t i = 0; i < m.size(); ++i) rs += *r * m[i] - f[i];
+    EXPECT_LT(rs.norm(), 1e-9);
+    // a 0.5 mm pick error is no warning
     f[1] = T * m[1] + Vector3d(0.3, 0.3, -0.2);
-    EXPECT_TRUE(geo::align_landmarks(m, f));
+    ASSERT_TRUE(geo::align_landmarks(m, f, &rep));
+    EXPECT_TRUE(rep.warnings.empty());
+    EXPECT_EQ(rep.inconsistent_pair, -1);
+}
+
+// The issue's case: four pairs each about 1 mm off (distance mismatches up to ~2.5 mm) align.
+TEST(AlignLandmarks, SloppyPicksAlignWithAWarning) {
+    std::vector<Vector3d> m = picks(), f;
+    m.resize(4);
+    const Eigen::Isometry3d T = some_motion();
+    const Vector3d off[4] = {
+        {0.9, -0.4, 0.2}, {-0.7, 0.6, -0.3}, {0.2, 0.9, 0.5}, {-0.6, -0.7, 0.4}};
+    for (std::size_t i = 0; i < 4; ++i) f.push_back(T * m[i] + off[i]);
+    geo::LandmarkReport rep;
+    auto r = geo::align_landmarks(m, f, &rep, {.max_distance_mismatch_mm = 1.0});
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_GE(rep.inconsistent_pair, 0);
+    EXPECT_EQ(rep.warnings.size(), 1u);
+    EXPECT_LT(rep.rms_mm, 1.2);
 }
 
 TEST(AlignLandmarks, NonFiniteIsInvalid) {
