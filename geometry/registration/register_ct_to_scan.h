@@ -40,6 +40,16 @@ struct CtScanRefineOptions {
     /// Fewer cropped scan vertices than this is an error (the placement is far off).
     std::size_t min_crop_vertices = 200;
     int threads = 0;  ///< ICP correspondence threads (0: all)
+    /// Keep the CT→scan placement after every ICP step in CtScanRegistration::history (a few
+    /// hundred 4x4 matrices: cheap), for an animated replay in the window.
+    bool record_history = true;
+    /// ICP points per round (the cropped scan subsampled evenly; 0: all): early rounds only bring
+    /// the placement closer, the last one sets the accuracy.
+    std::size_t round_points = 4000;
+    std::size_t final_round_points = 15000;
+    /// from_picks: also try the landmark placement rotated by 15 and 30 degrees about six
+    /// directions (a coarse ICP each), keeping the best: picks 1.5 mm off can leave 30 degrees.
+    bool pick_starts = true;
 };
 
 /// The search without picks.
@@ -91,11 +101,22 @@ struct CtScanRegistration {
     int iterations = 0;                ///< ICP steps over all rounds
     bool converged = false;            ///< the last round converged
     std::size_t cropped_vertices = 0;  ///< scan vertices used in the last round
+    /// 0..1, how much to trust the result: the last round's overlap times
+    /// max(0, 1 - rms_mm / 0.1 mm); for the automatic search, also 0 unless search.confident.
+    /// Below kLowRegistrationScore show the result as a guess to check.
+    double score = 0.0;
     std::vector<CtScanRound> rounds;
+    /// The CT→scan placement at the start, then after every ICP step of every round (with
+    /// CtScanRefineOptions::record_history): replay it to animate the registration. From picks
+    /// it starts at the landmark placement, then the best coarse start, then the ICP steps.
+    std::vector<Eigen::Isometry3d> history;
     LandmarkReport landmarks;           ///< from_picks only
     CtScanAutoReport search;            ///< automatic only
     std::vector<std::string> warnings;  ///< inconsistent picks, an unsure search, no convergence
 };
+
+/// Score below which a registration should be checked by the user (or redone from picks).
+inline constexpr double kLowRegistrationScore = 0.5;
 
 /// Precomputed CT tooth (BVH, normals) and scan (vertex normals, kd-tree): build once, register
 /// many times (the user re-picks, drags, or asks for the automatic placement).
@@ -114,7 +135,10 @@ class CtToScanRegistrar {
                                                     const CtScanRefineOptions& options = {},
                                                     const Progress& progress = {}) const;
 
-    /// Landmarks (align_landmarks, tolerant: inconsistent picks are warnings) then refine.
+    /// Landmarks (align_landmarks, tolerant: inconsistent picks are warnings), a coarse ICP of
+    /// the CT crown onto the scan from the landmark placement and 12 rotations of it (see
+    /// CtScanRefineOptions::pick_starts), the best of them by crown samples on the scan, then
+    /// refine. CtScanRegistration::initial is the landmark placement.
     /// \param ct_picks #N >= 3 points on the CT tooth (CT frame), mm
     /// \param scan_picks the #N corresponding points on the scan, mm
     /// Errors: InvalidInput (degenerate picks, as align_landmarks), as refine.
