@@ -209,8 +209,11 @@ TEST(RegisterCtToScan, AutomaticOnSeed5) {
     EXPECT_GE(r->score, geo::kLowRegistrationScore);
 }
 
-// The convergence rate over 20 seeds x random start poses (slow: run with
-// CROWNPREP_AUTO_SWEEP=1 and --gtest_also_run_disabled_tests).
+// The convergence rate over 20 seeds x random CT frames (any rotation, up to 100 mm away; slow:
+// run with --gtest_also_run_disabled_tests, CROWNPREP_AUTO_POSES=N poses per seed, default 2).
+// Measured (1 pose per seed, 2 shared cores): 20/20 within 0.05 deg / 0.02 mm (worst 0.014 deg /
+// 0.0014 mm), all confident (best start 0.76-0.87 of the crown on the scan against 0.19-0.31 for
+// another basin), 9.4 s per run.
 TEST(RegisterCtToScan, DISABLED_AutomaticSweep) {
     const int poses =
         std::getenv("CROWNPREP_AUTO_POSES") ? std::atoi(std::getenv("CROWNPREP_AUTO_POSES")) : 2;
