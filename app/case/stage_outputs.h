@@ -71,6 +71,8 @@ struct RegistrationOutput {
     int iterations = 0;
     bool converged = false;
     bool automatic = false;  ///< found without picks
+    double score = 1.0;      ///< 0..1 trust (overlap and rms); below 0.5 the user should check
+    bool confident = true;   ///< automatic: the search's best clearly beat the other basins
     double landmark_rms_mm = 0;
     std::vector<double> landmark_residuals_mm;
     /// Every ICP iterate (CT -> scan), initial first and the result last: the animated replay.

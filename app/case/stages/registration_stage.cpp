@@ -1,13 +1,16 @@
-// Stage 5: the CT -> scan rigid transform (paper: four picked point pairs, then ICP). It reads the
-// whole scan, not the scan crown, so re-cutting the margin leaves it current.
+// Stage 5: the CT -> scan rigid transform (paper: four picked point pairs, then ICP; here the
+// tolerant landmarks and crop-shrinking ICP of geometry/registration/register_ct_to_scan.h, or the
+// automatic search without picks). It reads the whole scan, not the scan crown, so re-cutting the
+// margin leaves it current.
 
 #include <cmath>
 #include <cstdio>
 
 #include "app/case/stage_runs.h"
 #include "app/case/stages/stage_common.h"
-#include "geometry/registration/align_icp.h"
-#include "geometry/registration/align_landmarks.h"
+#include <mutex>
+
+#include "geometry/registration/register_ct_to_scan.h"
 #include "geometry/spatial/bvh.h"
 
 namespace crownprep::app {
@@ -36,6 +39,22 @@ geo::Result<void> check_on_surface(const std::vector<Eigen::Vector3d>& picks,
     return {};
 }
 
+/// The registrar of the last (CT tooth, scan): its BVH, normals and kd-tree are built once, so a
+/// re-pick or an automatic retry only registers. The registrar's queries are const.
+geo::Result<std::shared_ptr<const geo::CtToScanRegistrar>> cached_registrar(const MeshPtr& ct, const MeshPtr& scan) {
+    static std::mutex mutex;
+    static MeshPtr cached_ct, cached_scan;
+    static std::shared_ptr<const geo::CtToScanRegistrar> cached;
+    std::lock_guard lock(mutex);
+    if (cached && cached_ct == ct && cached_scan == scan) return cached;
+    auto r = geo::CtToScanRegistrar::create(*ct, *scan);
+    if (!r) return r.error();
+    cached = std::make_shared<const geo::CtToScanRegistrar>(std::move(*r));
+    cached_ct = ct;
+    cached_scan = scan;
+    return cached;
+}
+
 }  // namespace
 
 geo::Result<RegistrationOutput> run_registration(const RegistrationInputs& in,
@@ -48,43 +67,39 @@ geo::Result<RegistrationOutput> run_registration(const RegistrationInputs& in,
                                "Registration: " + std::to_string(in.ct_points.size()) +
                                    " CT points but " + std::to_string(in.scan_points.size()) +
                                    " scan points: every point needs its partner");
-    RegistrationOutput out;
-    progress.report(0.05, "aligning the picked points");
     std::vector<Eigen::Vector3d> ct, scan;
     for (const auto& p : in.ct_points) ct.push_back(p.mm);
     for (const auto& p : in.scan_points) scan.push_back(p.mm);
-    if (ct.empty())
-        return geo::make_error(geo::ErrorCode::Unsupported,
-                               "Registration: automatic alignment is not available yet; pick 3 "
-                               "or more point pairs");
-    if (auto ok = check_on_surface(ct, *in.ct_tooth, "CT"); !ok) return ok.error();
-    if (auto ok = check_on_surface(scan, *in.scan, "scan"); !ok) return ok.error();
-    geo::LandmarkReport lm;
-    auto initial = geo::align_landmarks(ct, scan, &lm);
-    if (!initial) return initial.error();
-    out.landmark_rms_mm = lm.rms_mm;
-    out.landmark_residuals_mm = lm.residuals_mm;
-    // INTERIM until the cropping registration lands: CT tooth onto the whole scan, trimmed.
-    progress.report(0.2, "refining by ICP");
-    geo::IcpOptions icp;
-    icp.exact_closest_point = true;
-    icp.record_history = in.record_history;
-    icp.trim_fraction = 0.6;
-    icp.sample_stride = std::max(1, static_cast<int>(in.ct_tooth->n_vertices() / 10000));
-    auto r = geo::align_icp(*in.ct_tooth, *in.scan, *initial, icp, progress);
+    if (!ct.empty()) {
+        if (auto ok = check_on_surface(ct, *in.ct_tooth, "CT"); !ok) return ok.error();
+        if (auto ok = check_on_surface(scan, *in.scan, "scan"); !ok) return ok.error();
+    }
+    progress.report(0.02, "preparing the CT tooth and the scan");
+    auto registrar = cached_registrar(in.ct_tooth, in.scan);
+    if (!registrar) return registrar.error();
+    geo::CtScanRefineOptions opt;
+    opt.record_history = in.record_history;
+    opt.threads = 2;
+    auto r = ct.empty() ? (*registrar)->automatic({}, opt, progress) : (*registrar)->from_picks(ct, scan, opt, progress);
     if (!r) return r.error();
-    out.ct_to_scan = r->moving_to_fixed;
+    RegistrationOutput out;
+    out.ct_to_scan = r->ct_to_scan;
     out.rms_mm = r->rms_mm;
     out.overlap = r->overlap;
     out.iterations = r->iterations;
     out.converged = r->converged;
     out.normal_offset_mm = r->normal_offset_mm;
+    out.automatic = ct.empty();
+    out.score = r->score;
+    out.confident = !out.automatic || r->search.confident;
+    out.landmark_rms_mm = r->landmarks.rms_mm;
+    out.landmark_residuals_mm = r->landmarks.residuals_mm;
     out.history = std::move(r->history);
-    if (out.history.empty() || !out.history.back().isApprox(out.ct_to_scan))
-        out.history.push_back(out.ct_to_scan);
-    if (!out.converged)
-        report.warn("ICP stopped after " + std::to_string(out.iterations) +
-                    " iterations without converging");
+    if (out.history.empty() || !out.history.back().isApprox(out.ct_to_scan)) out.history.push_back(out.ct_to_scan);
+    for (const auto& w : r->warnings) report.warn(w);
+    if (out.score < geo::kLowRegistrationScore)
+        report.warn("registration score " + std::to_string(out.score).substr(0, 4) +
+                    " is low: check the deviation map, or pick (more) point pairs");
     return out;
 }
 
@@ -111,9 +126,10 @@ geo::Result<StageRun> prepare(const Plan& plan) {
                                "Registration: " + std::to_string(in.ct_points.size()) +
                                    " CT points but " + std::to_string(in.scan_points.size()) +
                                    " scan points: every point needs its partner");
-    if (in.ct_points.size() < 3)
+    if (!in.ct_points.empty() && in.ct_points.size() < 3)
         return needs(StageId::Registration,
-                     "pick at least 3 matching points on the CT tooth and on the scan");
+                     "pick at least 3 matching points on the CT tooth and on the scan (or none: "
+                     "automatic alignment)");
     return StageRun{StageId::Registration, plan.expected_input_id(StageId::Registration),
                     [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
                         auto out = run_registration(in, p, r);
@@ -131,6 +147,8 @@ json transform_json(const RegistrationOutput& r) {
             {"converged", r.converged},
             {"normal_offset_mm", r.normal_offset_mm},
             {"automatic", r.automatic},
+            {"score", r.score},
+            {"confident", r.confident},
             {"landmark_rms_mm", r.landmark_rms_mm},
             {"landmark_residuals_mm", r.landmark_residuals_mm}};
 }

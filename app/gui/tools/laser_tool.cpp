@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 
+#include "app/case/stage_runs.h"
 #include "app/gui/tools/tool.h"
 #include "app/gui/tools/tool_ui.h"
 #include "geometry/laser/ablation_simulator.h"
@@ -117,7 +118,7 @@ class LaserTool final : public Tool {
     }
 
     bool busy(const ToolContext& ctx) const override {
-        return creating_.valid() || ctx.state().playback.playing() && ctx.state().playback.owned_by(key());
+        return creating_.valid() || (ctx.state().playback.playing() && ctx.state().playback.owned_by(key()));
     }
 
     void update(ToolContext& ctx) override {
@@ -150,7 +151,7 @@ class LaserTool final : public Tool {
         if (t > sim_->time_s()) (void)sim_->advance_to(t);
         // Re-extract at most a few dozen changed bricks per frame (each is a small marching-cubes
         // job): the rest wait a frame, so a fast playback stays at display rate.
-        for (const geo::BrickKey& b : sim_->take_dirty_bricks()) pending_.insert(brick_id(b), b);
+        for (const geo::BrickKey& b : sim_->take_dirty_bricks()) pending_.emplace(brick_id(b), b);
         int budget = kBricksPerFrame;
         while (!pending_.empty() && budget-- > 0) {
             const geo::BrickKey b = pending_.begin()->second;
@@ -447,14 +448,7 @@ class LaserTool final : public Tool {
     std::shared_ptr<const geo::LaserPath> sim_path_;
     app::MeshPtr original_, design_;
     std::map<std::uint64_t, std::unique_ptr<render::MeshRenderable>> bricks_;
-    struct PendingBricks {
-        std::map<std::uint64_t, geo::BrickKey> keys;
-        void insert(std::uint64_t id, const geo::BrickKey& b) { keys.emplace(id, b); }
-        bool empty() const { return keys.empty(); }
-        auto begin() { return keys.begin(); }
-        void erase(std::map<std::uint64_t, geo::BrickKey>::iterator it) { keys.erase(it); }
-        void clear() { keys.clear(); }
-    } pending_;
+    std::map<std::uint64_t, geo::BrickKey> pending_;  ///< changed bricks not re-extracted yet
     std::unique_ptr<render::MeshRenderable> result_;
     std::optional<geo::AblationMetrics> metrics_;
     mutable render::MeshRenderable handpiece_;
