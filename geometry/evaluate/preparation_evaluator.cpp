@@ -83,6 +83,8 @@ int wrap(int i, int n) {
 // [SECTION] one cross-section: slice, orient the profile, measure
 // ---------------------------------------------------------------------------------------------
 
+class AngularFaceIndex;
+
 struct SectionContext {
     const MeshSlicer& after;
     const MeshSlicer& original;
@@ -92,8 +94,87 @@ struct SectionContext {
     const Axis& axis;
     const MarginOutline& outline;
     const EvaluateOptions& options;
-    const std::vector<std::uint32_t>* after_faces = nullptr;  ///< the crown band (see crown_band)
-    const std::vector<std::uint32_t>* original_faces = nullptr;
+    const AngularFaceIndex* after_faces = nullptr;  ///< the crown band (see crown_band)
+    const AngularFaceIndex* original_faces = nullptr;
+};
+
+// The faces of the crown band sorted into 1° sectors about the axis, so that a section only
+// tests the faces in the few sectors its half-plane crosses (plus those near the axis, which
+// every section may cross): a section then costs a fraction of a pass over the mesh.
+class AngularFaceIndex {
+  public:
+    static constexpr int kSectors = 360;
+    static constexpr double kCentralMm =
+        2.0;  ///< faces nearer the axis are in every section's list
+
+    AngularFaceIndex(const MeshArrays& m, const std::vector<std::uint32_t>& faces, const Axis& axis,
+                     const Eigen::Vector3d& e1, const Eigen::Vector3d& e2)
+        : axis_(axis), e1_(e1), e2_(e2), faces_(m.triangles.size()), sectors_(kSectors) {
+        for (std::uint32_t f : faces) {
+            const auto& t = m.triangles[f];
+            const Eigen::Vector3d c =
+                (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0;
+            double b = 0.0;
+            for (auto v : t) b = std::max(b, (m.positions[v] - c).norm());
+            const Eigen::Vector2d xy = project(c);
+            const double r = xy.norm();
+            if (r - b < kCentralMm) {
+                central_.push_back(f);
+                continue;
+            }
+            const double phi = std::atan2(xy.y(), xy.x()), half = std::asin(std::min(1.0, b / r));
+            const int s0 = sector(phi - half), n = sector_span(2.0 * half);
+            for (int k = 0; k <= n; ++k) sectors_[(s0 + k) % kSectors].push_back(f);
+        }
+    }
+
+    /// Candidate faces for the section line from `from` along `inward` (axis-plane directions,
+    /// world) up to `length` mm: the central faces and those of the sectors the line crosses
+    /// outside the central disc, each once.
+    std::vector<std::uint32_t> candidates(const Eigen::Vector3d& from,
+                                          const Eigen::Vector3d& inward, double length) const {
+        const Eigen::Vector2d p = project(from), d(inward.dot(e1_), inward.dot(e2_));
+        std::vector<char> hit(kSectors, 0);
+        constexpr int kSamples = 64;
+        for (int i = 0; i <= kSamples; ++i) {
+            const Eigen::Vector2d q = p + (-2.5 + (length + 2.5) * i / kSamples) * d;
+            if (q.norm() < kCentralMm) continue;
+            const int s = sector(std::atan2(q.y(), q.x()));
+            for (int k = -2; k <= 2; ++k) hit[((s + k) % kSectors + kSectors) % kSectors] = 1;
+        }
+        // A face spanning several crossed sectors is listed once (a repeated face would cut twice).
+        std::vector<std::uint32_t> out = central_;
+        std::vector<char> seen(faces_, 0);
+        for (int s = 0; s < kSectors; ++s)
+            if (hit[s])
+                for (std::uint32_t f : sectors_[s])
+                    if (!seen[f]) {
+                        seen[f] = 1;
+                        out.push_back(f);
+                    }
+        return out;
+    }
+
+  private:
+    Eigen::Vector2d project(const Eigen::Vector3d& x) const {
+        const Eigen::Vector3d d = x - axis_.origin;
+        return {d.dot(e1_), d.dot(e2_)};
+    }
+    static int sector(double phi) {
+        const double a = std::fmod(phi + 4.0 * std::numbers::pi, 2.0 * std::numbers::pi);
+        return std::min(kSectors - 1, static_cast<int>(a / (2.0 * std::numbers::pi) * kSectors));
+    }
+    static int sector_span(double angle) {
+        return std::min(
+            kSectors - 1,
+            static_cast<int>(std::ceil(angle / (2.0 * std::numbers::pi) * kSectors)) + 1);
+    }
+
+    Axis axis_;
+    Eigen::Vector3d e1_, e2_;
+    std::size_t faces_ = 0;
+    std::vector<std::uint32_t> central_;
+    std::vector<std::vector<std::uint32_t>> sectors_;
 };
 
 // Faces reaching above `min_height` along the axis (centroid height + bounding radius).
@@ -291,7 +372,9 @@ ShoulderSection compute_section(const SectionContext& cx, double angle) {
     // not beyond the axis matter: the profile runs from below the margin to the axis.
     const double u_limit =
         sec.u_axis.dot(sec.origin) + (cx.axis.origin - sec.origin).dot(sec.u_axis) + 0.5;
-    const auto polys = cx.after.slice(normal, offset, cx.after_faces, sec.u_axis, u_limit);
+    const double length = (cx.axis.origin - sec.origin).dot(sec.u_axis) + 0.5;
+    const auto after_faces = cx.after_faces->candidates(sec.origin, sec.u_axis, length);
+    const auto polys = cx.after.slice(normal, offset, &after_faces, sec.u_axis, u_limit);
     std::size_t which = 0;
     int near = 0;
     if (!nearest_on(polys, sec.origin, which, near)) {
@@ -303,7 +386,8 @@ ShoulderSection compute_section(const SectionContext& cx, double angle) {
         if (sec.note.empty()) sec.note = "no profile through the margin";
         return sec;
     }
-    extract_original(cx, cx.original.slice(normal, offset, cx.original_faces, sec.u_axis, u_limit),
+    const auto original_faces = cx.original_faces->candidates(sec.origin, sec.u_axis, length);
+    extract_original(cx, cx.original.slice(normal, offset, &original_faces, sec.u_axis, u_limit),
                      sec);
     ProfileOptions po = cx.options.profile;
     po.noise_sigma_mm = std::max(po.noise_sigma_mm, cx.noise_sigma);
@@ -785,8 +869,11 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
         double lowest = std::numeric_limits<double>::infinity();
         for (const auto& p : ev.outer_margin)
             lowest = std::min(lowest, (p - ax.origin).dot(ax.direction));
-        const auto after_band = crown_band(after_slicer.mesh(), ax, lowest - 2.5);
-        const auto original_band = crown_band(d_->original.mesh(), ax, lowest - 2.5);
+        const Eigen::Vector3d e2 = ax.direction.cross(e1);
+        const AngularFaceIndex after_band(
+            after_slicer.mesh(), crown_band(after_slicer.mesh(), ax, lowest - 2.5), ax, e1, e2);
+        const AngularFaceIndex original_band(
+            d_->original.mesh(), crown_band(d_->original.mesh(), ax, lowest - 2.5), ax, e1, e2);
         const SectionContext cx{after_slicer,
                                 d_->original,
                                 region->distance_mm,

@@ -13,19 +13,25 @@ namespace {
 
 using namespace crownprep;
 
-const fixtures::AnalyticPrep& fixture() {
-    static const fixtures::AnalyticPrep f = [] {
+// A ~130k-triangle preparation whose untouched root is re-meshed (like a scan: every root vertex
+// needs an exact distance query), or shares the original's root vertices (like a designer that
+// cuts the tooth along the margin: one hash lookup each).
+const fixtures::AnalyticPrep& fixture(bool shared_root = false) {
+    auto make = [](bool shared) {
         fixtures::AnalyticPrepParams p;
         p.columns = 400;
         p.row_spacing_mm = 0.08;
         p.frame = fixtures::y_up_tilted_frame();
+        p.share_root_rows = shared;
         return fixtures::make_analytic_prep(p);
-    }();
-    return f;
+    };
+    static const fixtures::AnalyticPrep remeshed = make(false);
+    static const fixtures::AnalyticPrep shared = make(true);
+    return shared_root ? shared : remeshed;
 }
 
-void run(benchmark::State& state, geo::EvaluateOptions o) {
-    const auto& f = fixture();
+void run(benchmark::State& state, geo::EvaluateOptions o, bool shared_root = false) {
+    const auto& f = fixture(shared_root);
     auto ev = geo::PreparationEvaluator::create(f.original);
     if (!ev) {
         state.SkipWithError(ev.error().message.c_str());
@@ -51,6 +57,25 @@ void BM_Evaluate(benchmark::State& state) {
     run(state, o);
 }
 BENCHMARK(BM_Evaluate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EvaluateSharedRoot(benchmark::State& state) {
+    geo::EvaluateOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    run(state, o, true);
+}
+BENCHMARK(BM_EvaluateSharedRoot)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EvaluateSharedRootNoMaps(benchmark::State& state) {
+    geo::EvaluateOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    o.compute_maps = false;
+    run(state, o, true);
+}
+BENCHMARK(BM_EvaluateSharedRootNoMaps)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_EvaluateNoMaps(benchmark::State& state) {
     geo::EvaluateOptions o;

@@ -104,6 +104,9 @@ struct AnalyticPrepParams {
     double root_taper_rad = 0.0;
     /// The original crown bulges out above the margin by up to this much (removed by the prep).
     double crown_bulge_mm = 0.0;
+    /// The untouched root of the preparation re-uses the original's vertices (as a designer that
+    /// cuts the tooth along the margin does); implied by a taper or a bulge.
+    bool share_root_rows = false;
     int columns = 256;
     double row_spacing_mm = 0.1;  ///< along the profile (ledge, wall, root)
     double noise_mm = 0.0;        ///< Gaussian noise along the normal of the prepared mesh only
@@ -180,7 +183,7 @@ inline AnalyticPrep make_analytic_prep(const AnalyticPrepParams& p) {
     // A shaped tooth (tapered root, bulging crown) shares the root rows between both meshes, so
     // that the untouched root is exactly the same surface; a straight one does not (its rows
     // differ, the vertical strips coincide anyway), which exercises the evaluator's other path.
-    const bool shaped = p.root_taper_rad != 0.0 || p.crown_bulge_mm != 0.0;
+    const bool shaped = p.root_taper_rad != 0.0 || p.crown_bulge_mm != 0.0 || p.share_root_rows;
     const double taper = std::tan(p.root_taper_rad);
     auto root_point = [&](int j, double z) {
         const Eigen::Vector2d xy = C[j] + (z - zm[j]) * taper * N[j];
