@@ -62,14 +62,25 @@ Result<RealCrownInput> real_crown_margin(const TriMesh& crown, const RealCrownOp
         return make_error(ErrorCode::InvalidInput, "real crown: no closed cut " +
                                                        std::to_string(opt.margin_height_mm) +
                                                        " mm above the cervical end");
+    // Even spacing by arc length: the cut's own points can lie microns apart (a plane grazing a
+    // vertex), and a designer that offsets the loop takes tangents from neighbouring points.
     RealCrownInput in;
     const auto& pts = best->points;
-    for (std::size_t i = 0; i < pts.size(); ++i) {
+    const std::size_t n = pts.size();
+    const int count = std::max(8, static_cast<int>(std::round(best_len / opt.margin_spacing_mm)));
+    const double step = best_len / count;
+    double along = 0.0;  // arc length at the start of segment i
+    std::size_t i = 0;
+    for (int k = 0; k < count; ++k) {
+        const double s = k * step;
+        while (i + 1 < n && along + (pts[(i + 1) % n].position - pts[i].position).norm() < s) {
+            along += (pts[(i + 1) % n].position - pts[i].position).norm();
+            ++i;
+        }
         const Eigen::Vector3d& p = pts[i].position;
-        const Eigen::Vector3d& q = pts[(i + 1) % pts.size()].position;
-        const int n =
-            std::max(1, static_cast<int>(std::ceil((q - p).norm() / opt.margin_spacing_mm)));
-        for (int k = 0; k < n; ++k) in.margin.push_back(p + (q - p) * (static_cast<double>(k) / n));
+        const Eigen::Vector3d& q = pts[(i + 1) % n].position;
+        const double len = (q - p).norm();
+        in.margin.push_back(len > 0.0 ? p + (q - p) * std::clamp((s - along) / len, 0.0, 1.0) : p);
     }
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (const auto& p : in.margin) c += p;

@@ -39,8 +39,12 @@ TEST(StudyCases, RealCrownMarginOnAnAnalyticCrown) {
     EXPECT_NEAR(in->axis.origin.y(), 20.0 - 7.0 + 1.5, 1e-9);
     EXPECT_NEAR(in->axis.origin.x(), 0.0, 0.05);
     EXPECT_EQ(in->axis.direction, Eigen::Vector3d::UnitY());
-    for (std::size_t i = 0; i < in->margin.size(); ++i)
-        EXPECT_LT((in->margin[(i + 1) % in->margin.size()] - in->margin[i]).norm(), 0.16);
+    // Evenly spaced by arc length (chords of a ~0.15 mm step on a circle of radius ~4.3 mm).
+    for (std::size_t i = 0; i < in->margin.size(); ++i) {
+        const double step = (in->margin[(i + 1) % in->margin.size()] - in->margin[i]).norm();
+        EXPECT_LT(step, 0.16);
+        EXPECT_GT(step, 0.13);
+    }
     // Bad input.
     TriMesh open = crown;
     open.delete_face(*open.faces_begin(), false);
