@@ -150,6 +150,10 @@ void run_case(const StudyCase& sc, int case_index, const std::vector<DesignStand
                 r.error = "the evaluation measured no value of a parameter";
             }
         r.warnings = ev->report.warnings;
+        if (data->axis && data->axis->direction.norm() > 0.0)
+            r.axis_deviation_rad = std::acos(
+                std::clamp(ev->axis.direction.normalized().dot(data->axis->direction.normalized()),
+                           -1.0, 1.0));
         if (opt.keep_metrics_json) r.metrics_json = metrics_json(*ev, -1);
         if (opt.on_evaluated) {
             auto done = guarded([&]() -> Result<void> {

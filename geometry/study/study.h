@@ -92,6 +92,10 @@ struct PreparationResult {
     std::vector<std::string> warnings;
     double design_seconds = 0.0;
     double evaluate_seconds = 0.0;
+    /// Angle (rad) between the axis the evaluator used and the case's own axis (when the case
+    /// has one): the inner-margin axis of the paper's method need not be the designer's axis,
+    /// and a tilt of θ changes a depth measured on a slope of angle α by ~depth·θ·tan α.
+    std::optional<double> axis_deviation_rad;
 };
 
 enum StudyParameter { kOcclusalReduction = 0, kShoulderWidth = 1, kConvergence = 2 };

@@ -176,6 +176,7 @@ std::string summary_json(const StudyResult& st) {
             }
         o["design_seconds"] = number(p.design_seconds);
         o["evaluate_seconds"] = number(p.evaluate_seconds);
+        if (p.axis_deviation_rad) o["axis_deviation_deg"] = number(*p.axis_deviation_rad * kDeg);
         if (!p.warnings.empty()) o["warnings"] = p.warnings;
         preps.push_back(std::move(o));
     }
@@ -280,6 +281,19 @@ std::string report_markdown(const StudyResult& st, const StudyReportOptions& opt
           "contributes one error value "
           "per parameter: the mean absolute error of its measurements (the paper's design: "
        << C << " cases × " << S << " standards).\n\n";
+    {
+        std::vector<double> dev;
+        for (const auto& p : st.preparations)
+            if (p.ok && p.axis_deviation_rad) dev.push_back(*p.axis_deviation_rad * kDeg);
+        if (!dev.empty()) {
+            const Summary d = summarize(dev);
+            md << "The axis the evaluator used deviates from the cases' own axes by " << f4(d.mean)
+               << " ± " << f4(d.sd) << "° (max " << f4(d.max)
+               << "°). A tilt θ changes an occlusal depth measured on a slope of angle α by about "
+                  "depth·θ·tan α, so with the inner-margin axis part of the occlusal error is the "
+                  "difference between the two axes, not a defect of the preparation.\n\n";
+        }
+    }
 
     md << "## Error statistics (paper: Results, Figs 10–12)\n\n";
     error_table(md, st);
@@ -381,8 +395,8 @@ std::string report_markdown(const StudyResult& st, const StudyReportOptions& opt
     }
 
     md << "## Preparations\n\n| # | case | standard | occlusal (mm) | shoulder (mm) | convergence "
-          "(°) | design s | "
-          "evaluate s | note |\n|---|---|---|---|---|---|---|---|---|\n";
+          "(°) | axis vs case (°) | design s | "
+          "evaluate s | note |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : st.preparations) {
         md << "| " << p.case_index + 1 << " | " << st.case_names[p.case_index] << " | "
            << st.standards[p.standard_index].name << " | ";
@@ -391,6 +405,7 @@ std::string report_markdown(const StudyResult& st, const StudyReportOptions& opt
                << " | " << f4(p.parameters[2].mean_abs_error * kDeg) << " | ";
         else
             md << "– | – | – | ";
+        md << (p.axis_deviation_rad ? fmt("%.3f", *p.axis_deviation_rad * kDeg) : "–") << " | ";
         md << fmt("%.2f", p.design_seconds) << " | " << fmt("%.2f", p.evaluate_seconds) << " | ";
         std::string note = p.ok ? (p.warnings.empty() ? "" : p.warnings.front()) : p.error;
         for (char& ch : note)

@@ -80,6 +80,9 @@ TEST(Study, KnownDeviationsGiveKnownErrorsTablesAndFiles) {
                 << c;
             EXPECT_EQ(p.parameters[kShoulderWidth].values.size(), 6u);
             EXPECT_EQ(p.parameters[kConvergence].values.size(), 3u);
+            // The inner margin of an analytic preparation is symmetric about the built axis.
+            ASSERT_TRUE(p.axis_deviation_rad) << c;
+            EXPECT_LT(*p.axis_deviation_rad, 0.05 * kDeg) << c;
         }
     // Statistics: the paper's layout, n cases × 2 standards.
     const auto& w = r->statistics[kShoulderWidth];
@@ -119,10 +122,12 @@ TEST(Study, KnownDeviationsGiveKnownErrorsTablesAndFiles) {
     EXPECT_NEAR(summary["parameters"]["convergence_deg"]["error"]["mean"].get<double>(), 0.1,
                 0.01);  // degrees
     EXPECT_EQ(summary["preparations"].size(), 2u * n);
+    EXPECT_LT(summary["preparations"][0]["axis_deviation_deg"].get<double>(), 0.05);
     const std::string md = read_text(dir / "report.md");
     for (const char* needle :
          {"# Analytic study", "Table 1", "Table 6", "0.0096 ± 0.0108", "0.1201 ± 0.1288",
-          "Between groups", "Equal variances not assumed", "fig_convergence.png"})
+          "Between groups", "Equal variances not assumed", "fig_convergence.png",
+          "axis vs case (°)", "deviates from the cases' own axes by"})
         EXPECT_NE(md.find(needle), std::string::npos) << needle;
     for (int k = 0; k < 3; ++k) {
         int pw = 0, ph = 0;
