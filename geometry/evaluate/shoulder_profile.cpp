@@ -107,6 +107,26 @@ Line2 fit_straight_part(const std::vector<Eigen::Vector2d>& q, int a, int b, int
         }
         if (first_straight > 0.0 && l.rms_mm <= first_straight) break;
     }
+    // A wall shorter than the seed window (a short abutment under a steep cusp slope, whose
+    // straight facets would qualify first): shorter seeds, each scanned from the start, with the
+    // RMS limit scaled by the window length squared (an arc's RMS about its chord grows so, so a
+    // fillet's or chamfer's arc does not qualify); the earliest straight window wins. Only on
+    // clean surfaces: noise of σ would make any short window look straight.
+    if (first_straight > 0.0) {
+        int earliest = best_rms <= first_straight ? best : hi;
+        for (const int n2 : {seed_n * 2 / 3, seed_n / 2}) {
+            const double ratio = static_cast<double>(n2) / seed_n;
+            const double limit = first_straight * ratio * ratio;
+            if (n2 < 5 || limit < 2.0 * ft.sigma_mm) break;
+            for (int s = lo; s + n2 <= hi && s < earliest; ++s)
+                if (fit_range(q, s, s + n2).rms_mm <= limit) {
+                    earliest = s;
+                    best = s;
+                    seed_n = n2;
+                    break;
+                }
+        }
+    }
     int i0 = best, i1 = best + seed_n;
     Line2 line = fit_range(q, i0, i1);
     const int max_gap = ft.max_gap;

@@ -228,6 +228,32 @@ TEST(PreparationEvaluator, ShortWallUnderASteepCuspSlope) {
     for (double v : e->occlusal_reduction.values) EXPECT_NEAR(v, 1.0, 0.005);
 }
 
+TEST(PreparationEvaluator, WallShorterThanTheSeedWindowUnderASteepCuspSlope) {
+    // As above with a wall of ~0.2 mm (seen on a real lower molar designed 1 mm / 0.5 mm / 4°):
+    // shorter than the wall fit's 0.3 mm seed window, while the cusp slope's straight facets
+    // above it would seed a fit of their own (~25° per side).
+    auto p = fast_params();
+    p.shoulder_width_mm = 0.5;
+    p.convergence_rad = 4.0 * kDeg;
+    p.occlusal_reduction_mm = 1.0;
+    p.dome_height_mm = 8.76;
+    p.dome_radius_mm = 6.0;
+    p.side_top_mm = -2.63;
+    p.bottom_z_mm = -3.0;
+    const auto prep = fixtures::make_analytic_prep(p);
+    EvaluateOptions o;
+    o.occlusal_inset_mm = 0.3;
+    auto e = evaluate_preparation(prep.original, prep.prepared, o);
+    ASSERT_TRUE(e) << e.error().message;
+    print("0.2 mm wall, steep cusp", *e);
+    const double wall = e->sections[0].occlusal_boundary.y() - e->sections[0].inner_turning.y();
+    std::printf("    wall %.3f mm high, straight %.3f mm\n", wall,
+                e->sections[0].wall_line.length_mm);
+    EXPECT_LT(e->sections[0].wall_line.length_mm, 0.3);
+    for (double v : e->circumference_shoulder_width.values) EXPECT_NEAR(v, 0.5, 0.002);
+    for (double v : e->circumference_convergence.values) EXPECT_NEAR(v, 4.0 * kDeg, 0.3 * kDeg);
+}
+
 // ------------------------------------------------------------------------------------------------
 // Disagreeing when it should.
 
