@@ -9,9 +9,11 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -563,11 +565,9 @@ class HeightField {
     std::vector<std::uint32_t> offset_, faces_;
 };
 
-std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev,
-                                            const std::vector<Eigen::Vector3d>& region,
-                                            const MarginOutline& outline,
-                                            const SurfaceDistance& original,
-                                            const MeshArrays& after, const EvaluateOptions& opt) {
+std::vector<OcclusalSample> sample_occlusal(
+    const Evaluation& ev, const std::vector<Eigen::Vector3d>& region, const MarginOutline& outline,
+    const SurfaceDistance& original, const MeshArrays& after, double spacing_mm, double inset_mm) {
     std::vector<Eigen::Vector2d> poly;
     for (const auto& p : region) poly.push_back(outline.project(p));
     std::vector<OcclusalSample> out;
@@ -582,13 +582,13 @@ std::vector<OcclusalSample> sample_occlusal(const Evaluation& ev,
     for (const auto& v : original.mesh().positions)
         top = std::max(top, (v - ev.axis.origin).dot(a));
     top += 1.0;
-    const double h = opt.occlusal_spacing_mm;
+    const double h = spacing_mm;
     const HeightField prepared(after, ev.axis, outline.e1(), outline.e2(), lo, hi,
                                std::max(h, 0.1));
     for (long iy = static_cast<long>(std::ceil(lo.y() / h)); iy * h <= hi.y(); ++iy)
         for (long ix = static_cast<long>(std::ceil(lo.x() / h)); ix * h <= hi.x(); ++ix) {
             const Eigen::Vector2d xy(ix * h, iy * h);
-            if (!inside_polygon(poly, xy, opt.occlusal_inset_mm)) continue;
+            if (!inside_polygon(poly, xy, inset_mm)) continue;
             const Eigen::Vector3d o =
                 ev.axis.origin + xy.x() * outline.e1() + xy.y() * outline.e2() + top * a;
             const auto hb = front_hit(original.bvh(), original.mesh(), o, -a);
@@ -998,12 +998,33 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
     progress.report(0.6, "occlusal depth");
     if (progress.cancelled()) return cancel_error();
     const MarginOutline outline(ev.outer_margin, ev.axis, e1);
-    ev.occlusal_samples = sample_occlusal(ev, occlusal_region, outline, *d_->distance, A, opt);
+    // A small occlusal table (a premolar under a 2 mm reduction and a 1 mm shoulder) may hold
+    // no grid point at the inset: a finer grid, then half the inset (never 0: samples on the
+    // rounded line angle would read the wall's depth), until a few samples are found.
+    constexpr int kMinOcclusalSamples = 5;
+    const std::array<std::array<double, 2>, 4> kRetry{
+        {{1.0, 1.0}, {0.5, 1.0}, {0.5, 0.5}, {0.25, 0.5}}};  // spacing, inset factors
+    for (const auto& f : kRetry) {
+        ev.occlusal_samples =
+            sample_occlusal(ev, occlusal_region, outline, *d_->distance, A,
+                            f[0] * opt.occlusal_spacing_mm, f[1] * opt.occlusal_inset_mm);
+        if (ev.occlusal_samples.size() >= kMinOcclusalSamples) {
+            if (f[0] != 1.0 || f[1] != 1.0) {
+                char buf[160];
+                std::snprintf(buf, sizeof buf,
+                              "small occlusal surface: samples every %.3f mm, %.3f mm inside "
+                              "its boundary",
+                              f[0] * opt.occlusal_spacing_mm, f[1] * opt.occlusal_inset_mm);
+                ev.report.warn(buf);
+            }
+            break;
+        }
+    }
     if (ev.occlusal_samples.empty())
         return make_error(
             ErrorCode::NotFound,
             "evaluate: no occlusal sample: the occlusal boundary encloses no grid point " +
-                std::to_string(opt.occlusal_inset_mm) + " mm inside it");
+                std::to_string(0.5 * opt.occlusal_inset_mm) + " mm inside it");
     std::vector<double> depths;
     for (const auto& s : ev.occlusal_samples) depths.push_back(s.depth_mm);
     ev.occlusal_reduction = make_stats(depths, design.occlusal_reduction_mm);

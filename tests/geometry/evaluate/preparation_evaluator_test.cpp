@@ -254,6 +254,28 @@ TEST(PreparationEvaluator, WallShorterThanTheSeedWindowUnderASteepCuspSlope) {
     for (double v : e->circumference_convergence.values) EXPECT_NEAR(v, 4.0 * kDeg, 0.3 * kDeg);
 }
 
+TEST(PreparationEvaluator, SmallOcclusalSurfaceIsSampledFinerWithAWarning) {
+    // A premolar under 2 mm / 1 mm leaves an occlusal table about 2 mm across: the default
+    // 0.5 mm inset and 0.2 mm grid can hold no point. Here a large inset stands in for it: the
+    // evaluator refines the grid, then halves the inset, and says so.
+    const auto prep = fixtures::make_analytic_prep(fast_params());
+    EvaluateOptions o;
+    o.occlusal_inset_mm = 3.6;
+    auto e = evaluate_preparation(prep.original, prep.prepared, o);
+    ASSERT_TRUE(e) << e.error().message;
+    std::printf("    %zu occlusal samples\n", e->occlusal_samples.size());
+    EXPECT_GE(e->occlusal_samples.size(), 5u);
+    bool warned = false;
+    for (const auto& w : e->report.warnings) warned |= w.find("small occlusal surface") == 0;
+    EXPECT_TRUE(warned);
+    for (double v : e->occlusal_reduction.values) EXPECT_NEAR(v, 2.0, 1e-3);
+    // Nothing inside even half the inset: a clear error.
+    o.occlusal_inset_mm = 9.0;
+    auto none = evaluate_preparation(prep.original, prep.prepared, o);
+    ASSERT_FALSE(none);
+    EXPECT_EQ(none.error().code, ErrorCode::NotFound);
+}
+
 // ------------------------------------------------------------------------------------------------
 // Disagreeing when it should.
 
