@@ -66,6 +66,12 @@ struct ShoulderSection {
     double ledge_angle_rad = 0.0;  ///< ledge line vs the plane ⊥ axis; > 0 when it rises inward
     /// Horizontal block-out the wall needs in this section to be seen along the axis (0: none).
     double undercut_mm = 0.0;
+    /// How much the margin outline turns within ±1 mm of the section (rad; > 0 convex, < 0
+    /// concave). At a sharp corner (concave beyond 20°, e.g. a furcation concavity of a crown cut
+    /// near its cervical end, or convex beyond 70°) the width and the wall angle "perpendicular to
+    /// the outline" depend on the exact section direction (noted on the section, warned for the
+    /// paper's sections).
+    double outline_turn_rad = 0.0;
 
     /// A point of the 2D frame in world coordinates (mm).
     Eigen::Vector3d to_world(const Eigen::Vector2d& uv) const {

@@ -109,4 +109,13 @@ std::optional<MarginOutline::Hit> MarginOutline::at_angle(double angle, double c
     return hit;
 }
 
+double MarginOutline::turn_rad(double arc_mm, double half_window_mm) const {
+    if (arc_.empty()) return 0.0;
+    const Eigen::Vector2d c = at_arc(arc_mm);
+    const Eigen::Vector2d a = c - at_arc(arc_mm - half_window_mm);
+    const Eigen::Vector2d b = at_arc(arc_mm + half_window_mm) - c;
+    if (!(a.norm() > 0.0) || !(b.norm() > 0.0)) return 0.0;
+    return orientation_ * std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+}
+
 }  // namespace crownprep::geo

@@ -31,6 +31,12 @@ class MarginOutline {
     /// mesh-edge zigzag of a margin made of mesh vertices). nullopt when the ray misses.
     std::optional<Hit> at_angle(double angle_rad, double chord_mm = 0.75) const;
 
+    /// How much the outline turns (rad) between the chords of `half_window_mm` before and after
+    /// arc position `arc_mm`: > 0 where it is convex, < 0 where concave; ~0 on a straight part.
+    /// At a sharp corner "the normal of the outline", and a width measured along it, are
+    /// ill-defined (an inward offset of a concave corner has a corner of its own).
+    double turn_rad(double arc_mm, double half_window_mm) const;
+
     /// 2D coordinates of a point in the axis frame (e1 = reference, e2 = axis × e1), mm.
     Eigen::Vector2d project(const Eigen::Vector3d& p) const;
     const Eigen::Vector3d& e1() const { return e1_; }

@@ -357,6 +357,14 @@ void extract_original(const SectionContext& cx, const std::vector<SlicePolyline>
     for (int i : down) sec.original_profile.push_back(uv(i));
 }
 
+// A sharp corner of the outline: concave by more than 20° within ±1 mm (the inner outline has a
+// corner there), or convex by more than 70° (a radius under ~1.6 mm, near a 1 mm shoulder's).
+constexpr double kCornerWindowMm = 1.0;
+bool sharp_corner(double turn_rad) {
+    return turn_rad < -20.0 * std::numbers::pi / 180.0 ||
+           turn_rad > 70.0 * std::numbers::pi / 180.0;
+}
+
 ShoulderSection compute_section(const SectionContext& cx, double angle) {
     ShoulderSection sec;
     sec.angle_rad = angle;
@@ -394,6 +402,15 @@ ShoulderSection compute_section(const SectionContext& cx, double angle) {
     ProfileOptions po = cx.options.profile;
     po.noise_sigma_mm = std::max(po.noise_sigma_mm, cx.noise_sigma);
     measure_shoulder_profile(sec, dist, cx.tolerance, po);
+    sec.outline_turn_rad = cx.outline.turn_rad(hit->arc_mm, kCornerWindowMm);
+    if (sharp_corner(sec.outline_turn_rad)) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%ssharp %s outline corner (%.0f° turn within ±%.0f mm)",
+                      sec.note.empty() ? "" : "; ",
+                      sec.outline_turn_rad < 0.0 ? "concave" : "convex",
+                      std::abs(sec.outline_turn_rad) * 180.0 / std::numbers::pi, kCornerWindowMm);
+        sec.note += buf;
+    }
     return sec;
 }
 
@@ -975,6 +992,13 @@ Result<Evaluation> PreparationEvaluator::evaluate(const TriMesh& after, const Ev
             ev.report.warn("paper section " + std::to_string(j * 60) + "° has no shoulder on " +
                            (s.valid ? "the opposite side" : "this side") +
                            "; its values are left out");
+        for (int idx : {k, o})
+            if (ev.sections[idx].valid && sharp_corner(ev.sections[idx].outline_turn_rad))
+                ev.report.warn("paper section at " +
+                               std::to_string(static_cast<int>(std::lround(
+                                   ev.sections[idx].angle_rad * 180.0 / std::numbers::pi))) +
+                               "° lies at a sharp outline corner: its width and wall angle "
+                               "depend on the exact section direction");
     }
     ev.shoulder_width = make_stats(widths, design.shoulder_width_mm);
     ev.convergence = make_stats(convergences, design.convergence_rad);
