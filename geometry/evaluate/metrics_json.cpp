@@ -109,6 +109,7 @@ std::string metrics_json(const Evaluation& e, int indent) {
         o["angle_deg"] = angle_deg(s.angle_rad);
         o["valid"] = s.valid;
         if (!s.note.empty()) o["note"] = s.note;
+        o["outline_turn_deg"] = number(s.outline_turn_rad * kDeg);
         if (s.valid) {
             o["shoulder_width_mm"] = number(s.shoulder_width_mm);
             o["wall_angle_deg"] = number(s.wall_angle_rad * kDeg);
