@@ -15,6 +15,9 @@ std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
     return (static_cast<std::uint64_t>(a) << 32) | b;
 }
 
+/// A triangle faces up when its projected area is at least this fraction of its area (n.z / |n|).
+constexpr double kUpwardRatio = 1e-3;
+
 }  // namespace
 
 OcclusalField::Buckets OcclusalField::make_buckets(
@@ -100,15 +103,105 @@ std::optional<OcclusalField::Hit> OcclusalField::locate_in(
     return best;
 }
 
+std::size_t untangle_small_folds(const std::vector<Eigen::Vector3d>& local, const MeshArrays& tooth,
+                                 double min_z, double tolerance_mm,
+                                 std::vector<Eigen::Vector2d>& xy) {
+    const std::size_t nt = tooth.triangles.size();
+    auto above = [&](std::uint32_t f) {
+        const auto& t = tooth.triangles[f];
+        return std::max({local[t[0]].z(), local[t[1]].z(), local[t[2]].z()}) >= min_z;
+    };
+    auto area3 = [&](std::uint32_t f) {
+        const auto& t = tooth.triangles[f];
+        return (local[t[1]] - local[t[0]]).cross(local[t[2]] - local[t[0]]).norm();
+    };
+    auto up = [&](std::uint32_t f) {
+        const auto& t = tooth.triangles[f];
+        const double nn = area3(f);
+        return nn > 0.0 && orient2d(xy[t[0]], xy[t[1]], xy[t[2]]) >= kUpwardRatio * nn;
+    };
+    // Edge neighbours and vertex stars of the tooth (above min_z only: the folds that matter are
+    // in the occlusal surface).
+    std::unordered_map<std::uint64_t, std::uint32_t> half;
+    std::vector<std::vector<std::uint32_t>> star(local.size());
+    for (std::uint32_t f = 0; f < nt; ++f) {
+        if (!above(f)) continue;
+        const auto& t = tooth.triangles[f];
+        for (int k = 0; k < 3; ++k) {
+            half[edge_key(t[static_cast<std::size_t>(k)],
+                          t[static_cast<std::size_t>((k + 1) % 3)])] = f;
+            star[t[static_cast<std::size_t>(k)]].push_back(f);
+        }
+    }
+    std::size_t moved = 0;
+    for (int pass = 0; pass < 4; ++pass) {
+        bool changed = false;
+        for (std::uint32_t f = 0; f < nt; ++f) {
+            if (!above(f) || up(f)) continue;
+            const auto& t = tooth.triangles[f];
+            // Only a fold inside the top sheet: every edge neighbour faces up.
+            bool inside = true;
+            for (int k = 0; k < 3 && inside; ++k) {
+                auto it = half.find(edge_key(t[static_cast<std::size_t>((k + 1) % 3)],
+                                             t[static_cast<std::size_t>(k)]));
+                inside = it != half.end() && up(it->second);
+            }
+            if (!inside) continue;
+            // The corner with the smallest move across its opposite edge (in the plane) to make
+            // the triangle face up by kUpwardRatio with margin.
+            const double nn = area3(f);
+            int best = -1;
+            double best_move = std::numeric_limits<double>::infinity();
+            Eigen::Vector2d best_dir = Eigen::Vector2d::Zero();
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = t[static_cast<std::size_t>(k)];
+                const Eigen::Vector2d& a = xy[t[static_cast<std::size_t>((k + 1) % 3)]];
+                const Eigen::Vector2d& b = xy[t[static_cast<std::size_t>((k + 2) % 3)]];
+                const double len = (b - a).norm();
+                if (!(len > 1e-9)) continue;
+                const Eigen::Vector2d inward = Eigen::Vector2d(-(b - a).y(), (b - a).x()) / len;
+                const double d = (xy[v] - a).dot(inward);  // > 0: the upward side of (a, b)
+                const double target = 2.0 * kUpwardRatio * nn / len;
+                const double move = target - d;
+                if (move < best_move) {
+                    best_move = move;
+                    best = k;
+                    best_dir = inward;
+                }
+            }
+            if (best < 0 || !(best_move <= tolerance_mm)) continue;
+            const std::uint32_t v = t[static_cast<std::size_t>(best)];
+            const Eigen::Vector2d old = xy[v];
+            std::vector<char> was_up;
+            for (auto g : star[v]) was_up.push_back(up(g) ? 1 : 0);
+            xy[v] = old + best_move * best_dir;
+            bool ok = up(f);
+            for (std::size_t i = 0; i < star[v].size() && ok; ++i)
+                if (was_up[i] && !up(star[v][i])) ok = false;
+            if (!ok) {
+                xy[v] = old;
+                continue;
+            }
+            ++moved;
+            changed = true;
+        }
+        if (!changed) break;
+    }
+    return moved;
+}
+
 Result<OcclusalField> OcclusalField::build(const std::vector<Eigen::Vector3d>& local,
                                            const MeshArrays& tooth, double min_z) {
-    // 1. Upward-facing candidates above min_z, counter-clockwise seen from +z.
+    // 1. Upward-facing candidates above min_z, counter-clockwise seen from +z, in the plane after
+    // the tiny folds are untangled.
     std::vector<Eigen::Vector2d> all_xy(local.size());
     std::vector<double> all_z(local.size());
     for (std::size_t v = 0; v < local.size(); ++v) {
         all_xy[v] = local[v].head<2>();
         all_z[v] = local[v].z();
     }
+    const std::size_t untangled =
+        untangle_small_folds(local, tooth, min_z, kFoldToleranceMm, all_xy);
     std::vector<std::array<std::uint32_t, 3>> cand;
     std::vector<std::uint32_t> cand_id;
     double edge_sum = 0.0;
@@ -117,11 +210,12 @@ Result<OcclusalField> OcclusalField::build(const std::vector<Eigen::Vector3d>& l
         const auto& t = tooth.triangles[f];
         const Eigen::Vector3d &a = local[t[0]], &b = local[t[1]], &c = local[t[2]];
         if (std::max({a.z(), b.z(), c.z()}) < min_z) continue;
-        const Eigen::Vector3d n = (b - a).cross(c - a);
-        const double nn = n.norm();
+        const double nn = (b - a).cross(c - a).norm();
         // Nearly vertical triangles carry no height information and would make the bucket
         // query ill-conditioned: they stay out (they are the walls, never the occlusal cap).
-        if (!(nn > 0.0) || n.z() < 1e-3 * nn) continue;
+        // Facing is judged in the (untangled) plane: n.z is twice the projected signed area.
+        if (!(nn > 0.0) || orient2d(all_xy[t[0]], all_xy[t[1]], all_xy[t[2]]) < kUpwardRatio * nn)
+            continue;
         cand.push_back(t);
         cand_id.push_back(f);
         edge_sum += (b - a).norm() + (c - b).norm() + (a - c).norm();
@@ -132,6 +226,7 @@ Result<OcclusalField> OcclusalField::build(const std::vector<Eigen::Vector3d>& l
                           "preparation: the tooth has no surface facing occlusally along the axis "
                           "above the margin; check the axis direction (it must point occlusally)");
     OcclusalField field;
+    field.untangled_vertices_ = untangled;
     field.mean_edge_ = edge_sum / static_cast<double>(edge_n);
     const double cell = std::clamp(1.5 * field.mean_edge_, 0.05, 2.0);
 

@@ -20,6 +20,25 @@
 
 namespace crownprep::geo::prep_detail {
 
+/// Largest overhang of the occlusal surface seen from above (mm) that the height field absorbs:
+/// a fold this small (a triangle facing down between up-facing neighbours, as deforming or
+/// remeshing a tooth leaves them) is untangled in the plane; larger overhangs stay errors. Well
+/// under the 0.1-0.2 mm that preparation grading tolerates.
+inline constexpr double kFoldToleranceMm = 0.02;
+
+/// Untangles the small folds of the occlusal surface in the plane perpendicular to the axis: a
+/// triangle above `min_z` that faces down (or is seen edge-on) while its three edge neighbours
+/// face up gets the corner that needs the smallest move slid across its opposite edge (by at most
+/// `tolerance_mm`, only in the plane, never breaking an up-facing neighbour). The surface itself
+/// is not changed: callers keep the tooth's 3D positions and use `xy` for the planar
+/// combinatorics only, so the cap stays the tooth's own surface exactly.
+/// \param local  #V vertex positions in the axis frame (mm)
+/// \param xy     #V planar positions, updated in place (initially local's x, y)
+/// \return the number of corners moved.
+std::size_t untangle_small_folds(const std::vector<Eigen::Vector3d>& local, const MeshArrays& tooth,
+                                 double min_z, double tolerance_mm,
+                                 std::vector<Eigen::Vector2d>& xy);
+
 class OcclusalField {
   public:
     /// Where a vertical line meets the occlusal surface.
@@ -66,6 +85,8 @@ class OcclusalField {
     /// Top triangle → tooth triangle index.
     const std::vector<std::uint32_t>& tooth_triangle() const { return tooth_triangle_; }
     double mean_edge_mm() const { return mean_edge_; }
+    /// Corners moved in the plane by untangle_small_folds (0 for a clean occlusal surface).
+    std::size_t untangled_vertices() const { return untangled_vertices_; }
 
   private:
     struct Buckets {
@@ -88,6 +109,7 @@ class OcclusalField {
     std::vector<std::uint32_t> tooth_vertex_, tooth_triangle_;
     Buckets buckets_;
     double mean_edge_ = 0.1;
+    std::size_t untangled_vertices_ = 0;
     // The smoothing grid: heights of the top surface at nodes lo + (i, j)·h (filled outside).
     Eigen::Vector2d grid_lo_ = Eigen::Vector2d::Zero();
     double grid_h_ = 0.05;
