@@ -24,10 +24,12 @@ const char* kUsage =
     "  Finds the rigid motion that puts MOVING (the CT tooth, CT frame) onto FIXED (the dental\n"
     "  model scan, or its cut crown): a least-squares fit of the picked pairs (>= 3, mm, same order\n"
     "  on both, each within 2 mm of its mesh; inconsistent pairs are named in a warning), then ICP\n"
-    "  between the scan's crown and the CT tooth. --auto: no picks, a global search first (check\n"
-    "  the result; correct it with picks when the report says it is unsure).\n"
+    "  of the CT tooth with the scan cropped around it (a crop that shrinks 3 -> 0.15 mm), so the\n"
+    "  whole scan works and no margin is needed. --auto: no picks, a global search first (cusp\n"
+    "  tips, the occlusal direction, the tooth's axis; check the result when \"confident\" is false\n"
+    "  or the score is below 0.5, and correct it with picks).\n"
     "  T.json: {\"matrix\": 4x4 row-major moving->fixed, \"rms_mm\", \"iterations\", \"overlap\",\n"
-    "  \"converged\", \"normal_offset_mm\", \"automatic\", \"landmark_rms_mm\",\n"
+    "  \"converged\", \"normal_offset_mm\", \"automatic\", \"score\", \"confident\", \"landmark_rms_mm\",\n"
     "  \"landmark_residuals_mm\"}.\n"
     "  --aligned OUT.stl    also write MOVING transformed into the fixed frame\n"
     "  exit codes: 0 ok, 1 usage, 2 bad input (file, picks), 3 registration failed";
@@ -92,6 +94,8 @@ int register_command(const Args& args) {
     j["converged"] = r->converged;
     j["normal_offset_mm"] = r->normal_offset_mm;
     j["automatic"] = r->automatic;
+    j["score"] = r->score;
+    j["confident"] = r->confident;
     j["landmark_rms_mm"] = r->landmark_rms_mm;
     j["landmark_residuals_mm"] = r->landmark_residuals_mm;
     j["warnings"] = report.warnings;

@@ -395,19 +395,16 @@ TEST_F(CliPipeline, RegisterRecoversTheCtToScanMotionFromPerturbedLandmarks) {
     std::printf(
         "[ register ] landmarks alone: rotation error %.4f deg, %.4f mm at worst landmark\n",
         rotation_error_deg(*lm_only, truth_T), lm_only_mm);
-    // Measured (seed 1, CT from `crownprep reconstruct`, default options: the scan crown is
-    // paired with the CT tooth, with the CT's normal offset estimated): 0.030 deg, 0.0066 mm at
-    // the CEJ centre, 0.0081 mm at the worst landmark, RMS 0.043 mm, 7 iterations, offset
-    // +0.038 mm (the 1200 HU iso-surface lies inside the true tooth). The other way round
-    // (--moving-onto-fixed, the former default) gave 0.093 deg and 0.044 mm. Bounds: the issue's
-    // targets, 0.05 deg and 0.02 mm.
+    // The registrar crops the scan around the placed CT tooth (3 -> 0.15 mm) and runs ICP each
+    // round with the CT's normal offset estimated (the 1200 HU iso-surface lies inside the true
+    // tooth, so the offset is positive). Bounds: the targets, 0.05 deg and 0.02 mm.
     EXPECT_LT(rot_deg, 0.05);
     EXPECT_LT(trans_mm, 0.02);
     EXPECT_LT(landmark_mm, 0.02);
     EXPECT_LT(landmark_mm, 0.25 * lm_only_mm);
     EXPECT_LT(j["rms_mm"].get<double>(), 0.065);
     EXPECT_TRUE(j["converged"].get<bool>());
-    EXPECT_EQ(j["icp_direction"], "fixed onto moving");
+    EXPECT_GE(j["score"].get<double>(), 0.5);
     EXPECT_GT(j["normal_offset_mm"].get<double>(), 0.01);
     EXPECT_LT(j["normal_offset_mm"].get<double>(), 0.08);
     EXPECT_GT(j["iterations"].get<int>(), 0);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "app/case/pipeline.h"
@@ -28,6 +29,13 @@ using crownprep::clitest::run_crownprep;
 using crownprep::clitest::sh_quote;
 
 namespace {
+
+/// The exit code of `crownprep ARGS`, printing its output when it is not `expected`.
+int exit_of(const std::string& args, int expected) {
+    auto r = run_crownprep(args);
+    if (r.exit_code != expected) std::printf("crownprep %s\n%s\n", args.c_str(), r.out.c_str());
+    return r.exit_code;
+}
 
 nlohmann::json read_json(const fs::path& p) {
     std::ifstream in(p);
@@ -171,23 +179,23 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
     const fs::path dir = crownprep::fixtures::temp_dir("prep-commands");
     const fs::path out = dir / "results";
     const fs::path c = crownprep::fixtures::sample_case_dir(1) / "case.json";
-    ASSERT_EQ(0, run_crownprep("run " + sh_quote(c.string()) + " --out " + sh_quote(out.string()) +
-                               " --until axis --quiet"));
+    ASSERT_EQ(0, exit_of("run " + sh_quote(c.string()) + " --out " + sh_quote(out.string()) +
+                               " --until axis --quiet", 0));
     const std::string fused = sh_quote((out / "fused_tooth.stl").string());
     const std::string margin = sh_quote((out / "margin.json").string());
     const std::string axis = sh_quote((out / "axis.json").string());
     const fs::path prep = dir / "prep.stl";
-    ASSERT_EQ(0, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
-                               " --preset paper-b --out " + sh_quote(prep.string())));
+    ASSERT_EQ(0, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
+                               " --preset paper-b --out " + sh_quote(prep.string()), 0));
     const auto design = read_json(dir / "prep.design.json");
     ASSERT_TRUE(design.is_object());
     EXPECT_DOUBLE_EQ(design.at("shoulder_width_mm").get<double>(), 0.5);
     EXPECT_DOUBLE_EQ(design.at("convergence_deg").get<double>(), 4.0);
     // The evaluator reads the design file and reports the errors against it.
     const fs::path metrics = dir / "metrics.json";
-    ASSERT_EQ(0, run_crownprep("evaluate --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " +
+    ASSERT_EQ(0, exit_of("evaluate --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " +
                                axis + " --design " + sh_quote((dir / "prep.design.json").string()) + " --out " +
-                               sh_quote(metrics.string())));
+                               sh_quote(metrics.string()), 0));
     const auto m = read_json(metrics);
     ASSERT_TRUE(m.is_object());
     EXPECT_LT(stat(m, "shoulder_width_mm", "error", "max"), 0.02);
@@ -196,16 +204,16 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
     EXPECT_EQ(m.at("convergence_deg").at("values").size(), 3u);
     // A laser path and a (coarse) simulation of it.
     const fs::path path = dir / "path.json";
-    ASSERT_EQ(0, run_crownprep("laser --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " + axis +
-                               " --out " + sh_quote(path.string())));
+    ASSERT_EQ(0, exit_of("laser --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " + axis +
+                               " --out " + sh_quote(path.string()), 0));
     const auto pj = read_json(path);
     ASSERT_TRUE(pj.is_object());
     EXPECT_GT(pj.at("time_s").get<double>(), 0.0);
     EXPECT_FALSE(pj.at("layers").empty());
     const fs::path result = dir / "ablated.stl", report = dir / "report.json";
-    ASSERT_EQ(0, run_crownprep("ablate --tooth " + fused + " --path " + sh_quote(path.string()) + " --design " +
+    ASSERT_EQ(0, exit_of("ablate --tooth " + fused + " --path " + sh_quote(path.string()) + " --design " +
                                sh_quote(prep.string()) + " --voxel-mm 0.05 --out " + sh_quote(result.string()) +
-                               " --report " + sh_quote(report.string())));
+                               " --report " + sh_quote(report.string()), 0));
     const auto rj = read_json(report);
     ASSERT_TRUE(rj.is_object());
     EXPECT_GT(rj.at("removed_mm3").get<double>(), 1.0);
@@ -213,16 +221,16 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
 
     // Bad input: out of range, unknown preset, the output on an input, a missing file, a path
     // that is not a path.
-    EXPECT_EQ(1, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
-                               " --shoulder 5 --out " + sh_quote((dir / "x.stl").string())));
-    EXPECT_EQ(1, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
-                               " --preset nope --out " + sh_quote((dir / "x.stl").string())));
-    EXPECT_EQ(2, run_crownprep("design --tooth " + fused + " --margin " + margin + " --axis " + axis + " --out " +
-                               fused));
-    EXPECT_EQ(2, run_crownprep("evaluate --before " + sh_quote((dir / "missing.stl").string()) + " --after " +
-                               sh_quote(prep.string()) + " --out " + sh_quote((dir / "m2.json").string())));
-    EXPECT_EQ(2, run_crownprep("ablate --tooth " + fused + " --path " + margin + " --out " +
-                               sh_quote((dir / "y.stl").string())));
+    EXPECT_EQ(1, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
+                               " --shoulder 5 --out " + sh_quote((dir / "x.stl").string()), 1));
+    EXPECT_EQ(1, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
+                               " --preset nope --out " + sh_quote((dir / "x.stl").string()), 1));
+    EXPECT_EQ(2, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis + " --out " +
+                               fused, 2));
+    EXPECT_EQ(2, exit_of("evaluate --before " + sh_quote((dir / "missing.stl").string()) + " --after " +
+                               sh_quote(prep.string()) + " --out " + sh_quote((dir / "m2.json").string()), 2));
+    EXPECT_EQ(2, exit_of("ablate --tooth " + fused + " --path " + margin + " --out " +
+                               sh_quote((dir / "y.stl").string()), 2));
     EXPECT_FALSE(fs::exists(dir / "x.stl"));
     EXPECT_FALSE(fs::exists(dir / "y.stl"));
     EXPECT_FALSE(fs::exists(dir / "m2.json"));

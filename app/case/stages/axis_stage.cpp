@@ -6,6 +6,7 @@
 #include "app/case/stage_runs.h"
 #include "app/case/stages/stage_common.h"
 #include "geometry/axis/long_axis.h"
+#include "geometry/axis/long_axis_iterative.h"
 #include "geometry/geodesic/heat_geodesics.h"
 #include "geometry/spatial/bvh.h"
 
@@ -31,7 +32,7 @@ std::optional<Eigen::Vector3d> default_origin(const geo::TriMesh& tooth,
 }  // namespace
 
 geo::Result<AxisOutput> run_axis(const AxisInputs& in, const geo::Progress& progress,
-                                 geo::Report&) {
+                                 geo::Report& report) {
     if (!in.tooth) return geo::make_error(geo::ErrorCode::InvalidInput, "Long axis: no tooth");
     AxisOutput out;
     out.layers = in.layers;
@@ -48,20 +49,28 @@ geo::Result<AxisOutput> run_axis(const AxisInputs& in, const geo::Progress& prog
     }
     out.origin_pick = ScanPoint{origin};
     progress.report(0.05, "factorising the heat operator");
+    geo::IterativeAxisOptions opt;
+    opt.axis.layers = in.layers;
+    auto solver = geo::IterativeLongAxis::create(*in.tooth, opt);
+    if (!solver) return solver.error();
+    if (progress.cancelled()) return geo::make_error(geo::ErrorCode::Cancelled, "cancelled");
+    // The origin moves to where the fitted axis leaves the crown until it settles, so any pick on
+    // the occlusal half gives the same axis (geometry/axis/long_axis_iterative.h).
+    progress.report(0.4, "geodesic layers, origin settling");
+    auto axis = solver->solve(origin);
+    if (!axis) return axis.error();
+    out.axis = geo::Axis{axis->axis.origin, axis->axis.direction};
+    if (out.axis.direction.dot(in.occlusal) < 0) out.axis.direction = -out.axis.direction;
+    out.origin_used = ScanPoint{axis->origin};
+    out.layer_centres = axis->axis.layer_centres;
+    out.rms_mm = axis->axis.rms_mm;
+    out.iterations = axis->iterations + 1;
+    if (!axis->converged)
+        report.warn("the axis origin did not settle in " + std::to_string(axis->iterations) + " steps");
     const geo::MeshArrays arrays = geo::to_arrays(*in.tooth);
     auto heat = geo::HeatGeodesics::create(arrays);
     if (!heat) return heat.error();
-    if (progress.cancelled()) return geo::make_error(geo::ErrorCode::Cancelled, "cancelled");
-    geo::AxisOptions opt;
-    opt.layers = in.layers;
-    // INTERIM until the click-independent axis lands: one pass from the picked origin.
-    progress.report(0.6, "geodesic layers");
-    auto axis = geo::long_axis_from_geodesics(*heat, arrays, origin, opt);
-    if (!axis) return axis.error();
-    out.axis = geo::Axis{axis->origin, axis->direction};
-    out.origin_used = ScanPoint{origin};
-    out.layer_centres = axis->layer_centres;
-    out.rms_mm = axis->rms_mm;
+    origin = axis->origin;
     auto distance = heat->distance_from_point(origin);
     if (!distance) return distance.error();
     const double dmax = distance->maxCoeff();

@@ -1,6 +1,7 @@
 // Stage 1: the dental model scan, its occlusal direction and the margin search on it.
 
 #include "app/case/stage_runs.h"
+#include "geometry/orient/occlusal_direction.h"
 #include "app/case/stages/stage_common.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/margin/margin_tracer.h"
@@ -17,8 +18,23 @@ geo::Result<ScanOutput> run_scan(const ScanInputs& in, const geo::Progress& prog
         out.occlusal = in.occlusal->normalized();
         out.occlusal_method = "case file";
     } else {
-        // INTERIM until geometry/orient lands: +z.
-        out.occlusal_method = "default +z";
+        progress.report(0.2, "estimating the occlusal direction");
+        auto est = geo::estimate_occlusal_direction(*mesh);
+        if (est) {
+            out.occlusal = est->direction;
+            out.occlusal_estimated = true;
+            out.occlusal_confidence = est->confidence;
+            out.occlusal_method = est->summary;
+            if (est->confidence < geo::kLowOcclusalConfidence)
+                report.warn("occlusal direction is a guess (" + est->summary +
+                            "): check it in the View tool and flip it if the teeth point down");
+        } else {
+            out.occlusal_estimated = true;
+            out.occlusal_confidence = 0.0;
+            out.occlusal_method = "default +z (" + est.error().message + ")";
+            report.warn("no occlusal direction found (" + est.error().message +
+                        "); +z assumed: set it in the View tool");
+        }
     }
     if (in.build_tracer) {
         progress.report(0.6, "curvature for the margin search");

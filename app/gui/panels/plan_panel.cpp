@@ -12,7 +12,7 @@
 namespace crownprep::gui {
 
 namespace {
-constexpr float kRightWidth = 340.0f;
+constexpr float kRightWidth = 400.0f;
 }
 
 void plan_panel(AppState& state, ToolSet& tools, ToolContext& ctx, const PanelLayout& layout) {
@@ -26,9 +26,15 @@ void plan_panel(AppState& state, ToolSet& tools, ToolContext& ctx, const PanelLa
                  ImGuiWindowFlags_NoMove | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse |
                      ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings);
     ui::heading("PLAN");
+    // The tools in workflow order, wrapped onto as many rows as the panel needs.
+    const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
     bool first = true;
     for (const auto& t : tools.tools()) {
-        if (!first) ImGui::SameLine(0, 2.0f * layout.scale);
+        if (!first) {
+            const float next = ImGui::GetItemRectMax().x + 2.0f * layout.scale +
+                               ImGui::CalcTextSize(t->label()).x + 2.0f * ImGui::GetStyle().FramePadding.x;
+            if (next < right) ImGui::SameLine(0, 2.0f * layout.scale);
+        }
         first = false;
         const bool active = state.active_tool == t->key();
         if (active) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyle().Colors[ImGuiCol_ButtonActive]);

@@ -159,7 +159,7 @@ class EvaluationTool final : public Tool {
         char width[48], angle[48];
         std::snprintf(width, sizeof width, "width %.3f mm", s.shoulder_width_mm);
         std::snprintf(angle, sizeof angle, "wall %.2f deg", s.wall_angle_rad * 180.0 / M_PI);
-        marks.push_back({s.outer_margin, {1.0f, 0.85f, 0.3f, 1.0f}, "margin"});
+        marks.push_back({s.outer_margin, {1.0f, 0.85f, 0.3f, 1.0f}, "margin", true, true});
         marks.push_back({s.inner_turning, {1.0f, 0.85f, 0.3f, 1.0f}, width});
         marks.push_back({s.occlusal_boundary, {1.0f, 0.85f, 0.3f, 1.0f}, angle});
         char title[96];

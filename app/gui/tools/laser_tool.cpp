@@ -108,17 +108,19 @@ class LaserTool final : public Tool {
             const double f = std::strtod(args[0].c_str(), &end);
             if (end == args[0].c_str() || !(f >= 0 && f <= 1))
                 return geo::make_error(geo::ErrorCode::InvalidInput, "animate-to: FRACTION in [0, 1]");
-            if (!ctx.state().playback.owned_by(key()))
+            if (!sim_ && !creating_.valid())
                 if (auto ok = start(ctx, 0); !ok) return ok;
-            ctx.state().playback.seek(f * ctx.state().playback.duration());
-            ctx.state().playback.pause();
+            seek_fraction_ = f;  // applied once the simulator is ready
             return {};
         }
         return Tool::run_action(ctx, name, args);
     }
 
     bool busy(const ToolContext& ctx) const override {
-        return creating_.valid() || (ctx.state().playback.playing() && ctx.state().playback.owned_by(key()));
+        // Scripts wait for the simulator, for a pending jump, for the bricks still to redraw and
+        // while the animation plays.
+        return creating_.valid() || seek_fraction_.has_value() || (sim_ && !pending_.empty()) ||
+               (ctx.state().playback.playing() && ctx.state().playback.owned_by(key()));
     }
 
     void update(ToolContext& ctx) override {
@@ -136,6 +138,11 @@ class LaserTool final : public Tool {
                 result_.reset();
                 ctx.state().playback.start(key(), sim_->job_time_s(), speed_);
             }
+        }
+        if (seek_fraction_ && sim_ && ctx.state().playback.owned_by(key())) {
+            ctx.state().playback.seek(*seek_fraction_ * ctx.state().playback.duration());
+            ctx.state().playback.pause();
+            seek_fraction_.reset();
         }
         if (!sim_ || !ctx.state().playback.owned_by(key())) return;
         const double t = ctx.state().playback.time();
@@ -420,6 +427,7 @@ class LaserTool final : public Tool {
         pending_.clear();
         result_.reset();
         metrics_.reset();
+        seek_fraction_.reset();
         if (ViewObject* o = ctx.state().find(kPreparationObject)) o->visible = true;
     }
 
@@ -454,6 +462,7 @@ class LaserTool final : public Tool {
     mutable render::MeshRenderable handpiece_;
     double speed_ = 1.0;
     int speed_index_ = 3;
+    std::optional<double> seek_fraction_;
 };
 
 }  // namespace

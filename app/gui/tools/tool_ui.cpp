@@ -136,10 +136,10 @@ void color_legend(const char* title, const char* note, float lo, float hi,
     ImDrawList* dl = ImGui::GetBackgroundDrawList();
     const ImGuiIO& io = ImGui::GetIO();
     const float s = ImGui::GetFontSize() / 17.0f;
-    const float x = io.DisplaySize.x - (340.0f + 160.0f + 170.0f * static_cast<float>(slot)) * s;
+    const float x = io.DisplaySize.x - (412.0f + 200.0f + 210.0f * static_cast<float>(slot)) * s;
     const float y0 = 60.0f * s, h = 200.0f * s, w = 18.0f * s;
     auto rgba = [](float r, float g, float b, float a = 1) { return ImGui::GetColorU32(ImVec4(r, g, b, a)); };
-    dl->AddRectFilled(ImVec2(x - 10 * s, y0 - 30 * s), ImVec2(x + w + 135 * s, y0 + h + 40 * s),
+    dl->AddRectFilled(ImVec2(x - 10 * s, y0 - 30 * s), ImVec2(x + w + 175 * s, y0 + h + 40 * s),
                       rgba(0.08f, 0.09f, 0.11f, 0.75f), 6.0f);
     dl->AddText(ImVec2(x - 4 * s, y0 - 26 * s), rgba(0.9f, 0.9f, 0.9f), title);
     if (note && *note) dl->AddText(ImVec2(x - 4 * s, y0 + h + 18 * s), rgba(0.75f, 0.85f, 0.78f), note);
@@ -197,7 +197,7 @@ void section_pane(const char* title, const std::vector<SectionCurve>& curves,
     const ImGuiIO& io = ImGui::GetIO();
     const float s = ImGui::GetFontSize() / 17.0f;
     const float w = 360.0f * s, h = 300.0f * s;
-    const float x0 = 360.0f * s, y0 = io.DisplaySize.y - h - 40.0f * s;
+    const float x0 = 400.0f * s, y0 = io.DisplaySize.y - h - 40.0f * s;
     auto rgba = [](const glm::vec4& c) { return ImGui::GetColorU32(ImVec4(c.r, c.g, c.b, c.a)); };
     dl->AddRectFilled(ImVec2(x0, y0), ImVec2(x0 + w, y0 + h), rgba({0.07f, 0.08f, 0.10f, 0.86f}), 6.0f);
     dl->AddText(ImVec2(x0 + 8 * s, y0 + 6 * s), rgba({0.9f, 0.9f, 0.9f, 1.0f}), title);
@@ -233,7 +233,10 @@ void section_pane(const char* title, const std::vector<SectionCurve>& curves,
     for (const auto& m : marks) {
         const ImVec2 p = at(m.at);
         dl->AddCircleFilled(p, 3.5f * s, rgba(m.color));
-        if (!m.label.empty()) dl->AddText(ImVec2(p.x + 6 * s, p.y - 7 * s), rgba(m.color), m.label.c_str());
+        if (!m.label.empty())
+            dl->AddText(ImVec2(m.left ? p.x - 8 * s - ImGui::CalcTextSize(m.label.c_str()).x : p.x + 6 * s,
+                               p.y + (m.below ? 4.0f : -7.0f) * s),
+                        rgba(m.color), m.label.c_str());
     }
     // 1 mm scale bar.
     const float bar = static_cast<float>(scale);

@@ -54,6 +54,7 @@ struct SectionMark {
     Eigen::Vector2d at = Eigen::Vector2d::Zero();
     glm::vec4 color{1.0f};
     std::string label;
+    bool left = false, below = false;  ///< where the label goes
 };
 /// A section pane at the bottom left of the view: the curves fitted to the pane with equal scale
 /// (the axis vertical), a 1 mm scale bar, the marks and their labels.
