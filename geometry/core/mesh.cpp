@@ -1,5 +1,7 @@
 #include "geometry/core/mesh.h"
 
+#include <OpenMesh/Core/System/omstream.hh>
+
 #include <cmath>
 #include <string>
 
@@ -18,6 +20,11 @@ Result<TriMesh> build_trimesh(const MeshArrays& soup, Report* report, MeshBuildS
     }
     MeshBuildStats local;
     std::vector<TriMesh::VertexHandle> face(3);
+    // The refusals are counted and reported below; OpenMesh's own line per face would flood stderr.
+    omerr().disable();
+    struct ReenableOmerr {
+        ~ReenableOmerr() { omerr().enable(); }
+    } reenable;
     for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
         const auto& t = soup.triangles[f];
         for (int k = 0; k < 3; ++k) {

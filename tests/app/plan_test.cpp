@@ -268,7 +268,9 @@ TEST(PlanRun, ThreeSeedsGiveTheStageCommandsFiguresAndTheirTimes) {
                     fig["margin"]["figures"]["vs_truth_mean_mm"].get<double>(),
                     fig["axis"]["figures"]["vs_truth_deg"].get<double>());
         // The stage commands on the run's own intermediate files give the same figures.
-        auto reg = run_crownprep("register --moving " + sh_quote((out / "ct_tooth.stl").string()) + " --fixed " +
+        // The exact (float64) copy of the CT tooth: the STL's float32 corners would start ICP a
+        // rounding away.
+        auto reg = run_crownprep("register --moving " + sh_quote((out / "exact" / "ct_tooth.ply").string()) + " --fixed " +
                                  sh_quote((sample / "scan.stl").string()) + " --moving-points " +
                                  sh_quote([&] {
                                      auto c = app::load_case(sample / "case.json");

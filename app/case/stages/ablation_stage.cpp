@@ -28,7 +28,7 @@ geo::Result<AblationOutput> run_ablation(const AblationInputs& in, const geo::Pr
     auto result = geo::simulate_ablation(*in.original, *in.path, opt, in.design.get(), nullptr,
                                          &report, progress);
     if (!result) return result.error();
-    auto surface = geo::build_trimesh(result->surface);
+    auto surface = geo::build_trimesh(result->surface, &report);
     if (!surface) return surface.error();
     AblationOutput out;
     out.surface = std::make_shared<const geo::TriMesh>(std::move(*surface));

@@ -189,6 +189,8 @@ geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
     out.converged = j->value("converged", false);
     out.normal_offset_mm = j->value("normal_offset_mm", 0.0);
     out.automatic = j->value("automatic", false);
+    out.score = j->value("score", 1.0);
+    out.confident = j->value("confident", true);
     out.landmark_rms_mm = j->value("landmark_rms_mm", 0.0);
     if (j->contains("landmark_residuals_mm") && (*j)["landmark_residuals_mm"].is_array())
         for (const auto& v : (*j)["landmark_residuals_mm"])
