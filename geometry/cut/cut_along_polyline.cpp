@@ -86,6 +86,12 @@ Eigen::Vector3d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, 
 Result<VH> plane_walk(TriMesh& m, VH v, const Eigen::Vector3d& target, VH target_vertex, double snap,
                       std::vector<VH>& path, int& inserted) {
     std::vector<VH> visited;  // this walk's vertices: coming back to one means we circle the target
+    // The vertex this walk came from: v's faces that hold it are behind the walk and never give
+    // the next step. At a crease the vertex normal swings so far from one step to the next that
+    // the cutting plane crossed back into the face just crossed, and the walk zigzagged towards a
+    // crease vertex in ever smaller splits (sample seed 3: 90 vertices, down to 1e-5 mm apart, for
+    // one 0.13 mm step). With nothing ahead, the walk steps along the edge nearest the target.
+    VH prev;
     const double start_distance = (target - pos(m, v)).norm();
     for (int step = 0; step < 200; ++step) {
         // Wandering off (a crease or a fold misleads the plane): let the graph walk take over.
@@ -149,6 +155,7 @@ Result<VH> plane_walk(TriMesh& m, VH v, const Eigen::Vector3d& target, VH target
             if (m.is_boundary(h)) continue;
             const VH a = m.to_vertex_handle(h);
             const VH b = m.to_vertex_handle(m.next_halfedge_handle(h));
+            if (prev.is_valid() && (a == prev || b == prev)) continue;  // a face behind the walk
             const Eigen::Vector3d xa = pos(m, a), xb = pos(m, b);
             const double scale = std::max((xa - xv).norm(), (xb - xv).norm());
             const double sa = plane.dot(xa - xv), sb = plane.dot(xb - xv);
@@ -189,7 +196,7 @@ Result<VH> plane_walk(TriMesh& m, VH v, const Eigen::Vector3d& target, VH target
             double best_d = (target - xv).norm();
             for (VH w : m.vv_range(v)) {
                 const double d = (target - pos(m, w)).norm();
-                if (d < best_d) best_d = d, next = w;
+                if (w != prev && d < best_d) best_d = d, next = w;
             }
             if (!next.is_valid()) {
                 // v is the vertex nearest the target: when the target is within one ring edge, v stands for it.
@@ -199,12 +206,20 @@ Result<VH> plane_walk(TriMesh& m, VH v, const Eigen::Vector3d& target, VH target
                 return make_error(ErrorCode::Internal, "cut: the walk along the loop found no way forward");
             }
         }
-        if (!target_vertex.is_valid() && std::find(visited.begin(), visited.end(), next) != visited.end()) {
+        if (std::find(visited.begin(), visited.end(), next) != visited.end()) {
             // Circling a target that lies in no face of the rings reached (snapping stepped over it):
-            // the current vertex, within about one edge of it, stands for it.
+            // the current vertex stands for it when the target is within its one ring. Anything
+            // farther means the walk is lost (returning v anyway left every later walk starting off
+            // the loop, each missing its target by more): let the graph walk take over.
+            double ring = 0.0;
+            for (VH w : m.vv_range(v)) ring = std::max(ring, (pos(m, w) - xv).norm());
+            if (target_vertex.is_valid() || (target - xv).norm() > ring)
+                return make_error(ErrorCode::Internal,
+                                  "cut: the walk along the loop went in circles");
             return v;
         }
         visited.push_back(v);
+        prev = v;
         path.push_back(next);
         v = next;
     }
@@ -390,18 +405,31 @@ Result<CutResult> cut_along_polyline(const TriMesh& mesh, const std::vector<Eige
     if (path.size() < 3) return make_error(ErrorCode::InvalidInput, "cut: the loop collapses to fewer than 3 vertices");
     {
         // Loop erasure: a walk that wandered and came back leaves a closed detour; drop it (the
-        // remaining path still runs along mesh edges from point to point).
-        std::vector<VH> simple;
-        std::map<int, std::size_t> at;
-        for (VH v : path) {
-            auto it = at.find(v.idx());
-            if (it != at.end()) {
-                for (std::size_t k = it->second + 1; k < simple.size(); ++k) at.erase(simple[k].idx());
-                simple.resize(it->second + 1);
-                continue;
+        // remaining path still runs along mesh edges from point to point). The path is cyclic, and
+        // erasing from a start that lies on a detour keeps the detour and drops the loop (a closing
+        // walk that reaches the start through the first walk's second vertex leaves the spike
+        // start-second-start): erase from three starts a third apart and keep the longest.
+        auto erase_detours = [](const std::vector<VH>& walk, std::size_t first) {
+            std::vector<VH> simple;
+            std::map<int, std::size_t> at;
+            for (std::size_t n = 0; n < walk.size(); ++n) {
+                const VH v = walk[(first + n) % walk.size()];
+                auto it = at.find(v.idx());
+                if (it != at.end()) {
+                    for (std::size_t k = it->second + 1; k < simple.size(); ++k)
+                        at.erase(simple[k].idx());
+                    simple.resize(it->second + 1);
+                    continue;
+                }
+                at[v.idx()] = simple.size();
+                simple.push_back(v);
             }
-            at[v.idx()] = simple.size();
-            simple.push_back(v);
+            return simple;
+        };
+        std::vector<VH> simple;
+        for (std::size_t r = 0; r < 3; ++r) {
+            auto s = erase_detours(path, r * path.size() / 3);
+            if (s.size() > simple.size()) simple = std::move(s);
         }
         // A big erased detour means the loop itself touched: refuse rather than guess.
         if (simple.size() * 2 < path.size())
