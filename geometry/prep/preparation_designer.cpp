@@ -446,13 +446,14 @@ TidyOutcome tidy_row(std::vector<Eigen::Vector3d>& pts,
     prep_detail::remove_swallowtails(pts);
     std::vector<Eigen::Vector2d> xy(pts.size());
     for (std::size_t k = 0; k < pts.size(); ++k) xy[k] = pts[k].head<2>();
-    const double moved = prep_detail::make_star_shaped(xy, tangents, kMinAngleStepRad);
+    std::size_t worst = 0;
+    const double moved = prep_detail::make_star_shaped(xy, tangents, kMinAngleStepRad, &worst);
     TidyOutcome out;
     if (moved > kMaxTangentialMoveMm) {
-        int bad = -1;
-        (void)prep_detail::outline_winding(xy, bad, kMaxTangentialMoveMm);
+        // Named where the sweep failed or had to move a point farthest (not where a winding
+        // check of the half-moved row happens to start: that named the loop's first point).
         out.ok = false;
-        out.error_index = static_cast<std::size_t>(std::max(bad, 0));
+        out.error_index = worst;
         return out;
     }
     for (std::size_t k = 0; k < pts.size(); ++k) pts[k].head<2>() = xy[k];
@@ -669,30 +670,40 @@ Result<PreparationDesign> PreparationDesigner::Impl::design(const PreparationPar
     // cervical constriction the lower corners lie well inward and keep their own generators.)
     std::vector<Eigen::Vector2d> gen_normals = normals;
     {
-        std::size_t i = 0;
-        while (i < nm) {
-            std::size_t top = i, j = i + 1;
-            while (j < nm) {
-                const Eigen::Vector3d& up =
-                    corners[top].z() >= corners[j].z() ? corners[top] : corners[j];
-                const Eigen::Vector3d& low =
-                    corners[top].z() >= corners[j].z() ? corners[j] : corners[top];
-                const Eigen::Vector2d& n_up =
-                    corners[top].z() >= corners[j].z() ? normals[top] : normals[j];
-                const Eigen::Vector2d d = low.head<2>() - up.head<2>();
-                const Eigen::Vector2d t(-n_up.y(), n_up.x());
-                const bool stacked =
-                    std::abs(d.dot(t)) < kStackMm && d.dot(n_up) > -0.5 * tb * (up.z() - low.z());
-                if (!stacked) break;
-                if (corners[j].z() > corners[top].z()) top = j;
-                ++j;
+        auto stacked = [&](std::size_t top, std::size_t j) {
+            const bool top_up = corners[top].z() >= corners[j].z();
+            const Eigen::Vector3d& up = top_up ? corners[top] : corners[j];
+            const Eigen::Vector3d& low = top_up ? corners[j] : corners[top];
+            const Eigen::Vector2d& n_up = top_up ? normals[top] : normals[j];
+            const Eigen::Vector2d d = low.head<2>() - up.head<2>();
+            const Eigen::Vector2d t(-n_up.y(), n_up.x());
+            return std::abs(d.dot(t)) < kStackMm && d.dot(n_up) > -0.5 * tb * (up.z() - low.z());
+        };
+        // Stacks are found walking the loop from a point that does not stack on its predecessor,
+        // so a stack across the loop's first index stays one stack (the first index is wherever
+        // the cut's boundary walk began).
+        std::size_t first = 0;
+        for (std::size_t k = 0; k < nm; ++k)
+            if (!stacked((k + nm - 1) % nm, k)) {
+                first = k;
+                break;
             }
-            if (j - i > 1)
-                for (std::size_t k = i; k < j; ++k) {
+        std::size_t m = 0;  // points of the loop done, from `first`
+        while (m < nm) {
+            const std::size_t i = (first + m) % nm;
+            std::size_t top = i, len = 1;
+            while (m + len < nm && stacked(top, (i + len) % nm)) {
+                const std::size_t j = (i + len) % nm;
+                if (corners[j].z() > corners[top].z()) top = j;
+                ++len;
+            }
+            if (len > 1)
+                for (std::size_t q = 0; q < len; ++q) {
+                    const std::size_t k = (i + q) % nm;
                     corners[k] = corners[top];
                     gen_normals[k] = normals[top];
                 }
-            i = j;
+            m += len;
         }
     }
     // Originals first, then the inserted ones strip by strip (recursive midpoints).

@@ -52,18 +52,23 @@ std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>&
             S2 += len * (q0 * q0.transpose() + 0.5 * (q0 * d.transpose() + d * q0.transpose()) +
                          d * d.transpose() / 3.0);
         };
+        // The window's two ends (relative to point i): their chord orients the line.
+        Eigen::Vector2d ends[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
         for (int dir : {+1, -1}) {
             double left = h;
             std::size_t k = i;
+            Eigen::Vector2d& end = ends[dir > 0 ? 0 : 1];
             for (std::size_t steps = 0; steps < n && left > 0; ++steps) {
                 const std::size_t j = dir > 0 ? (k + 1) % n : (k + n - 1) % n;
                 const Eigen::Vector2d a = outline[k] - o, b = outline[j] - o;
                 const double len = (b - a).norm();
                 if (len >= left) {
-                    add(a, a + (left / len) * (b - a));
+                    end = a + (left / len) * (b - a);
+                    add(a, end);
                     left = 0;
                 } else {
                     add(a, b);
+                    end = b;
                     left -= len;
                 }
                 k = j;
@@ -76,7 +81,13 @@ std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>&
         const double a = C(0, 0), b = C(0, 1), c = C(1, 1);
         const double theta = 0.5 * std::atan2(2.0 * b, a - c);
         Eigen::Vector2d t(std::cos(theta), std::sin(theta));
-        const Eigen::Vector2d fwd = outline[(i + 1) % n] - outline[(i + n - 1) % n];
+        // Which way the line runs: along the window's chord (about 2·half_window long), not the
+        // step between the immediate neighbours: where the cut leaves a cluster of points within
+        // a µm of each other (slivers of a coarse mesh), or where the margin runs along the
+        // axis, the neighbours' step is noise and can point backwards, which would turn the
+        // normal inward. On a degenerate window (no chord), counter-clockwise about the origin.
+        Eigen::Vector2d fwd = ends[0] - ends[1];
+        if (!(fwd.squaredNorm() > 1e-12)) fwd = Eigen::Vector2d(-o.y(), o.x());
         if (t.dot(fwd) < 0) t = -t;
         normals[i] = Eigen::Vector2d(t.y(), -t.x());
     }
@@ -152,14 +163,36 @@ int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
 }
 
 double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
-                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad) {
+                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad,
+                        std::size_t* worst_index) {
     const std::size_t n = xy.size();
     double max_shift = 0.0;
+    std::size_t worst = 0;
     auto step = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
         return std::atan2(cross2(a, b), a.dot(b));
     };
-    for (std::size_t k = 1; k < n; ++k) {
-        const Eigen::Vector2d& prev = xy[k - 1];
+    auto fail = [&](std::size_t k) {
+        if (worst_index) *worst_index = k;
+        return 1e300;
+    };
+    if (n < 2) return 0.0;
+    // The sweep pushes points forward only, so where it starts matters: a start inside a
+    // cluster of back-stepping points (the loop's first point is wherever the cut's boundary
+    // walk began) would leave the cluster's last points ahead of the first, which never moves.
+    // Start after the largest forward step instead: its predecessor lies far behind, the closing
+    // step stays forward, and the result does not depend on the loop's first index.
+    std::size_t start = 0;
+    double largest = -1e300;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double d = step(xy[(k + n - 1) % n], xy[k]);
+        if (d > largest) {
+            largest = d;
+            start = k;
+        }
+    }
+    for (std::size_t m = 1; m < n; ++m) {
+        const std::size_t k = (start + m) % n;
+        const Eigen::Vector2d& prev = xy[(k + n - 1) % n];
         if (xy[k] == prev) continue;  // a collapsed swallowtail: one point shared on purpose
         if (step(prev, xy[k]) >= min_step_rad) continue;
         // Newton on s: step(prev, p + s·t) = min_step (the angle grows ~ t·e_θ / ρ per mm).
@@ -170,14 +203,19 @@ double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
             const double f = step(prev, p) - min_step_rad;
             const double rho2 = std::max(p.squaredNorm(), 1e-18);
             const double df = cross2(p, tangents[k]) / rho2;
-            if (!(df > 1e-12)) return 1e300;  // the tangent does not advance the angle
+            if (!(df > 1e-12)) return fail(k);  // the tangent does not advance the angle
             s -= f / df;
             if (std::abs(f) < 1e-14) break;
         }
         xy[k] = p0 + s * tangents[k];
-        max_shift = std::max(max_shift, std::abs(s));
+        if (std::abs(s) > max_shift) {
+            max_shift = std::abs(s);
+            worst = k;
+        }
     }
-    if (n > 1 && xy[n - 1] != xy[0] && step(xy[n - 1], xy[0]) < min_step_rad) return 1e300;
+    const std::size_t last = (start + n - 1) % n;
+    if (xy[last] != xy[start] && step(xy[last], xy[start]) < min_step_rad) return fail(last);
+    if (worst_index) *worst_index = worst;
     return max_shift;
 }
 

@@ -55,10 +55,14 @@ int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
 /// Makes a closed counter-clockwise row of points strictly star-shaped about the origin (each
 /// polar angle at least `min_step_rad` past the previous one) by moving points along their
 /// tangents (unit, counter-clockwise), i.e. perpendicular to the section plane of their generator.
-/// Points equal to their predecessor (collapsed swallowtails) stay where they are.
-/// Returns the largest move (mm); 1e300 when it cannot (the row folds back on itself).
+/// Points equal to their predecessor (collapsed swallowtails) stay where they are. The sweep
+/// starts after the largest forward step, so the result does not depend on which point is first
+/// (a rotated row gives the rotated answer).
+/// Returns the largest move (mm); 1e300 when it cannot (the row folds back on itself). With
+/// `worst_index`, sets it to the point moved most, or to where it failed.
 double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
-                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad);
+                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad,
+                        std::size_t* worst_index = nullptr);
 
 /// Cuts `tooth` along `margin` (world) and builds the outline.
 /// Errors: InvalidInput (the cut's messages: margin off the surface, not closed, self-touching;
