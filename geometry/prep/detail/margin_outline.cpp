@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "geometry/cut/cut_along_polyline.h"
+#include "geometry/mesh_ops/self_intersections.h"
 #include "geometry/spatial/bvh.h"
 
 namespace crownprep::geo::prep_detail {
@@ -21,7 +22,67 @@ std::string fmt(double v, const char* f = "%.2f") {
     return buf;
 }
 
+/// The root part's boundary loop (directed edges whose reverse is absent), in the root's order.
+/// Errors: InvalidInput (a non-manifold boundary, none, or more than one loop).
+Result<std::vector<std::uint32_t>> root_boundary_loop(const MeshArrays& root) {
+    std::unordered_map<std::uint64_t, char> edges;
+    edges.reserve(root.triangles.size() * 3);
+    auto key = [](std::uint32_t a, std::uint32_t b) {
+        return (static_cast<std::uint64_t>(a) << 32) | b;
+    };
+    for (const auto& t : root.triangles)
+        for (int k = 0; k < 3; ++k)
+            edges[key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])] =
+                1;
+    std::unordered_map<std::uint32_t, std::uint32_t> next;  // boundary: a -> b
+    for (const auto& t : root.triangles)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = t[static_cast<std::size_t>(k)],
+                                b = t[static_cast<std::size_t>((k + 1) % 3)];
+            if (!edges.count(key(b, a))) {
+                if (next.count(a))
+                    return make_error(
+                        ErrorCode::InvalidInput,
+                        "preparation: the root part below the margin is not manifold at "
+                        "its boundary (the margin touches itself?)");
+                next[a] = b;
+            }
+        }
+    if (next.empty())
+        return make_error(ErrorCode::InvalidInput,
+                          "preparation: the cut left the root without a boundary");
+    std::vector<std::uint32_t> loop;
+    const std::uint32_t start = next.begin()->first;
+    std::uint32_t v = start;
+    do {
+        loop.push_back(v);
+        auto it = next.find(v);
+        if (it == next.end() || loop.size() > next.size())
+            return make_error(ErrorCode::InvalidInput,
+                              "preparation: the root's boundary is not one loop");
+        v = it->second;
+    } while (v != start);
+    if (loop.size() != next.size())
+        return make_error(ErrorCode::InvalidInput,
+                          "preparation: the root part below the margin has more than one "
+                          "boundary loop (is the tooth closed?)");
+    return loop;
+}
+
 }  // namespace
+
+bool root_folds_at_boundary(const MeshArrays& root, const std::vector<std::uint32_t>& loop) {
+    std::vector<char> on(root.positions.size(), 0);
+    for (std::uint32_t v : loop) on[v] = 1;
+    MeshArrays ring;
+    ring.positions = root.positions;
+    for (const auto& t : root.triangles)
+        if (on[t[0]] || on[t[1]] || on[t[2]]) ring.triangles.push_back(t);
+    SelfIntersectionOptions so;
+    so.max_pairs = 1;  // the default tolerance (1 nm): the runaway cut's triangles nearly touch
+    const auto si = find_self_intersections(ring, so);
+    return si && si->intersecting_pairs > 0;
+}
 
 std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>& outline,
                                              double half_window_mm) {
@@ -250,58 +311,40 @@ Result<MarginOutline> make_margin_outline(const TriMesh& tooth,
         ++edge_n;
     }
     const double mean_edge = edge_n ? edge_sum / static_cast<double>(edge_n) : 0.1;
-    co.snap_fraction = std::clamp(0.005 / std::max(mean_edge, 1e-6), 0.005, 0.05);
-    auto cut = cut_along_polyline(tooth, margin, co);
-    if (!cut)
-        return make_error(
-            cut.error().code,
-            "preparation: cutting the tooth along the margin failed: " + cut.error().message);
+    const double fine = std::clamp(0.005 / std::max(mean_edge, 1e-6), 0.005, 0.05);
+    // On a coarse mesh with slivers at the margin (a fused tooth), such fine snapping can make the
+    // cut run away: on sample seed 2's fused tooth it left ~100 boundary vertices within 0.1 µm
+    // and a root whose triangles there cross each other. The root is the design's own surface,
+    // so a cut that folds it is redone with coarser snapping (the cut's own choices: 0.05, 0.2);
+    // if every cut folds there (the tooth itself crosses itself at the margin), the fine one stays.
+    std::vector<double> fractions{fine};
+    for (double f : {0.05, 0.2})
+        if (f > fractions.back()) fractions.push_back(f);
     MarginOutline out;
-    out.root = to_arrays(cut->rest);
-    // The root's boundary: directed edges whose reverse is absent.
-    std::unordered_map<std::uint64_t, char> edges;
-    edges.reserve(out.root.triangles.size() * 3);
-    auto key = [](std::uint32_t a, std::uint32_t b) {
-        return (static_cast<std::uint64_t>(a) << 32) | b;
-    };
-    for (const auto& t : out.root.triangles)
-        for (int k = 0; k < 3; ++k)
-            edges[key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])] =
-                1;
-    std::unordered_map<std::uint32_t, std::uint32_t> next;  // boundary: a -> b
-    for (const auto& t : out.root.triangles)
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t a = t[static_cast<std::size_t>(k)],
-                                b = t[static_cast<std::size_t>((k + 1) % 3)];
-            if (!edges.count(key(b, a))) {
-                if (next.count(a))
-                    return make_error(
-                        ErrorCode::InvalidInput,
-                        "preparation: the root part below the margin is not manifold at "
-                        "its boundary (the margin touches itself?)");
-                next[a] = b;
-            }
-        }
-    if (next.empty())
-        return make_error(ErrorCode::InvalidInput,
-                          "preparation: the cut left the root without a boundary");
     std::vector<std::uint32_t> loop;
-    {
-        const std::uint32_t start = next.begin()->first;
-        std::uint32_t v = start;
-        do {
-            loop.push_back(v);
-            auto it = next.find(v);
-            if (it == next.end() || loop.size() > next.size())
-                return make_error(ErrorCode::InvalidInput,
-                                  "preparation: the root's boundary is not one loop");
-            v = it->second;
-        } while (v != start);
-        if (loop.size() != next.size())
+    bool have = false;
+    for (std::size_t attempt = 0; attempt < fractions.size(); ++attempt) {
+        co.snap_fraction = fractions[attempt];
+        auto cut = cut_along_polyline(tooth, margin, co);
+        if (!cut) {
+            if (have) break;  // keep the finer cut that worked
             return make_error(
-                ErrorCode::InvalidInput,
-                "preparation: the root part below the margin has " +
-                    std::string("more than one boundary loop (is the tooth closed?)"));
+                cut.error().code,
+                "preparation: cutting the tooth along the margin failed: " + cut.error().message);
+        }
+        MeshArrays root = to_arrays(cut->rest);
+        auto walked = root_boundary_loop(root);
+        if (!walked) {
+            if (have) break;
+            return walked.error();
+        }
+        const bool folded = root_folds_at_boundary(root, *walked);
+        if (!have || !folded) {
+            out.root = std::move(root);
+            loop = std::move(*walked);
+            have = true;
+        }
+        if (!folded) break;
     }
     // The root runs its boundary clockwise seen from occlusal; the crown side counter-clockwise.
     std::reverse(loop.begin(), loop.end());

@@ -64,7 +64,14 @@ double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
                         const std::vector<Eigen::Vector2d>& tangents, double min_step_rad,
                         std::size_t* worst_index = nullptr);
 
-/// Cuts `tooth` along `margin` (world) and builds the outline.
+/// Whether the triangles of `root` with a corner on `loop` (its boundary) cross or touch each other
+/// away from shared corners and edges (within 1 nm): the sign of a cut that folded the surface.
+/// Only that ring is checked (a cut changes nothing farther away): a few thousand triangles.
+bool root_folds_at_boundary(const MeshArrays& root, const std::vector<std::uint32_t>& loop);
+
+/// Cuts `tooth` along `margin` (world) and builds the outline. The cut snaps finely (at most
+/// 0.005 mm); where that folds the root at the margin (root_folds_at_boundary: a coarse mesh
+/// with slivers), it is redone with coarser snapping (0.05, then 0.2 of an edge).
 /// Errors: InvalidInput (the cut's messages: margin off the surface, not closed, self-touching;
 /// the axis not through the margin loop; the outline not star-shaped about the axis; the tooth
 /// inside out), Internal.

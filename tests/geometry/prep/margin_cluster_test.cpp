@@ -171,6 +171,32 @@ ClusterTooth with_margin_cluster(const AnalyticTooth& clean, int at, int k, doub
     return out;
 }
 
+TEST(PreparationMarginCluster, AFoldedRootAtTheMarginIsDetected) {
+    // The analytic tooth's z = 0 ring as the "root boundary": clean, then with one ring vertex
+    // moved onto a triangle two columns away (its triangles now cross that one), then with a
+    // ring vertex a nanometre from a non-adjacent one (the runaway cut's near-contacts).
+    const AnalyticTooth t = testing::prep::analytic_tooth(AnalyticOutline::Circle, 64);
+    MeshArrays m = to_arrays(t.mesh);
+    std::vector<std::uint32_t> ring;
+    for (const V3& p : t.margin)
+        for (std::size_t v = 0; v < m.positions.size(); ++v)
+            if (m.positions[v] == p) ring.push_back(static_cast<std::uint32_t>(v));
+    ASSERT_EQ(ring.size(), t.margin.size());
+    EXPECT_FALSE(prep_detail::root_folds_at_boundary(m, ring));
+    {
+        MeshArrays f = m;
+        const V3 a = f.positions[ring[10]], b = f.positions[ring[11]];
+        const V3 up(0, 0, 0.25);  // the next ring up
+        f.positions[ring[8]] = (a + b + (b + up)) / 3.0;
+        EXPECT_TRUE(prep_detail::root_folds_at_boundary(f, ring));
+    }
+    {
+        MeshArrays f = m;
+        f.positions[ring[20]] = f.positions[ring[30]] + V3(0, 0, 1e-10);
+        EXPECT_TRUE(prep_detail::root_folds_at_boundary(f, ring));
+    }
+}
+
 TEST(PreparationMarginCluster, SliverClusterOnTheMarginDesignsLikeTheCleanTooth) {
     const AnalyticTooth clean = testing::prep::analytic_tooth(AnalyticOutline::Circle);
     const PreparationParams params;  // 2 mm / 1 mm / 6°, smoothing 0.08
