@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "geometry/cut/cut_along_polyline.h"
+#include "geometry/mesh_ops/self_intersections.h"
 #include "geometry/spatial/bvh.h"
 
 namespace crownprep::geo::prep_detail {
@@ -21,7 +22,67 @@ std::string fmt(double v, const char* f = "%.2f") {
     return buf;
 }
 
+/// The root part's boundary loop (directed edges whose reverse is absent), in the root's order.
+/// Errors: InvalidInput (a non-manifold boundary, none, or more than one loop).
+Result<std::vector<std::uint32_t>> root_boundary_loop(const MeshArrays& root) {
+    std::unordered_map<std::uint64_t, char> edges;
+    edges.reserve(root.triangles.size() * 3);
+    auto key = [](std::uint32_t a, std::uint32_t b) {
+        return (static_cast<std::uint64_t>(a) << 32) | b;
+    };
+    for (const auto& t : root.triangles)
+        for (int k = 0; k < 3; ++k)
+            edges[key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])] =
+                1;
+    std::unordered_map<std::uint32_t, std::uint32_t> next;  // boundary: a -> b
+    for (const auto& t : root.triangles)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = t[static_cast<std::size_t>(k)],
+                                b = t[static_cast<std::size_t>((k + 1) % 3)];
+            if (!edges.count(key(b, a))) {
+                if (next.count(a))
+                    return make_error(
+                        ErrorCode::InvalidInput,
+                        "preparation: the root part below the margin is not manifold at "
+                        "its boundary (the margin touches itself?)");
+                next[a] = b;
+            }
+        }
+    if (next.empty())
+        return make_error(ErrorCode::InvalidInput,
+                          "preparation: the cut left the root without a boundary");
+    std::vector<std::uint32_t> loop;
+    const std::uint32_t start = next.begin()->first;
+    std::uint32_t v = start;
+    do {
+        loop.push_back(v);
+        auto it = next.find(v);
+        if (it == next.end() || loop.size() > next.size())
+            return make_error(ErrorCode::InvalidInput,
+                              "preparation: the root's boundary is not one loop");
+        v = it->second;
+    } while (v != start);
+    if (loop.size() != next.size())
+        return make_error(ErrorCode::InvalidInput,
+                          "preparation: the root part below the margin has more than one "
+                          "boundary loop (is the tooth closed?)");
+    return loop;
+}
+
 }  // namespace
+
+bool root_folds_at_boundary(const MeshArrays& root, const std::vector<std::uint32_t>& loop) {
+    std::vector<char> on(root.positions.size(), 0);
+    for (std::uint32_t v : loop) on[v] = 1;
+    MeshArrays ring;
+    ring.positions = root.positions;
+    for (const auto& t : root.triangles)
+        if (on[t[0]] || on[t[1]] || on[t[2]]) ring.triangles.push_back(t);
+    SelfIntersectionOptions so;
+    so.max_pairs = 1;  // the default tolerance (1 nm): the runaway cut's triangles nearly touch
+    const auto si = find_self_intersections(ring, so);
+    return si && si->intersecting_pairs > 0;
+}
 
 std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>& outline,
                                              double half_window_mm) {
@@ -52,18 +113,23 @@ std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>&
             S2 += len * (q0 * q0.transpose() + 0.5 * (q0 * d.transpose() + d * q0.transpose()) +
                          d * d.transpose() / 3.0);
         };
+        // The window's two ends (relative to point i): their chord orients the line.
+        Eigen::Vector2d ends[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
         for (int dir : {+1, -1}) {
             double left = h;
             std::size_t k = i;
+            Eigen::Vector2d& end = ends[dir > 0 ? 0 : 1];
             for (std::size_t steps = 0; steps < n && left > 0; ++steps) {
                 const std::size_t j = dir > 0 ? (k + 1) % n : (k + n - 1) % n;
                 const Eigen::Vector2d a = outline[k] - o, b = outline[j] - o;
                 const double len = (b - a).norm();
                 if (len >= left) {
-                    add(a, a + (left / len) * (b - a));
+                    end = a + (left / len) * (b - a);
+                    add(a, end);
                     left = 0;
                 } else {
                     add(a, b);
+                    end = b;
                     left -= len;
                 }
                 k = j;
@@ -76,7 +142,13 @@ std::vector<Eigen::Vector2d> outline_normals(const std::vector<Eigen::Vector2d>&
         const double a = C(0, 0), b = C(0, 1), c = C(1, 1);
         const double theta = 0.5 * std::atan2(2.0 * b, a - c);
         Eigen::Vector2d t(std::cos(theta), std::sin(theta));
-        const Eigen::Vector2d fwd = outline[(i + 1) % n] - outline[(i + n - 1) % n];
+        // Which way the line runs: along the window's chord (about 2·half_window long), not the
+        // step between the immediate neighbours: where the cut leaves a cluster of points within
+        // a µm of each other (slivers of a coarse mesh), or where the margin runs along the
+        // axis, the neighbours' step is noise and can point backwards, which would turn the
+        // normal inward. On a degenerate window (no chord), counter-clockwise about the origin.
+        Eigen::Vector2d fwd = ends[0] - ends[1];
+        if (!(fwd.squaredNorm() > 1e-12)) fwd = Eigen::Vector2d(-o.y(), o.x());
         if (t.dot(fwd) < 0) t = -t;
         normals[i] = Eigen::Vector2d(t.y(), -t.x());
     }
@@ -152,14 +224,36 @@ int outline_winding(const std::vector<Eigen::Vector2d>& outline, int& bad_index,
 }
 
 double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
-                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad) {
+                        const std::vector<Eigen::Vector2d>& tangents, double min_step_rad,
+                        std::size_t* worst_index) {
     const std::size_t n = xy.size();
     double max_shift = 0.0;
+    std::size_t worst = 0;
     auto step = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
         return std::atan2(cross2(a, b), a.dot(b));
     };
-    for (std::size_t k = 1; k < n; ++k) {
-        const Eigen::Vector2d& prev = xy[k - 1];
+    auto fail = [&](std::size_t k) {
+        if (worst_index) *worst_index = k;
+        return 1e300;
+    };
+    if (n < 2) return 0.0;
+    // The sweep pushes points forward only, so where it starts matters: a start inside a
+    // cluster of back-stepping points (the loop's first point is wherever the cut's boundary
+    // walk began) would leave the cluster's last points ahead of the first, which never moves.
+    // Start after the largest forward step instead: its predecessor lies far behind, the closing
+    // step stays forward, and the result does not depend on the loop's first index.
+    std::size_t start = 0;
+    double largest = -1e300;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double d = step(xy[(k + n - 1) % n], xy[k]);
+        if (d > largest) {
+            largest = d;
+            start = k;
+        }
+    }
+    for (std::size_t m = 1; m < n; ++m) {
+        const std::size_t k = (start + m) % n;
+        const Eigen::Vector2d& prev = xy[(k + n - 1) % n];
         if (xy[k] == prev) continue;  // a collapsed swallowtail: one point shared on purpose
         if (step(prev, xy[k]) >= min_step_rad) continue;
         // Newton on s: step(prev, p + s·t) = min_step (the angle grows ~ t·e_θ / ρ per mm).
@@ -170,14 +264,19 @@ double make_star_shaped(std::vector<Eigen::Vector2d>& xy,
             const double f = step(prev, p) - min_step_rad;
             const double rho2 = std::max(p.squaredNorm(), 1e-18);
             const double df = cross2(p, tangents[k]) / rho2;
-            if (!(df > 1e-12)) return 1e300;  // the tangent does not advance the angle
+            if (!(df > 1e-12)) return fail(k);  // the tangent does not advance the angle
             s -= f / df;
             if (std::abs(f) < 1e-14) break;
         }
         xy[k] = p0 + s * tangents[k];
-        max_shift = std::max(max_shift, std::abs(s));
+        if (std::abs(s) > max_shift) {
+            max_shift = std::abs(s);
+            worst = k;
+        }
     }
-    if (n > 1 && xy[n - 1] != xy[0] && step(xy[n - 1], xy[0]) < min_step_rad) return 1e300;
+    const std::size_t last = (start + n - 1) % n;
+    if (xy[last] != xy[start] && step(xy[last], xy[start]) < min_step_rad) return fail(last);
+    if (worst_index) *worst_index = worst;
     return max_shift;
 }
 
@@ -212,58 +311,40 @@ Result<MarginOutline> make_margin_outline(const TriMesh& tooth,
         ++edge_n;
     }
     const double mean_edge = edge_n ? edge_sum / static_cast<double>(edge_n) : 0.1;
-    co.snap_fraction = std::clamp(0.005 / std::max(mean_edge, 1e-6), 0.005, 0.05);
-    auto cut = cut_along_polyline(tooth, margin, co);
-    if (!cut)
-        return make_error(
-            cut.error().code,
-            "preparation: cutting the tooth along the margin failed: " + cut.error().message);
+    const double fine = std::clamp(0.005 / std::max(mean_edge, 1e-6), 0.005, 0.05);
+    // On a coarse mesh with slivers at the margin (a fused tooth), such fine snapping can make the
+    // cut run away: on sample seed 2's fused tooth it left ~100 boundary vertices within 0.1 µm
+    // and a root whose triangles there cross each other. The root is the design's own surface,
+    // so a cut that folds it is redone with coarser snapping (the cut's own choices: 0.05, 0.2);
+    // if every cut folds there (the tooth itself crosses itself at the margin), the fine one stays.
+    std::vector<double> fractions{fine};
+    for (double f : {0.05, 0.2})
+        if (f > fractions.back()) fractions.push_back(f);
     MarginOutline out;
-    out.root = to_arrays(cut->rest);
-    // The root's boundary: directed edges whose reverse is absent.
-    std::unordered_map<std::uint64_t, char> edges;
-    edges.reserve(out.root.triangles.size() * 3);
-    auto key = [](std::uint32_t a, std::uint32_t b) {
-        return (static_cast<std::uint64_t>(a) << 32) | b;
-    };
-    for (const auto& t : out.root.triangles)
-        for (int k = 0; k < 3; ++k)
-            edges[key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])] =
-                1;
-    std::unordered_map<std::uint32_t, std::uint32_t> next;  // boundary: a -> b
-    for (const auto& t : out.root.triangles)
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t a = t[static_cast<std::size_t>(k)],
-                                b = t[static_cast<std::size_t>((k + 1) % 3)];
-            if (!edges.count(key(b, a))) {
-                if (next.count(a))
-                    return make_error(
-                        ErrorCode::InvalidInput,
-                        "preparation: the root part below the margin is not manifold at "
-                        "its boundary (the margin touches itself?)");
-                next[a] = b;
-            }
-        }
-    if (next.empty())
-        return make_error(ErrorCode::InvalidInput,
-                          "preparation: the cut left the root without a boundary");
     std::vector<std::uint32_t> loop;
-    {
-        const std::uint32_t start = next.begin()->first;
-        std::uint32_t v = start;
-        do {
-            loop.push_back(v);
-            auto it = next.find(v);
-            if (it == next.end() || loop.size() > next.size())
-                return make_error(ErrorCode::InvalidInput,
-                                  "preparation: the root's boundary is not one loop");
-            v = it->second;
-        } while (v != start);
-        if (loop.size() != next.size())
+    bool have = false;
+    for (std::size_t attempt = 0; attempt < fractions.size(); ++attempt) {
+        co.snap_fraction = fractions[attempt];
+        auto cut = cut_along_polyline(tooth, margin, co);
+        if (!cut) {
+            if (have) break;  // keep the finer cut that worked
             return make_error(
-                ErrorCode::InvalidInput,
-                "preparation: the root part below the margin has " +
-                    std::string("more than one boundary loop (is the tooth closed?)"));
+                cut.error().code,
+                "preparation: cutting the tooth along the margin failed: " + cut.error().message);
+        }
+        MeshArrays root = to_arrays(cut->rest);
+        auto walked = root_boundary_loop(root);
+        if (!walked) {
+            if (have) break;
+            return walked.error();
+        }
+        const bool folded = root_folds_at_boundary(root, *walked);
+        if (!have || !folded) {
+            out.root = std::move(root);
+            loop = std::move(*walked);
+            have = true;
+        }
+        if (!folded) break;
     }
     // The root runs its boundary clockwise seen from occlusal; the crown side counter-clockwise.
     std::reverse(loop.begin(), loop.end());
