@@ -12,15 +12,6 @@
 
 namespace crownprep::cli {
 
-namespace {
-
-std::string preset_names() {
-    std::string s;
-    for (const auto& p : app::presets(app::PresetKind::Design)) s += (s.empty() ? "" : ", ") + p.key;
-    return s;
-}
-
-}  // namespace
 
 int design_command(const Args& args) {
     const std::string usage =
@@ -30,7 +21,7 @@ int design_command(const Args& args) {
         "  Parametric full-crown preparation: a shoulder ledge perpendicular to the long axis from\n"
         "  the margin inward, axial walls converging by the total angle, the occlusal surface\n"
         "  reduced along the axis; the root below the margin unchanged. The preset is applied\n"
-        "  first, then the flags. Presets: " + preset_names() + ".\n"
+        "  first, then the flags. Presets: " + preset_names(app::PresetKind::Design) + ".\n"
         "  Writes PREP.stl (closed) and DESIGN.json (parameters and the design's figures; default\n"
         "  beside PREP.stl as PREP.design.json).\n" +
         parameter_flags_help(app::StageId::Preparation) +
@@ -47,13 +38,8 @@ int design_command(const Args& args) {
         !parsed->get("--out") || !parsed->positional.empty())
         return fail("design", "--tooth, --margin, --axis and --out are required\n" + usage, kExitUsage);
     app::ParameterValues values;
-    if (auto name = parsed->get("--preset")) {
-        const app::ParameterPreset* preset = app::find_preset(app::PresetKind::Design, *name);
-        if (!preset)
-            return fail("design", "--preset: unknown preset '" + *name + "' (one of " + preset_names() + ")",
-                        kExitUsage);
-        if (auto ok = app::apply_preset(*preset, values); !ok) return fail("design", ok.error());
-    }
+    if (auto ok = apply_preset_flag(*parsed, app::PresetKind::Design, values); !ok)
+        return fail("design", ok.error().message, kExitUsage);
     if (auto ok = read_parameter_flags(*parsed, app::StageId::Preparation, values); !ok)
         return fail("design", ok.error().message, kExitUsage);
     const std::string out = *parsed->get("--out");

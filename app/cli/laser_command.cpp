@@ -24,11 +24,6 @@ geo::Result<app::MeshPtr> read_mesh_ptr(const std::string& file) {
     return app::MeshPtr(std::make_shared<const geo::TriMesh>(std::move(*m)));
 }
 
-std::string laser_preset_names() {
-    std::string s;
-    for (const auto& p : app::presets(app::PresetKind::Laser)) s += (s.empty() ? "" : ", ") + p.key;
-    return s;
-}
 
 }  // namespace
 
@@ -41,7 +36,7 @@ int laser_command(const Args& args) {
         "  PREP: focal layers along one beam direction (within 20 deg of the axis, checked to reach\n"
         "  every removed point without crossing tooth that stays), each a clearance contour and a\n"
         "  hatch rotated between layers, laser off during jumps; prints the time estimate.\n"
-        "  Presets: " + laser_preset_names() + ". PATH.json: parameters, time_s, length_mm,\n"
+        "  Presets: " + preset_names(app::PresetKind::Laser) + ". PATH.json: parameters, time_s, length_mm,\n"
         "  volume_mm3, pulses, layers [{index, focus, direction, polylines [{laser, points}]}] (mm).\n" +
         parameter_flags_help(app::StageId::LaserPath) +
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, parameters), 3 failure";
@@ -57,13 +52,8 @@ int laser_command(const Args& args) {
         !parsed->get("--out") || !parsed->positional.empty())
         return fail("laser", "--before, --after, --axis and --out are required\n" + usage, kExitUsage);
     app::ParameterValues values;
-    if (auto name = parsed->get("--preset")) {
-        const app::ParameterPreset* preset = app::find_preset(app::PresetKind::Laser, *name);
-        if (!preset)
-            return fail("laser", "--preset: unknown preset '" + *name + "' (one of " + laser_preset_names() + ")",
-                        kExitUsage);
-        if (auto ok = app::apply_preset(*preset, values); !ok) return fail("laser", ok.error());
-    }
+    if (auto ok = apply_preset_flag(*parsed, app::PresetKind::Laser, values); !ok)
+        return fail("laser", ok.error().message, kExitUsage);
     if (auto ok = read_parameter_flags(*parsed, app::StageId::LaserPath, values); !ok)
         return fail("laser", ok.error().message, kExitUsage);
     const std::string out = *parsed->get("--out");

@@ -43,4 +43,20 @@ geo::Result<void> read_parameter_flags(const ParsedArgs& args, app::StageId stag
     return {};
 }
 
+std::string preset_names(app::PresetKind kind) {
+    std::string s;
+    for (const auto& p : app::presets(kind)) s += (s.empty() ? "" : ", ") + p.key;
+    return s;
+}
+
+geo::Result<void> apply_preset_flag(const ParsedArgs& args, app::PresetKind kind, app::ParameterValues& values) {
+    auto name = args.get("--preset");
+    if (!name) return {};
+    const app::ParameterPreset* preset = app::find_preset(kind, *name);
+    if (!preset)
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               "--preset: unknown preset '" + *name + "' (one of " + preset_names(kind) + ")");
+    return app::apply_preset(*preset, values);
+}
+
 }  // namespace crownprep::cli

@@ -19,4 +19,11 @@ std::string parameter_flags_help(app::StageId stage);
 [[nodiscard]] geo::Result<void> read_parameter_flags(const ParsedArgs& args, app::StageId stage,
                                                      app::ParameterValues& values);
 
+/// The names of the presets of `kind`, comma-separated (for usage texts and messages).
+std::string preset_names(app::PresetKind kind);
+/// Applies `--preset NAME` (when given) to `values`. Errors: InvalidInput naming the unknown
+/// preset and the known ones.
+[[nodiscard]] geo::Result<void> apply_preset_flag(const ParsedArgs& args, app::PresetKind kind,
+                                                  app::ParameterValues& values);
+
 }  // namespace crownprep::cli

@@ -3,6 +3,7 @@
 // cone about the long axis, each layer a clearance contour and an interlaced hatch, with the
 // job's time estimate.
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -42,6 +43,20 @@ PlannerCache& planner_cache() {
     return cache;
 }
 
+/// The stage output of a path (its totals; the tilt from the planner when known).
+LaserPathOutput laser_output(geo::LaserPath path, double tilt_deg) {
+    LaserPathOutput out;
+    out.time_s = path.totals.time_s;
+    out.length_mm = path.totals.length_mm;
+    out.volume_mm3 = path.volume_mm3;
+    out.pulses = path.totals.pulses;
+    out.layers = static_cast<int>(path.layers.size());
+    out.tilt_deg = tilt_deg;
+    out.unreachable_mm3 = path.unreachable_mm3;
+    out.path = std::make_shared<const geo::LaserPath>(std::move(path));
+    return out;
+}
+
 }  // namespace
 
 geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
@@ -72,16 +87,7 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
     progress.report(0.6, "laying out the layers");
     auto path = planner->plan(laser_parameters(in.parameters), &report, progress);
     if (!path) return path.error();
-    LaserPathOutput out;
-    out.time_s = path->totals.time_s;
-    out.length_mm = path->totals.length_mm;
-    out.volume_mm3 = path->volume_mm3;
-    out.pulses = path->totals.pulses;
-    out.layers = static_cast<int>(path->layers.size());
-    out.tilt_deg = planner->tilt_rad() * 180.0 / M_PI;
-    out.unreachable_mm3 = path->unreachable_mm3;
-    out.path = std::make_shared<const geo::LaserPath>(std::move(*path));
-    return out;
+    return laser_output(std::move(*path), planner->tilt_rad() * 180.0 / M_PI);
 }
 
 namespace {
@@ -127,20 +133,16 @@ geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::
     return {};
 }
 
-geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
+geo::Result<StageValue> read(const Plan& plan, const fs::path& dir) {
     auto j = read_json_file(dir / "laser_path.json");
     if (!j) return j.error();
     auto path = geo::path_from_json(j->dump());
     if (!path) return path.error();
-    LaserPathOutput out;
-    out.time_s = path->totals.time_s;
-    out.length_mm = path->totals.length_mm;
-    out.volume_mm3 = path->volume_mm3;
-    out.pulses = path->totals.pulses;
-    out.layers = static_cast<int>(path->layers.size());
-    out.unreachable_mm3 = path->unreachable_mm3;
-    out.path = std::make_shared<const geo::LaserPath>(std::move(*path));
-    return StageValue(std::make_shared<const LaserPathOutput>(std::move(out)));
+    // The beam's tilt is not in PATH.json: the angle between the beam and the plan's axis.
+    double tilt_deg = 0;
+    if (auto axis = plan.output<AxisOutput>())
+        tilt_deg = std::acos(std::clamp(-path->direction.normalized().dot(axis->axis.direction), -1.0, 1.0)) * 180.0 / M_PI;
+    return StageValue(std::make_shared<const LaserPathOutput>(laser_output(std::move(*path), tilt_deg)));
 }
 
 }  // namespace

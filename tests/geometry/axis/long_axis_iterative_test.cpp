@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -21,12 +23,16 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
            std::numbers::pi;
 }
 
-TEST(LongAxisIterative, AnyOcclusalOriginWithinOneDegreeOverSeeds) {
+// Seeds 1, 5 and 9 by default (9: the seed where a cusp-tip click was 10-13 deg off); all of 1-10
+// with CROWNPREP_FULL_SWEEPS=1 (the figures in the closing note: 90 origins).
+TEST(LongAxisIterative, AnyOcclusalOriginGivesTheSameAxisOverSeeds) {
+    std::vector<std::uint64_t> seeds = {1, 5, 9};
+    if (std::getenv("CROWNPREP_FULL_SWEEPS")) seeds = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
     double before_max = 0.0, before_sum = 0.0, after_max = 0.0, after_sum = 0.0;
     int n = 0, worst_iterations = 0;
     double spread_max = 0.0;
     std::mt19937 rng(11);
-    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    for (std::uint64_t seed : seeds) {
         auto a = make_molar(molar_params_from_seed(seed));
         ASSERT_TRUE(a) << a.error().message;
         const Eigen::Vector3d dir = a->axis_direction.normalized();
@@ -81,7 +87,7 @@ TEST(LongAxisIterative, AnyOcclusalOriginWithinOneDegreeOverSeeds) {
         EXPECT_LT(spread, 0.3) << "seed " << seed << ": the axis still depends on the pick";
     }
     std::printf(
-        "[ axis ] %d origins over seeds 1-10: one origin (paper) max %.2f mean %.2f deg; "
+        "[ axis ] %d origins over the seeds: one origin (paper) max %.2f mean %.2f deg; "
         "iterated max %.2f mean %.2f deg, spread between origins of one seed up to %.3f deg; at "
         "most %d "
         "iterations\n",

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "geometry/core/mesh_info.h"
+#include "geometry/sample/sample_frames.h"
 #include "geometry/sample/cbct_phantom.h"
 #include "geometry/sample/molar.h"
 #include "geometry/sample/molar_random.h"
@@ -352,20 +353,8 @@ TEST(SegmentTooth, SampleCbctMatchesTheTrueToothWithinAThirdOfAVoxel) {
 
 // ---- The app's sample cases: several anatomies and orientations -----------------------------
 
-/// The CT-to-scan motion of `crownprep sample --seed N` (app/case/sample_case.cpp,
-/// sample_ct_to_scan), copied: the geometry library cannot depend on the app.
-Eigen::Isometry3d app_sample_ct_to_scan(std::uint64_t seed) {
-    detail::SampleRandom rng(seed * 7919u + 17u);
-    Eigen::Vector3d axis(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.3, 1));
-    axis.normalize();
-    double angle = rng.uniform(10.0, 30.0) * M_PI / 180.0;
-    if (rng.uniform() < 0.5) angle = -angle;
-    Eigen::Isometry3d scan_to_ct = Eigen::Isometry3d::Identity();
-    scan_to_ct.rotate(Eigen::AngleAxisd(angle, axis));
-    scan_to_ct.pretranslate(Eigen::Vector3d(24.0 + rng.uniform(-4, 4), -18.0 + rng.uniform(-4, 4),
-                                            -62.0 + rng.uniform(-4, 4)));
-    return scan_to_ct.inverse();
-}
+/// The CT-to-scan motion of `crownprep sample --seed N` (geometry/sample/sample_frames.h).
+Eigen::Isometry3d app_sample_ct_to_scan(std::uint64_t seed) { return sample_ct_to_scan(seed); }
 
 /// The CT frame's copy of a scan-frame mesh.
 TriMesh to_ct(const TriMesh& scan_mesh, const Eigen::Isometry3d& scan_to_ct) {
