@@ -23,10 +23,12 @@ int evaluate_command(const Args& args) {
         "  depth along the axis on a uniform grid, shoulder width and convergence in the paper's\n"
         "  three sections 60 deg apart and around the whole circumference, thickness and undercut\n"
         "  maps, margin continuity, volumes, the distance to the pulp (--pulp).\n"
-        "  DESIGN.json: {\"occlusal_reduction_mm\":..,\"shoulder_width_mm\":..,\"convergence_deg\":..}\n"
+        "  DESIGN.json: "
+        "{\"occlusal_reduction_mm\":..,\"shoulder_width_mm\":..,\"convergence_deg\":..}\n"
         "  (design's design.json works): with it every parameter also gets its absolute error.\n"
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, unrelated meshes), 3 failure";
-    auto parsed = parse_args(args, {"--before", "--after", "--out", "--axis", "--design", "--pulp"}, {"--help"});
+    auto parsed = parse_args(args, {"--before", "--after", "--out", "--axis", "--design", "--pulp"},
+                             {"--help"});
     if (!parsed) return fail("evaluate", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(usage.c_str());
@@ -69,11 +71,13 @@ int evaluate_command(const Args& args) {
         if (!design) return fail("evaluate", design.error());
         in.design_occlusal_mm = design->occlusal_reduction_mm;
         in.design_shoulder_mm = design->shoulder_width_mm;
-        if (design->convergence_rad) in.design_convergence_deg = *design->convergence_rad * 180.0 / M_PI;
+        if (design->convergence_rad)
+            in.design_convergence_deg = *design->convergence_rad * 180.0 / M_PI;
     }
     auto ev = app::run_evaluation(in, {}, report);
     if (!ev) return fail("evaluate", ev.error());
-    if (auto w = app::stages::write_json_file(out, ev->metrics); !w) return fail("evaluate", w.error());
+    if (auto w = app::stages::write_json_file(out, ev->metrics); !w)
+        return fail("evaluate", w.error());
     // One line per parameter for a reader; the file holds everything (a statistic of no values
     // is null there).
     auto num = [](const nlohmann::json& o, const char* k) {
@@ -81,13 +85,15 @@ int evaluate_command(const Args& args) {
     };
     for (const char* key : {"occlusal_reduction_mm", "shoulder_width_mm", "convergence_deg"}) {
         const auto& p = ev->metrics[key];
-        std::printf("%-22s mean %.4f  sd %.4f  min %.4f  max %.4f", key, num(p, "mean"), num(p, "sd"),
-                    num(p, "min"), num(p, "max"));
+        std::printf("%-22s mean %.4f  sd %.4f  min %.4f  max %.4f", key, num(p, "mean"),
+                    num(p, "sd"), num(p, "min"), num(p, "max"));
         if (p.contains("error") && p["error"].is_object())
-            std::printf("  |error| mean %.4f max %.4f", num(p["error"], "mean"), num(p["error"], "max"));
+            std::printf("  |error| mean %.4f max %.4f", num(p["error"], "mean"),
+                        num(p["error"], "max"));
         std::printf("\n");
     }
-    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep evaluate: warning: %s\n", w.c_str());
+    for (const auto& w : report.warnings)
+        std::fprintf(stderr, "crownprep evaluate: warning: %s\n", w.c_str());
     return kExitOk;
 }
 

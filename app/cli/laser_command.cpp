@@ -24,20 +24,25 @@ geo::Result<app::MeshPtr> read_mesh_ptr(const std::string& file) {
     return app::MeshPtr(std::make_shared<const geo::TriMesh>(std::move(*m)));
 }
 
-
 }  // namespace
 
 int laser_command(const Args& args) {
     const std::string usage =
-        "usage: crownprep laser --before ORIGINAL.stl --after PREP.stl --axis AXIS.json --out PATH.json\n"
+        "usage: crownprep laser --before ORIGINAL.stl --after PREP.stl --axis AXIS.json --out "
+        "PATH.json\n"
         "                       [--preset NAME] [--spot-um 38 --overlap 0.5 --speed-mm-s 1900\n"
         "                       --rate-khz 100 --layer-mm 0.1]\n"
-        "  Plans the ultra-short-pulse laser job that removes what lies inside ORIGINAL and outside\n"
-        "  PREP: focal layers along one beam direction (within 20 deg of the axis, checked to reach\n"
+        "  Plans the ultra-short-pulse laser job that removes what lies inside ORIGINAL and "
+        "outside\n"
+        "  PREP: focal layers along one beam direction (within 20 deg of the axis, checked to "
+        "reach\n"
         "  every removed point without crossing tooth that stays), each a clearance contour and a\n"
         "  hatch rotated between layers, laser off during jumps; prints the time estimate.\n"
-        "  Presets: " + preset_names(app::PresetKind::Laser) + ". PATH.json: parameters, time_s, length_mm,\n"
-        "  volume_mm3, pulses, layers [{index, focus, direction, polylines [{laser, points}]}] (mm).\n" +
+        "  Presets: " +
+        preset_names(app::PresetKind::Laser) +
+        ". PATH.json: parameters, time_s, length_mm,\n"
+        "  volume_mm3, pulses, layers [{index, focus, direction, polylines [{laser, points}]}] "
+        "(mm).\n" +
         parameter_flags_help(app::StageId::LaserPath) +
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, parameters), 3 failure";
     auto with_value = parameter_flags(app::StageId::LaserPath);
@@ -50,16 +55,18 @@ int laser_command(const Args& args) {
     }
     if (!parsed->get("--before") || !parsed->get("--after") || !parsed->get("--axis") ||
         !parsed->get("--out") || !parsed->positional.empty())
-        return fail("laser", "--before, --after, --axis and --out are required\n" + usage, kExitUsage);
+        return fail("laser", "--before, --after, --axis and --out are required\n" + usage,
+                    kExitUsage);
     app::ParameterValues values;
     if (auto ok = apply_preset_flag(*parsed, app::PresetKind::Laser, values); !ok)
         return fail("laser", ok.error().message, kExitUsage);
     if (auto ok = read_parameter_flags(*parsed, app::StageId::LaserPath, values); !ok)
         return fail("laser", ok.error().message, kExitUsage);
     const std::string out = *parsed->get("--out");
-    if (auto ok = check_output("--out", out, {{"--before", *parsed->get("--before")},
-                                              {"--after", *parsed->get("--after")},
-                                              {"--axis", *parsed->get("--axis")}});
+    if (auto ok = check_output("--out", out,
+                               {{"--before", *parsed->get("--before")},
+                                {"--after", *parsed->get("--after")},
+                                {"--axis", *parsed->get("--axis")}});
         !ok)
         return fail("laser", ok.error());
     app::LaserPathInputs in;
@@ -76,26 +83,31 @@ int laser_command(const Args& args) {
     geo::Report report;
     auto path = app::run_laser_path(in, {}, report);
     if (!path) return fail("laser", path.error());
-    if (auto w = geo::write_text_atomically(out, geo::path_to_json(*path->path)); !w) return fail("laser", w.error());
-    std::printf("{\"time_s\": %.1f, \"time_min\": %.2f, \"length_mm\": %.1f, \"volume_mm3\": %.3f, "
-                "\"pulses\": %llu, \"layers\": %d, \"beam_tilt_deg\": %.2f, \"unreachable_mm3\": %.4f}\n",
-                path->time_s, path->time_s / 60.0, path->length_mm, path->volume_mm3,
-                static_cast<unsigned long long>(path->pulses), path->layers, path->tilt_deg,
-                path->unreachable_mm3);
-    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep laser: warning: %s\n", w.c_str());
+    if (auto w = geo::write_text_atomically(out, geo::path_to_json(*path->path)); !w)
+        return fail("laser", w.error());
+    std::printf(
+        "{\"time_s\": %.1f, \"time_min\": %.2f, \"length_mm\": %.1f, \"volume_mm3\": %.3f, "
+        "\"pulses\": %llu, \"layers\": %d, \"beam_tilt_deg\": %.2f, \"unreachable_mm3\": %.4f}\n",
+        path->time_s, path->time_s / 60.0, path->length_mm, path->volume_mm3,
+        static_cast<unsigned long long>(path->pulses), path->layers, path->tilt_deg,
+        path->unreachable_mm3);
+    for (const auto& w : report.warnings)
+        std::fprintf(stderr, "crownprep laser: warning: %s\n", w.c_str());
     return kExitOk;
 }
 
 int ablate_command(const Args& args) {
     const std::string usage =
         "usage: crownprep ablate --tooth ORIGINAL.stl --path PATH.json --out RESULT.stl\n"
-        "                        [--design PREP.stl] [--report REPORT.json] [--voxel-mm 0.02] [--noise-mm 0]\n"
+        "                        [--design PREP.stl] [--report REPORT.json] [--voxel-mm 0.02] "
+        "[--noise-mm 0]\n"
         "  Simulates the laser job pass by pass (dexels along the beam; each pass removes a\n"
         "  Gaussian track of the material model's depth) and writes the resulting tooth. With\n"
         "  --design: residual (left that should go) and over-ablation (removed that should stay),\n"
         "  volume and largest thickness. --noise-mm: the robot's position error (sigma; the focus\n"
         "  error is twice it), 0 = ideal robot.\n"
-        "  REPORT.json: removed_mm3, residual {volume_mm3, max_mm}, over_ablation {..}, time_s, pulses.\n" +
+        "  REPORT.json: removed_mm3, residual {volume_mm3, max_mm}, over_ablation {..}, time_s, "
+        "pulses.\n" +
         parameter_flags_help(app::StageId::Ablation) +
         "  exit codes: 0 ok, 1 usage, 2 bad input, 3 failure";
     auto with_value = parameter_flags(app::StageId::Ablation);
@@ -106,7 +118,8 @@ int ablate_command(const Args& args) {
         std::puts(usage.c_str());
         return kExitOk;
     }
-    if (!parsed->get("--tooth") || !parsed->get("--path") || !parsed->get("--out") || !parsed->positional.empty())
+    if (!parsed->get("--tooth") || !parsed->get("--path") || !parsed->get("--out") ||
+        !parsed->positional.empty())
         return fail("ablate", "--tooth, --path and --out are required\n" + usage, kExitUsage);
     app::ParameterValues values;
     if (auto ok = read_parameter_flags(*parsed, app::StageId::Ablation, values); !ok)
@@ -127,7 +140,8 @@ int ablate_command(const Args& args) {
     if (!text) return fail("ablate", text.error());
     auto path = geo::path_from_json(text->dump());
     if (!path)
-        return fail("ablate", geo::make_error(path.error().code, *parsed->get("--path") + ": " + path.error().message));
+        return fail("ablate", geo::make_error(path.error().code, *parsed->get("--path") + ": " +
+                                                                     path.error().message));
     in.path = std::make_shared<const geo::LaserPath>(std::move(*path));
     if (auto d = parsed->get("--design")) {
         auto design = read_mesh_ptr(*d);
@@ -141,9 +155,11 @@ int ablate_command(const Args& args) {
     if (!result) return fail("ablate", result.error());
     if (auto w = geo::write_mesh(out, *result->surface); !w) return fail("ablate", w.error());
     if (auto r = parsed->get("--report"))
-        if (auto w = app::stages::write_json_file(*r, result->report); !w) return fail("ablate", w.error());
+        if (auto w = app::stages::write_json_file(*r, result->report); !w)
+            return fail("ablate", w.error());
     std::printf("%s\n", result->report.dump().c_str());
-    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep ablate: warning: %s\n", w.c_str());
+    for (const auto& w : report.warnings)
+        std::fprintf(stderr, "crownprep ablate: warning: %s\n", w.c_str());
     return kExitOk;
 }
 

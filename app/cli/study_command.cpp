@@ -25,28 +25,31 @@ namespace {
 /// The design callback: the case's tooth, margin and axis, the table's design parameters (fissure
 /// smoothing, margin type: the command's flags) with the standard's three values.
 geo::DesignFunction designer(const app::ParameterValues& values) {
-    return [values](const geo::StudyCase& c, const geo::StudyCaseData& d, const geo::DesignStandard& s,
-                    const geo::Progress& progress) -> geo::Result<geo::TriMesh> {
-        geo::PreparationInput in;
-        in.tooth = &d.original;
-        if (d.pulp) in.pulp = &*d.pulp;
-        if (const auto* m = std::any_cast<geo::SampleCaseInput>(&d.designer_input)) {
-            in.margin = (*m)->gingival_margin;
-            in.axis = geo::Axis{(*m)->axis_origin, (*m)->axis_direction};
-        } else if (const auto* r = std::any_cast<geo::RealCrownInput>(&d.designer_input)) {
-            in.margin = r->margin;
-            in.axis = r->axis;
-        } else {
-            return geo::make_error(geo::ErrorCode::InvalidInput, c.name + ": no margin and axis to design on");
-        }
-        geo::PreparationParams p = app::preparation_params(values);
-        if (s.values.occlusal_reduction_mm) p.occlusal_reduction_mm = *s.values.occlusal_reduction_mm;
-        if (s.values.shoulder_width_mm) p.shoulder_width_mm = *s.values.shoulder_width_mm;
-        if (s.values.convergence_rad) p.convergence_rad = *s.values.convergence_rad;
-        auto design = geo::design_preparation(in, p, progress);
-        if (!design) return design.error();
-        return geo::build_trimesh(design->mesh);
-    };
+    return
+        [values](const geo::StudyCase& c, const geo::StudyCaseData& d, const geo::DesignStandard& s,
+                 const geo::Progress& progress) -> geo::Result<geo::TriMesh> {
+            geo::PreparationInput in;
+            in.tooth = &d.original;
+            if (d.pulp) in.pulp = &*d.pulp;
+            if (const auto* m = std::any_cast<geo::SampleCaseInput>(&d.designer_input)) {
+                in.margin = (*m)->gingival_margin;
+                in.axis = geo::Axis{(*m)->axis_origin, (*m)->axis_direction};
+            } else if (const auto* r = std::any_cast<geo::RealCrownInput>(&d.designer_input)) {
+                in.margin = r->margin;
+                in.axis = r->axis;
+            } else {
+                return geo::make_error(geo::ErrorCode::InvalidInput,
+                                       c.name + ": no margin and axis to design on");
+            }
+            geo::PreparationParams p = app::preparation_params(values);
+            if (s.values.occlusal_reduction_mm)
+                p.occlusal_reduction_mm = *s.values.occlusal_reduction_mm;
+            if (s.values.shoulder_width_mm) p.shoulder_width_mm = *s.values.shoulder_width_mm;
+            if (s.values.convergence_rad) p.convergence_rad = *s.values.convergence_rad;
+            auto design = geo::design_preparation(in, p, progress);
+            if (!design) return design.error();
+            return geo::build_trimesh(design->mesh);
+        };
 }
 
 /// Progress on stderr, one line per whole percent.
@@ -67,13 +70,14 @@ geo::Progress progress_printer(const std::string& what, bool quiet) {
 }
 
 void print_summary(const std::string& title, const geo::StudyResult& r) {
-    std::printf("%s: %zu cases x %zu standards, %d failed, %.0f s\n", title.c_str(), r.case_names.size(),
-                r.standards.size(), r.failed_preparations, r.seconds);
+    std::printf("%s: %zu cases x %zu standards, %d failed, %.0f s\n", title.c_str(),
+                r.case_names.size(), r.standards.size(), r.failed_preparations, r.seconds);
     for (int k = 0; k < 3; ++k) {
         const auto& e = r.statistics[static_cast<std::size_t>(k)].errors;
         const double scale = k == geo::kConvergence ? 180.0 / M_PI : 1.0;
-        std::printf("  %-22s error %.4f +- %.4f (min %.4f, max %.4f)\n", geo::study_parameter_key(k),
-                    e.mean * scale, e.sd * scale, e.min * scale, e.max * scale);
+        std::printf("  %-22s error %.4f +- %.4f (min %.4f, max %.4f)\n",
+                    geo::study_parameter_key(k), e.mean * scale, e.sd * scale, e.min * scale,
+                    e.max * scale);
     }
 }
 
@@ -81,16 +85,20 @@ void print_summary(const std::string& title, const geo::StudyResult& r) {
 
 int study_command(const Args& args) {
     const std::string usage =
-        "usage: crownprep study --out DIR [--cases 20] [--seed S] [--standards paper] [--real DIR]\n"
+        "usage: crownprep study --out DIR [--cases 20] [--seed S] [--standards paper] [--real "
+        "DIR]\n"
         "                       [--threads 2] [--quiet] [design flags]\n"
-        "  The paper's accuracy study: N generated lower-first-molar morphologies (seeds S..S+N-1),\n"
-        "  each prepared with both of the paper's standards (2 mm / 1 mm / 6 deg and 1 mm / 0.5 mm /\n"
+        "  The paper's accuracy study: N generated lower-first-molar morphologies (seeds "
+        "S..S+N-1),\n"
+        "  each prepared with both of the paper's standards (2 mm / 1 mm / 6 deg and 1 mm / 0.5 mm "
+        "/\n"
         "  4 deg) and measured by the independent evaluator. Writes DIR/measurements.csv,\n"
         "  DIR/summary.json, DIR/report.md (error statistics, one-way ANOVA across morphologies,\n"
         "  Levene + independent t tests across the standards, beside the paper's tables) and the\n"
         "  figures as PNG. --real DIR runs the same study on real premolar and molar crowns\n"
         "  (sjtu naming ...FDI=34..47; margin 1.5 mm above the cervical end) into OUT/real, the\n"
-        "  samples into OUT/sample, and both side by side in OUT/comparison.md (--cases 0: real only).\n" +
+        "  samples into OUT/sample, and both side by side in OUT/comparison.md (--cases 0: real "
+        "only).\n" +
         parameter_flags_help(app::StageId::Preparation) +
         "  exit codes: 0 ok, 1 usage, 2 bad input, 3 failure";
     auto with_value = parameter_flags(app::StageId::Preparation);
@@ -104,7 +112,8 @@ int study_command(const Args& args) {
     if (!parsed->get("--out") || !parsed->positional.empty())
         return fail("study", "--out is required\n" + usage, kExitUsage);
     if (auto s = parsed->get("--standards"); s && *s != "paper")
-        return fail("study", "--standards: only 'paper' (the paper's two standards) is known", kExitUsage);
+        return fail("study", "--standards: only 'paper' (the paper's two standards) is known",
+                    kExitUsage);
     unsigned long long cases = 20, seed = 1, threads = 2;
     for (auto [flag, target] : {std::pair{"--cases", &cases}, std::pair{"--seed", &seed},
                                 std::pair{"--threads", &threads}}) {
@@ -122,9 +131,11 @@ int study_command(const Args& args) {
     const std::filesystem::path out = *parsed->get("--out");
     const auto real_dir = parsed->get("--real");
     if (real_dir) {
-        if (auto ok = check_output("--out", out, {{"--real", *real_dir}}); !ok) return fail("study", ok.error());
+        if (auto ok = check_output("--out", out, {{"--real", *real_dir}}); !ok)
+            return fail("study", ok.error());
     }
-    if (cases == 0 && !real_dir) return fail("study", "--cases 0 and no --real: nothing to study", kExitUsage);
+    if (cases == 0 && !real_dir)
+        return fail("study", "--cases 0 and no --real: nothing to study", kExitUsage);
 
     geo::StudyOptions opt;
     opt.threads = static_cast<int>(threads);
@@ -134,16 +145,17 @@ int study_command(const Args& args) {
 
     std::optional<geo::StudyResult> sample, real;
     if (cases > 0) {
-        auto r = geo::run_study(geo::sample_molar_cases(static_cast<int>(cases), seed), standards, design, opt,
-                                progress_printer("sample morphologies", quiet));
+        auto r = geo::run_study(geo::sample_molar_cases(static_cast<int>(cases), seed), standards,
+                                design, opt, progress_printer("sample morphologies", quiet));
         if (!r) return fail("study", r.error());
         sample = std::move(*r);
         geo::StudyReportOptions ro;
         ro.title = "Accuracy study: " + std::to_string(cases) + " sample morphologies";
-        ro.description = "Generated lower first molars (crownprep sample, seeds " + std::to_string(seed) + "-" +
-                         std::to_string(seed + cases - 1) +
-                         "), prepared by crownprep's designer on the true margin and axis, measured by the "
-                         "independent evaluator (inner-margin axis, the paper's method).";
+        ro.description =
+            "Generated lower first molars (crownprep sample, seeds " + std::to_string(seed) + "-" +
+            std::to_string(seed + cases - 1) +
+            "), prepared by crownprep's designer on the true margin and axis, measured by the "
+            "independent evaluator (inner-margin axis, the paper's method).";
         if (auto w = geo::write_study_report(*sample, real_dir ? out / "sample" : out, ro); !w)
             return fail("study", w.error());
         print_summary("sample morphologies", *sample);
@@ -157,15 +169,17 @@ int study_command(const Args& args) {
         real = std::move(*r);
         geo::StudyReportOptions ro;
         ro.title = "Accuracy study: " + std::to_string(files->size()) + " real crowns";
-        ro.description = "Real lower premolar and molar crowns from " + *real_dir +
-                         ", margin 1.5 mm above the cervical end, axis along the crown's occlusal direction.";
+        ro.description =
+            "Real lower premolar and molar crowns from " + *real_dir +
+            ", margin 1.5 mm above the cervical end, axis along the crown's occlusal direction.";
         if (auto w = geo::write_study_report(*real, cases > 0 ? out / "real" : out, ro); !w)
             return fail("study", w.error());
         print_summary("real crowns", *real);
         if (sample) {
             const std::string md = geo::comparison_markdown(
                 {{"Sample morphologies", &*sample}, {"Real crowns", &*real}});
-            if (auto w = geo::write_text_atomically(out / "comparison.md", md); !w) return fail("study", w.error());
+            if (auto w = geo::write_text_atomically(out / "comparison.md", md); !w)
+                return fail("study", w.error());
         }
     }
     return kExitOk;

@@ -51,7 +51,8 @@ app::Plan& computed_plan() {
         app::PipelineOptions o;
         o.until = StageId::Evaluation;
         for (const auto& r : app::run_pipeline(*p, o))
-            EXPECT_EQ(r.status, app::StageStatus::Done) << app::stage_key(r.stage) << ": " << r.message;
+            EXPECT_EQ(r.status, app::StageStatus::Done)
+                << app::stage_key(r.stage) << ": " << r.message;
         return std::move(*p);
     }();
     return plan;
@@ -70,7 +71,8 @@ bool inside(const geo::TriMesh& mesh, const geo::TriangleBvh& bvh, const Eigen::
     if (c->distance < 1e-4) return true;
     std::array<Eigen::Vector3d, 3> t;
     int k = 0;
-    for (auto v : mesh.fv_range(mesh.face_handle(static_cast<int>(c->triangle)))) t[k++] = geo::to_eigen(mesh.point(v));
+    for (auto v : mesh.fv_range(mesh.face_handle(static_cast<int>(c->triangle))))
+        t[k++] = geo::to_eigen(mesh.point(v));
     const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
     return n.dot(p - c->point) <= 0;
 }
@@ -129,7 +131,8 @@ TEST(PreparationStage, ASliderStalesTheDesignAndLaterButNotTheAxis) {
     ASSERT_TRUE(app::run_and_store(plan, std::move(*run)));
     auto after = plan.output<app::PreparationOutput>();
     ASSERT_TRUE(after && after != before);
-    EXPECT_LT(after->design->figures.removed_volume_mm3, before->design->figures.removed_volume_mm3);
+    EXPECT_LT(after->design->figures.removed_volume_mm3,
+              before->design->figures.removed_volume_mm3);
     EXPECT_FALSE(plan.stale(StageId::Preparation));
     EXPECT_TRUE(plan.stale(StageId::Evaluation));
 }
@@ -146,7 +149,8 @@ TEST(PreparationStage, AnImpossibleDesignIsRefusedAndTheLastOneStays) {
     auto run = app::stage_def(StageId::Preparation).prepare(plan);
     ASSERT_TRUE(run);
     auto ok = app::run_and_store(plan, std::move(*run));
-    ASSERT_FALSE(ok) << "the sample molar took a 3 mm / 1.5 mm / 20 deg design with the margin 2 mm up";
+    ASSERT_FALSE(ok)
+        << "the sample molar took a 3 mm / 1.5 mm / 20 deg design with the margin 2 mm up";
     EXPECT_EQ(ok.error().code, geo::ErrorCode::InvalidInput) << ok.error().message;
     EXPECT_FALSE(ok.error().message.empty());
     EXPECT_EQ(plan.output<app::PreparationOutput>(), before);
@@ -157,7 +161,8 @@ TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
     ASSERT_TRUE(set_param(plan, app::ParamId::AblationVoxelMm, 0.04));
     app::PipelineOptions o;
     for (const auto& r : app::run_pipeline(plan, o))
-        ASSERT_NE(r.status, app::StageStatus::Failed) << app::stage_key(r.stage) << ": " << r.message;
+        ASSERT_NE(r.status, app::StageStatus::Failed)
+            << app::stage_key(r.stage) << ": " << r.message;
     auto path = plan.output<app::LaserPathOutput>();
     ASSERT_TRUE(path);
     EXPECT_GT(path->layers, 10);
@@ -184,22 +189,26 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
     const fs::path out = dir / "results";
     const fs::path c = crownprep::fixtures::sample_case_dir(1) / "case.json";
     ASSERT_EQ(0, exit_of("run " + sh_quote(c.string()) + " --out " + sh_quote(out.string()) +
-                               " --until axis --quiet", 0));
+                             " --until axis --quiet",
+                         0));
     const std::string fused = sh_quote((out / "fused_tooth.stl").string());
     const std::string margin = sh_quote((out / "margin.json").string());
     const std::string axis = sh_quote((out / "axis.json").string());
     const fs::path prep = dir / "prep.stl";
     ASSERT_EQ(0, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
-                               " --preset paper-b --out " + sh_quote(prep.string()), 0));
+                             " --preset paper-b --out " + sh_quote(prep.string()),
+                         0));
     const auto design = read_json(dir / "prep.design.json");
     ASSERT_TRUE(design.is_object());
     EXPECT_DOUBLE_EQ(design.at("shoulder_width_mm").get<double>(), 0.5);
     EXPECT_DOUBLE_EQ(design.at("convergence_deg").get<double>(), 4.0);
     // The evaluator reads the design file and reports the errors against it.
     const fs::path metrics = dir / "metrics.json";
-    ASSERT_EQ(0, exit_of("evaluate --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " +
-                               axis + " --design " + sh_quote((dir / "prep.design.json").string()) + " --out " +
-                               sh_quote(metrics.string()), 0));
+    ASSERT_EQ(0, exit_of("evaluate --before " + fused + " --after " + sh_quote(prep.string()) +
+                             " --axis " + axis + " --design " +
+                             sh_quote((dir / "prep.design.json").string()) + " --out " +
+                             sh_quote(metrics.string()),
+                         0));
     const auto m = read_json(metrics);
     ASSERT_TRUE(m.is_object());
     EXPECT_LT(stat(m, "shoulder_width_mm", "error", "max"), 0.02);
@@ -208,16 +217,18 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
     EXPECT_EQ(m.at("convergence_deg").at("values").size(), 3u);
     // A laser path and a (coarse) simulation of it.
     const fs::path path = dir / "path.json";
-    ASSERT_EQ(0, exit_of("laser --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " + axis +
-                               " --out " + sh_quote(path.string()), 0));
+    ASSERT_EQ(0, exit_of("laser --before " + fused + " --after " + sh_quote(prep.string()) +
+                             " --axis " + axis + " --out " + sh_quote(path.string()),
+                         0));
     const auto pj = read_json(path);
     ASSERT_TRUE(pj.is_object());
     EXPECT_GT(pj.at("time_s").get<double>(), 0.0);
     EXPECT_FALSE(pj.at("layers").empty());
     const fs::path result = dir / "ablated.stl", report = dir / "report.json";
-    ASSERT_EQ(0, exit_of("ablate --tooth " + fused + " --path " + sh_quote(path.string()) + " --design " +
-                               sh_quote(prep.string()) + " --voxel-mm 0.05 --out " + sh_quote(result.string()) +
-                               " --report " + sh_quote(report.string()), 0));
+    ASSERT_EQ(0, exit_of("ablate --tooth " + fused + " --path " + sh_quote(path.string()) +
+                             " --design " + sh_quote(prep.string()) + " --voxel-mm 0.05 --out " +
+                             sh_quote(result.string()) + " --report " + sh_quote(report.string()),
+                         0));
     const auto rj = read_json(report);
     ASSERT_TRUE(rj.is_object());
     EXPECT_GT(rj.at("removed_mm3").get<double>(), 1.0);
@@ -226,15 +237,21 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
     // Bad input: out of range, unknown preset, the output on an input, a missing file, a path
     // that is not a path.
     EXPECT_EQ(1, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
-                               " --shoulder 5 --out " + sh_quote((dir / "x.stl").string()), 1));
+                             " --shoulder 5 --out " + sh_quote((dir / "x.stl").string()),
+                         1));
     EXPECT_EQ(1, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
-                               " --preset nope --out " + sh_quote((dir / "x.stl").string()), 1));
-    EXPECT_EQ(2, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis + " --out " +
-                               fused, 2));
-    EXPECT_EQ(2, exit_of("evaluate --before " + sh_quote((dir / "missing.stl").string()) + " --after " +
-                               sh_quote(prep.string()) + " --out " + sh_quote((dir / "m2.json").string()), 2));
+                             " --preset nope --out " + sh_quote((dir / "x.stl").string()),
+                         1));
+    EXPECT_EQ(2, exit_of("design --tooth " + fused + " --margin " + margin + " --axis " + axis +
+                             " --out " + fused,
+                         2));
+    EXPECT_EQ(
+        2, exit_of("evaluate --before " + sh_quote((dir / "missing.stl").string()) + " --after " +
+                       sh_quote(prep.string()) + " --out " + sh_quote((dir / "m2.json").string()),
+                   2));
     EXPECT_EQ(2, exit_of("ablate --tooth " + fused + " --path " + margin + " --out " +
-                               sh_quote((dir / "y.stl").string()), 2));
+                             sh_quote((dir / "y.stl").string()),
+                         2));
     EXPECT_FALSE(fs::exists(dir / "x.stl"));
     EXPECT_FALSE(fs::exists(dir / "y.stl"));
     EXPECT_FALSE(fs::exists(dir / "m2.json"));

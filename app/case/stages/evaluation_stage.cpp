@@ -16,7 +16,8 @@ namespace crownprep::app {
 geo::Result<EvaluationOutput> run_evaluation(const EvaluationInputs& in,
                                              const geo::Progress& progress, geo::Report& report) {
     if (!in.original || !in.prepared)
-        return geo::make_error(geo::ErrorCode::InvalidInput, "Evaluation: no original or prepared tooth");
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               "Evaluation: no original or prepared tooth");
     geo::EvaluateOptions opt;
     opt.axis = in.axis;
     opt.threads = 2;
@@ -24,7 +25,8 @@ geo::Result<EvaluationOutput> run_evaluation(const EvaluationInputs& in,
         geo::DesignValues d;
         d.occlusal_reduction_mm = in.design_occlusal_mm;
         d.shoulder_width_mm = in.design_shoulder_mm;
-        if (in.design_convergence_deg) d.convergence_rad = *in.design_convergence_deg * M_PI / 180.0;
+        if (in.design_convergence_deg)
+            d.convergence_rad = *in.design_convergence_deg * M_PI / 180.0;
         opt.design = d;
     }
     progress.report(0.05, "measuring the preparation");
@@ -41,7 +43,9 @@ namespace {
 
 using namespace stages;
 
-StageDeps deps(const Case&) { return {{StageId::Fusion, StageId::Preparation, StageId::Axis}, {}}; }
+StageDeps deps(const Case&) {
+    return {{StageId::Fusion, StageId::Preparation, StageId::Axis}, {}};
+}
 
 geo::Result<StageRun> prepare(const Plan& plan) {
     auto fused = need_output<FusionOutput>(plan, StageId::Evaluation, StageId::Fusion);
@@ -58,12 +62,13 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     in.design_occlusal_mm = param(plan, ParamId::OcclusalReductionMm);
     in.design_shoulder_mm = param(plan, ParamId::ShoulderWidthMm);
     in.design_convergence_deg = param(plan, ParamId::ConvergenceDeg);
-    return StageRun{StageId::Evaluation, plan.expected_input_id(StageId::Evaluation),
-                    [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
-                        auto out = run_evaluation(in, p, r);
-                        if (!out) return out.error();
-                        return StageValue(std::make_shared<const EvaluationOutput>(std::move(*out)));
-                    }};
+    return StageRun{
+        StageId::Evaluation, plan.expected_input_id(StageId::Evaluation),
+        [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
+            auto out = run_evaluation(in, p, r);
+            if (!out) return out.error();
+            return StageValue(std::make_shared<const EvaluationOutput>(std::move(*out)));
+        }};
 }
 
 json figures(const Plan& plan) {
@@ -102,7 +107,8 @@ geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
 }  // namespace
 
 const StageDef& evaluation_stage() {
-    static const StageDef def{StageId::Evaluation, deps, false, false, prepare, figures, write, read};
+    static const StageDef def{
+        StageId::Evaluation, deps, false, false, prepare, figures, write, read};
     return def;
 }
 

@@ -62,7 +62,8 @@ LaserPathOutput laser_output(geo::LaserPath path, double tilt_deg) {
 geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
                                             const geo::Progress& progress, geo::Report& report) {
     if (!in.original || !in.prepared)
-        return geo::make_error(geo::ErrorCode::InvalidInput, "Laser path: no original or prepared tooth");
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               "Laser path: no original or prepared tooth");
     std::shared_ptr<const geo::LaserPlanner> planner;
     {
         PlannerCache& cache = planner_cache();
@@ -92,7 +93,9 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
 
 namespace {
 
-StageDeps deps(const Case&) { return {{StageId::Fusion, StageId::Preparation, StageId::Axis}, {}}; }
+StageDeps deps(const Case&) {
+    return {{StageId::Fusion, StageId::Preparation, StageId::Axis}, {}};
+}
 
 geo::Result<StageRun> prepare(const Plan& plan) {
     auto fused = need_output<FusionOutput>(plan, StageId::LaserPath, StageId::Fusion);
@@ -117,9 +120,9 @@ geo::Result<StageRun> prepare(const Plan& plan) {
 json figures(const Plan& plan) {
     auto l = plan.output<LaserPathOutput>();
     if (!l) return nullptr;
-    return {{"time_s", l->time_s},         {"time_min", l->time_s / 60.0},
-            {"length_mm", l->length_mm},   {"volume_mm3", l->volume_mm3},
-            {"pulses", l->pulses},         {"layers", l->layers},
+    return {{"time_s", l->time_s},          {"time_min", l->time_s / 60.0},
+            {"length_mm", l->length_mm},    {"volume_mm3", l->volume_mm3},
+            {"pulses", l->pulses},          {"layers", l->layers},
             {"beam_tilt_deg", l->tilt_deg}, {"unreachable_mm3", l->unreachable_mm3}};
 }
 
@@ -141,14 +144,18 @@ geo::Result<StageValue> read(const Plan& plan, const fs::path& dir) {
     // The beam's tilt is not in PATH.json: the angle between the beam and the plan's axis.
     double tilt_deg = 0;
     if (auto axis = plan.output<AxisOutput>())
-        tilt_deg = std::acos(std::clamp(-path->direction.normalized().dot(axis->axis.direction), -1.0, 1.0)) * 180.0 / M_PI;
-    return StageValue(std::make_shared<const LaserPathOutput>(laser_output(std::move(*path), tilt_deg)));
+        tilt_deg = std::acos(std::clamp(-path->direction.normalized().dot(axis->axis.direction),
+                                        -1.0, 1.0)) *
+                   180.0 / M_PI;
+    return StageValue(
+        std::make_shared<const LaserPathOutput>(laser_output(std::move(*path), tilt_deg)));
 }
 
 }  // namespace
 
 const StageDef& laser_path_stage() {
-    static const StageDef def{StageId::LaserPath, deps, false, false, prepare, figures, write, read};
+    static const StageDef def{
+        StageId::LaserPath, deps, false, false, prepare, figures, write, read};
     return def;
 }
 

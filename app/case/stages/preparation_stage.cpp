@@ -45,19 +45,24 @@ constexpr double kUntouchedMm = 0.005;
 
 /// The reduction thickness per vertex (closest distance to the original surface) and the
 /// undercut faces: prepared faces whose normal points away from the insertion direction.
-void reduction_maps(const geo::TriangleBvh& original, const geo::Axis& axis, PreparationOutput& out) {
+void reduction_maps(const geo::TriangleBvh& original, const geo::Axis& axis,
+                    PreparationOutput& out) {
     const geo::TriMesh& m = *out.tooth;
     std::vector<Eigen::Vector3d> pts(m.n_vertices());
     for (auto v : m.vertices()) pts[static_cast<std::size_t>(v.idx())] = geo::to_eigen(m.point(v));
     out.thickness_mm.assign(pts.size(), PreparationOutput::kNoReduction);
-    geo::parallel_for(pts.size(), 2, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i)
-            if (auto c = original.closest_point(pts[i]); c && c->distance > kUntouchedMm)
-                out.thickness_mm[i] = static_cast<float>(c->distance);
-    }, 2048);
+    geo::parallel_for(
+        pts.size(), 2,
+        [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i)
+                if (auto c = original.closest_point(pts[i]); c && c->distance > kUntouchedMm)
+                    out.thickness_mm[i] = static_cast<float>(c->distance);
+        },
+        2048);
     out.min_thickness_mm = 1e30;
     for (float t : out.thickness_mm)
-        if (t < PreparationOutput::kNoReduction) out.min_thickness_mm = std::min<double>(out.min_thickness_mm, t);
+        if (t < PreparationOutput::kNoReduction)
+            out.min_thickness_mm = std::min<double>(out.min_thickness_mm, t);
     if (out.min_thickness_mm > 1e29) out.min_thickness_mm = 0;
     // An axial wall leaning outward by more than about 1 degree is an undercut.
     const double limit = -std::sin(1.0 * M_PI / 180.0);
@@ -67,7 +72,9 @@ void reduction_maps(const geo::TriangleBvh& original, const geo::Axis& axis, Pre
         int k = 0, prepared = 0;
         for (auto v : m.fv_range(f)) {
             idx[static_cast<std::size_t>(k++)] = static_cast<std::size_t>(v.idx());
-            if (out.thickness_mm[static_cast<std::size_t>(v.idx())] < PreparationOutput::kNoReduction) ++prepared;
+            if (out.thickness_mm[static_cast<std::size_t>(v.idx())] <
+                PreparationOutput::kNoReduction)
+                ++prepared;
         }
         if (prepared < 3) continue;
         const Eigen::Vector3d n = (pts[idx[1]] - pts[idx[0]]).cross(pts[idx[2]] - pts[idx[0]]);
@@ -118,13 +125,15 @@ geo::Result<PreparationOutput> run_preparation(const PreparationInputs& in,
 
 json design_json(const PreparationOutput& prep, const ParameterValues& parameters) {
     json j;
-    for (ParamId id : {ParamId::OcclusalReductionMm, ParamId::ShoulderWidthMm,
-                       ParamId::ConvergenceDeg, ParamId::MarginType, ParamId::ShoulderRadiusMm,
-                       ParamId::LineAngleRadiusMm, ParamId::MarginHeightMm,
-                       ParamId::FissureSmoothingMm}) {
+    for (ParamId id :
+         {ParamId::OcclusalReductionMm, ParamId::ShoulderWidthMm, ParamId::ConvergenceDeg,
+          ParamId::MarginType, ParamId::ShoulderRadiusMm, ParamId::LineAngleRadiusMm,
+          ParamId::MarginHeightMm, ParamId::FissureSmoothingMm}) {
         const ParameterSpec& s = spec(id);
-        if (s.kind == ParamKind::Choice) j[s.key] = parameters.text(id);
-        else j[s.key] = parameters.get(id);
+        if (s.kind == ParamKind::Choice)
+            j[s.key] = parameters.text(id);
+        else
+            j[s.key] = parameters.get(id);
     }
     j["triangles"] = prep.tooth ? prep.tooth->n_faces() : 0;
     if (!prep.thickness_mm.empty()) {
@@ -161,7 +170,9 @@ json design_json(const PreparationOutput& prep, const ParameterValues& parameter
 
 namespace {
 
-StageDeps deps(const Case&) { return {{StageId::Fusion, StageId::Margin, StageId::Axis}, {}}; }
+StageDeps deps(const Case&) {
+    return {{StageId::Fusion, StageId::Margin, StageId::Axis}, {}};
+}
 
 geo::Result<StageRun> prepare(const Plan& plan) {
     auto fused = need_output<FusionOutput>(plan, StageId::Preparation, StageId::Fusion);
@@ -176,12 +187,13 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     in.margin = (*margin)->loop;
     in.axis = (*axis)->axis;
     in.parameters = plan.doc().parameters;
-    return StageRun{StageId::Preparation, plan.expected_input_id(StageId::Preparation),
-                    [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
-                        auto out = run_preparation(in, p, r);
-                        if (!out) return out.error();
-                        return StageValue(std::make_shared<const PreparationOutput>(std::move(*out)));
-                    }};
+    return StageRun{
+        StageId::Preparation, plan.expected_input_id(StageId::Preparation),
+        [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
+            auto out = run_preparation(in, p, r);
+            if (!out) return out.error();
+            return StageValue(std::make_shared<const PreparationOutput>(std::move(*out)));
+        }};
 }
 
 json figures(const Plan& plan) {
@@ -213,7 +225,8 @@ geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
 }  // namespace
 
 const StageDef& preparation_stage() {
-    static const StageDef def{StageId::Preparation, deps, true, false, prepare, figures, write, read};
+    static const StageDef def{
+        StageId::Preparation, deps, true, false, prepare, figures, write, read};
     return def;
 }
 

@@ -39,11 +39,13 @@ geo::MeshArrays make_handpiece() {
     for (int r = 0; r < r_count; ++r)
         for (int i = 0; i < n; ++i) {
             const double a = 2.0 * M_PI * i / n;
-            m.positions.emplace_back(rings[r][1] * std::cos(a), rings[r][1] * std::sin(a), rings[r][0]);
+            m.positions.emplace_back(rings[r][1] * std::cos(a), rings[r][1] * std::sin(a),
+                                     rings[r][0]);
         }
     for (int r = 0; r + 1 < r_count; ++r)
         for (int i = 0; i < n; ++i) {
-            const auto a = static_cast<std::uint32_t>(r * n + i), b = static_cast<std::uint32_t>(r * n + (i + 1) % n);
+            const auto a = static_cast<std::uint32_t>(r * n + i),
+                       b = static_cast<std::uint32_t>(r * n + (i + 1) % n);
             const auto c = a + static_cast<std::uint32_t>(n), d = b + static_cast<std::uint32_t>(n);
             m.triangles.push_back({a, c, b});
             m.triangles.push_back({b, c, d});
@@ -71,14 +73,17 @@ class LaserTool final : public Tool {
     const char* key() const override { return "laser"; }
     const char* label() const override { return "Laser"; }
     const char* help() const override {
-        return "Plan the laser path, then watch the robot ablate it: play, pause, scrub, step by layer.";
+        return "Plan the laser path, then watch the robot ablate it: play, pause, scrub, step by "
+               "layer.";
     }
     std::vector<ToolAction> actions() const override {
-        return {{"laser", 0, 0, "", "plan the laser path"},
-                {"ablate", 0, 0, "", "simulate the whole job (the ablation stage)"},
-                {"animate", 0, 1, "[SPEED]", "play the ablation (SPEED job seconds per second; default: the job in a minute)"},
-                {"animate-to", 1, 1, "FRACTION", "jump the animation to a fraction of the job (0..1)"},
-                {"laser-preset", 1, 1, "NAME", "apply a laser preset (published, ...)"}};
+        return {
+            {"laser", 0, 0, "", "plan the laser path"},
+            {"ablate", 0, 0, "", "simulate the whole job (the ablation stage)"},
+            {"animate", 0, 1, "[SPEED]",
+             "play the ablation (SPEED job seconds per second; default: the job in a minute)"},
+            {"animate-to", 1, 1, "FRACTION", "jump the animation to a fraction of the job (0..1)"},
+            {"laser-preset", 1, 1, "NAME", "apply a laser preset (published, ...)"}};
     }
 
     geo::Result<void> run_action(ToolContext& ctx, const std::string& name,
@@ -87,7 +92,9 @@ class LaserTool final : public Tool {
         if (name == "ablate") return ctx.run_stage(StageId::Ablation, "Simulate the ablation");
         if (name == "laser-preset") {
             const app::ParameterPreset* p = app::find_preset(app::PresetKind::Laser, args[0]);
-            if (!p) return geo::make_error(geo::ErrorCode::InvalidInput, "laser-preset: unknown preset '" + args[0] + "'");
+            if (!p)
+                return geo::make_error(geo::ErrorCode::InvalidInput,
+                                       "laser-preset: unknown preset '" + args[0] + "'");
             app::ParameterValues next = ctx.plan().doc().parameters;
             if (auto ok = app::apply_preset(*p, next); !ok) return ok;
             ctx.edit("laser preset " + p->label, [next](app::Case& c) { c.parameters = next; });
@@ -99,7 +106,8 @@ class LaserTool final : public Tool {
                 char* end = nullptr;
                 speed = std::strtod(args[0].c_str(), &end);
                 if (end == args[0].c_str() || !(speed > 0))
-                    return geo::make_error(geo::ErrorCode::InvalidInput, "animate: SPEED must be a positive number");
+                    return geo::make_error(geo::ErrorCode::InvalidInput,
+                                           "animate: SPEED must be a positive number");
             }
             return start(ctx, speed);
         }
@@ -107,7 +115,8 @@ class LaserTool final : public Tool {
             char* end = nullptr;
             const double f = std::strtod(args[0].c_str(), &end);
             if (end == args[0].c_str() || !(f >= 0 && f <= 1))
-                return geo::make_error(geo::ErrorCode::InvalidInput, "animate-to: FRACTION in [0, 1]");
+                return geo::make_error(geo::ErrorCode::InvalidInput,
+                                       "animate-to: FRACTION in [0, 1]");
             if (!sim_ && !creating_.valid())
                 if (auto ok = start(ctx, 0); !ok) return ok;
             seek_fraction_ = f;  // applied once the simulator is ready
@@ -127,7 +136,8 @@ class LaserTool final : public Tool {
         // A new path (or design) ends an animation of the old one.
         auto path = ctx.plan().output<app::LaserPathOutput>();
         if (sim_path_ && (!path || path->path != sim_path_)) stop(ctx);
-        if (creating_.valid() && creating_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+        if (creating_.valid() &&
+            creating_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
             auto sim = creating_.get();
             if (!sim) {
                 ctx.log().error("ablation: " + sim.error().message);
@@ -216,9 +226,9 @@ class LaserTool final : public Tool {
                 const geo::PathPolyline& pl = layer.polylines[static_cast<std::size_t>(i)];
                 if (!pl.laser || pl.points.size() < 2) continue;
                 const auto& timing = schedule.polyline_timing(pos.layer, i);
-                render::Polyline& into = i == pos.polyline ? now
+                render::Polyline& into = i == pos.polyline                              ? now
                                          : t >= timing.last_start_s + timing.duration_s ? done
-                                                                                         : todo;
+                                                                                        : todo;
                 for (std::size_t k = 0; k + 1 < pl.points.size(); ++k) {
                     into.points.push_back(ui::to_glm(pl.points[k]));
                     into.points.push_back(ui::to_glm(pl.points[k + 1]));
@@ -240,7 +250,8 @@ class LaserTool final : public Tool {
         scene.objects.push_back(head);
         render::Polyline beam;
         beam.points = {ui::to_glm(tip), ui::to_glm(spot)};
-        beam.color = pos.laser ? glm::vec4(1.0f, 0.2f, 0.15f, 0.95f) : glm::vec4(0.6f, 0.6f, 0.6f, 0.35f);
+        beam.color =
+            pos.laser ? glm::vec4(1.0f, 0.2f, 0.15f, 0.95f) : glm::vec4(0.6f, 0.6f, 0.6f, 0.35f);
         beam.width_px = 2.0f;
         beam.show_hidden = true;
         scene.polylines.push_back(std::move(beam));
@@ -255,14 +266,18 @@ class LaserTool final : public Tool {
             cone.points.push_back(ui::to_glm(spot));
         }
         scene.polylines.push_back(std::move(cone));
-        if (pos.laser) scene.markers.push_back({ui::to_glm(spot), 0.35f * r, {1.0f, 0.35f, 0.2f}, true});
+        if (pos.laser)
+            scene.markers.push_back({ui::to_glm(spot), 0.35f * r, {1.0f, 0.35f, 0.2f}, true});
     }
 
     void overlay(ToolContext& ctx) override {
         if (result_ && ctx.state().playback.owned_by(key()))
-            ui::color_legend("Result - design", "green: within 0.02 mm", -kResidualRangeMm, kResidualRangeMm,
-                             [](float d) { return render::deviation_color(d, kResidualRangeMm, kResidualToleranceMm); },
-                             "%+.3f mm");
+            ui::color_legend(
+                "Result - design", "green: within 0.02 mm", -kResidualRangeMm, kResidualRangeMm,
+                [](float d) {
+                    return render::deviation_color(d, kResidualRangeMm, kResidualToleranceMm);
+                },
+                "%+.3f mm");
     }
 
     void panel(ToolContext& ctx) override {
@@ -270,7 +285,8 @@ class LaserTool final : public Tool {
         const auto& presets = app::presets(app::PresetKind::Laser);
         if (ImGui::BeginCombo("Laser preset", "(choose)")) {
             for (const auto& p : presets)
-                if (ImGui::Selectable(p.label.c_str())) (void)run_action(ctx, "laser-preset", {p.key});
+                if (ImGui::Selectable(p.label.c_str()))
+                    (void)run_action(ctx, "laser-preset", {p.key});
             ImGui::EndCombo();
         }
         for (ParamId id : {ParamId::LaserSpotUm, ParamId::LaserOverlap, ParamId::LaserSpeedMmS,
@@ -283,37 +299,44 @@ class LaserTool final : public Tool {
         ui::stage_line(ctx, StageId::LaserPath);
         auto path = ctx.plan().output<app::LaserPathOutput>();
         if (path) {
-            ImGui::Text("Job %.1f min (published system: about 17 min per molar)", path->time_s / 60.0);
+            ImGui::Text("Job %.1f min (published system: about 17 min per molar)",
+                        path->time_s / 60.0);
             ImGui::Text("%d layers, %.1f mm3, %.2e pulses", path->layers, path->volume_mm3,
                         static_cast<double>(path->pulses));
             ImGui::Text("Marked %.0f mm, beam tilt %.1f deg", path->length_mm, path->tilt_deg);
             if (path->unreachable_mm3 > 1e-3)
-                ImGui::TextColored(ImVec4(0.95f, 0.6f, 0.3f, 1), "%.3f mm3 the beam cannot reach", path->unreachable_mm3);
+                ImGui::TextColored(ImVec4(0.95f, 0.6f, 0.3f, 1), "%.3f mm3 the beam cannot reach",
+                                   path->unreachable_mm3);
         }
         ImGui::Separator();
         ui::heading("The robot at work");
-        for (ParamId id : {ParamId::AblationVoxelMm, ParamId::RobotNoiseMm}) ui::parameter_slider(ctx, id);
+        for (ParamId id : {ParamId::AblationVoxelMm, ParamId::RobotNoiseMm})
+            ui::parameter_slider(ctx, id);
         Playback& pb = ctx.state().playback;
         const bool mine = pb.owned_by(key()) && sim_;
         if (!mine) {
-            if (ui::wide_button(creating_.valid() ? "Preparing the simulation..." : "Animate the ablation",
-                                path && !creating_.valid()))
+            if (ui::wide_button(
+                    creating_.valid() ? "Preparing the simulation..." : "Animate the ablation",
+                    path && !creating_.valid()))
                 (void)start(ctx, 0);
         } else {
-            if (ImGui::Button(pb.playing() ? "Pause" : "Play")) pb.playing() ? pb.pause() : pb.resume();
+            if (ImGui::Button(pb.playing() ? "Pause" : "Play"))
+                pb.playing() ? pb.pause() : pb.resume();
             ImGui::SameLine();
             if (ImGui::Button("Next layer")) {
                 const auto p = sim_->position();
                 const int next = std::min(p.layer + 1, sim_->schedule().num_layers() - 1);
-                pb.seek(p.layer + 1 < sim_->schedule().num_layers() ? sim_->schedule().layer_start_s(next)
-                                                                    : pb.duration());
+                pb.seek(p.layer + 1 < sim_->schedule().num_layers()
+                            ? sim_->schedule().layer_start_s(next)
+                            : pb.duration());
                 pb.pause();
             }
             ImGui::SameLine();
             if (ImGui::Button("Stop")) stop(ctx);
             if (!sim_) return;
             float minutes = static_cast<float>(pb.time() / 60.0);
-            if (ImGui::SliderFloat("Job time", &minutes, 0.0f, static_cast<float>(pb.duration() / 60.0), "%.2f min"))
+            if (ImGui::SliderFloat("Job time", &minutes, 0.0f,
+                                   static_cast<float>(pb.duration() / 60.0), "%.2f min"))
                 pb.seek(minutes * 60.0);
             const char* speeds[] = {"real time", "x 10", "x 100", "the job in a minute"};
             int s = speed_index_;
@@ -325,24 +348,30 @@ class LaserTool final : public Tool {
             const auto p = sim_->position();
             const int secs = static_cast<int>(pb.time());
             const int total = static_cast<int>(pb.duration());
-            ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d", secs / 60, secs % 60, total / 60,
-                        total % 60, p.layer + 1, sim_->schedule().num_layers());
-            ImGui::ProgressBar(static_cast<float>(sim_->fraction_removed()), ImVec2(-1, 0), nullptr);
-            ImGui::Text("%.0f %% removed (%.2f mm3)", 100.0 * sim_->fraction_removed(), sim_->removed_mm3());
+            ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d", secs / 60, secs % 60,
+                        total / 60, total % 60, p.layer + 1, sim_->schedule().num_layers());
+            ImGui::ProgressBar(static_cast<float>(sim_->fraction_removed()), ImVec2(-1, 0),
+                               nullptr);
+            ImGui::Text("%.0f %% removed (%.2f mm3)", 100.0 * sim_->fraction_removed(),
+                        sim_->removed_mm3());
             if (metrics_) {
-                ImGui::Text("Residual %.3f mm3, max %.3f mm", metrics_->residual.volume_mm3, metrics_->residual.max_mm);
-                ImGui::Text("Over-ablation %.3f mm3, max %.3f mm", metrics_->over_ablation.volume_mm3,
-                            metrics_->over_ablation.max_mm);
+                ImGui::Text("Residual %.3f mm3, max %.3f mm", metrics_->residual.volume_mm3,
+                            metrics_->residual.max_mm);
+                ImGui::Text("Over-ablation %.3f mm3, max %.3f mm",
+                            metrics_->over_ablation.volume_mm3, metrics_->over_ablation.max_mm);
             }
         }
-        if (ui::wide_button("Simulate the whole job (no animation)", path && !ctx.stage_running(StageId::Ablation)))
+        if (ui::wide_button("Simulate the whole job (no animation)",
+                            path && !ctx.stage_running(StageId::Ablation)))
             (void)run_action(ctx, "ablate", {});
         ui::stage_line(ctx, StageId::Ablation);
         if (auto a = ctx.plan().output<app::AblationOutput>()) {
             const auto& j = a->report;
             if (j.contains("residual") && j["residual"].is_object())
-                ImGui::Text("Residual max %.3f mm, over-ablation max %.3f mm", j["residual"].value("max_mm", 0.0),
-                            j.contains("over_ablation") ? j["over_ablation"].value("max_mm", 0.0) : 0.0);
+                ImGui::Text(
+                    "Residual max %.3f mm, over-ablation max %.3f mm",
+                    j["residual"].value("max_mm", 0.0),
+                    j.contains("over_ablation") ? j["over_ablation"].value("max_mm", 0.0) : 0.0);
         }
     }
 
@@ -373,15 +402,20 @@ class LaserTool final : public Tool {
     static constexpr int kBricksPerFrame = 48;
 
     static std::uint64_t brick_id(const geo::BrickKey& b) {
-        return (static_cast<std::uint64_t>(b.i & 0xFFFFF) << 40) | (static_cast<std::uint64_t>(b.j & 0xFFFFF) << 20) |
+        return (static_cast<std::uint64_t>(b.i & 0xFFFFF) << 40) |
+               (static_cast<std::uint64_t>(b.j & 0xFFFFF) << 20) |
                static_cast<std::uint64_t>(b.k & 0xFFFFF);
     }
     static double speed_for(int index, double job_s) {
         switch (index) {
-            case 0: return 1.0;
-            case 1: return 10.0;
-            case 2: return 100.0;
-            default: return std::max(1.0, job_s / 60.0);
+            case 0:
+                return 1.0;
+            case 1:
+                return 10.0;
+            case 2:
+                return 100.0;
+            default:
+                return std::max(1.0, job_s / 60.0);
         }
     }
 
@@ -398,7 +432,8 @@ class LaserTool final : public Tool {
         auto fused = ctx.plan().output<app::FusionOutput>();
         auto prep = ctx.plan().output<app::PreparationOutput>();
         if (!path || !fused || !prep)
-            return geo::make_error(geo::ErrorCode::NotFound, "animate: plan the laser path first (laser)");
+            return geo::make_error(geo::ErrorCode::NotFound,
+                                   "animate: plan the laser path first (laser)");
         stop(ctx);
         sim_path_ = path->path;
         original_ = fused->tooth;
@@ -413,7 +448,8 @@ class LaserTool final : public Tool {
         });
         if (ViewObject* o = ctx.state().find(kFusedObject)) o->visible = false;
         if (ViewObject* o = ctx.state().find(kPreparationObject)) o->visible = false;
-        if (handpiece_.num_triangles() == 0) handpiece_.set_data(render::prepare_mesh_data(make_handpiece()));
+        if (handpiece_.num_triangles() == 0)
+            handpiece_.set_data(render::prepare_mesh_data(make_handpiece()));
         return {};
     }
 
@@ -439,7 +475,8 @@ class LaserTool final : public Tool {
         if (!mesh) return;
         if (design_) {
             const geo::TriangleBvh bvh(*design_);
-            auto d = geo::signed_distances(*mesh, Eigen::Isometry3d::Identity(), *design_, bvh, 2.0);
+            auto d =
+                geo::signed_distances(*mesh, Eigen::Isometry3d::Identity(), *design_, bvh, 2.0);
             result_ = std::make_unique<render::MeshRenderable>(render::prepare_mesh_data(*mesh));
             result_->set_field(std::move(d));
             auto m = sim_->compare(*design_);
@@ -467,6 +504,8 @@ class LaserTool final : public Tool {
 
 }  // namespace
 
-std::unique_ptr<Tool> make_laser_tool() { return std::make_unique<LaserTool>(); }
+std::unique_ptr<Tool> make_laser_tool() {
+    return std::make_unique<LaserTool>();
+}
 
 }  // namespace crownprep::gui
