@@ -129,7 +129,8 @@ int summarise_folder(const std::string& dir, const std::string& series_uid) {
     if (!volume) return fail("info", with_file(dir, volume.error().message), kExitBadInput);
 
     ordered_json j;
-    j["folder"] = dir;
+    std::error_code ec;
+    j[fs::is_directory(dir, ec) ? "folder" : "file"] = dir;
     j["format"] = "dicom";
     ordered_json series = ordered_json::array();
     for (const auto& s : scan->series)
@@ -171,6 +172,13 @@ int info_command(const Args& args) {
     if (fs::is_directory(target, ec))
         return summarise_folder(target, parsed->get("--series").value_or(""));
     if (geo::is_volume_file(target)) return summarise_volume_file(target);
+    // A DICOM file by its content (any name): summarised like a folder holding just it; a DICOMDIR
+    // stands for its folder.
+    if (fs::is_regular_file(target, ec) && geo::looks_like_dicom(target)) {
+        if (fs::path(target).filename() == "DICOMDIR")
+            return summarise_folder(fs::path(target).parent_path().string(), parsed->get("--series").value_or(""));
+        return summarise_folder(target, parsed->get("--series").value_or(""));
+    }
     if (parsed->has("--series"))
         return fail("info", "--series applies to a DICOM folder, not to a file", kExitUsage);
     if (!fs::exists(target, ec)) return fail("info", target + ": no such file", kExitBadInput);

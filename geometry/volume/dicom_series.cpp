@@ -28,6 +28,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <fstream>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -539,10 +540,13 @@ Result<ScanResult> scan_folder(const fs::path& dir, const DicomReadOptions& opti
                                const Progress& progress) {
     quiet_gdcm();
     std::error_code ec;
-    if (!fs::is_directory(dir, ec))
-        return Error{ErrorCode::Io,
-                     "'" + dir.string() + "' is not a folder (pass the folder holding the series)"};
     std::vector<fs::path> files;
+    // One file (a multi-frame Enhanced CT, a single slice) is a series of its own.
+    const bool one_file = fs::is_regular_file(dir, ec);
+    if (!one_file && !fs::is_directory(dir, ec))
+        return Error{ErrorCode::Io, "'" + dir.string() +
+                                        "' is neither a DICOM file nor a folder (pass the file or "
+                                        "the folder holding the series)"};
     auto collect = [&](auto&& it) -> Result<void> {
         for (std::remove_reference_t<decltype(it)> end; it != end; it.increment(ec)) {
             if (ec)
@@ -553,7 +557,9 @@ Result<ScanResult> scan_folder(const fs::path& dir, const DicomReadOptions& opti
         return {};
     };
     Result<void> listed;
-    if (options.recursive) {
+    if (one_file) {
+        files.push_back(dir);
+    } else if (options.recursive) {
         fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec);
         if (ec) return Error{ErrorCode::Io, "cannot list '" + dir.string() + "': " + ec.message()};
         listed = collect(it);
@@ -1039,6 +1045,15 @@ Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame
 }
 
 }  // namespace
+
+bool looks_like_dicom(const fs::path& file) {
+    // Part 10 files: a 128-byte preamble, then "DICM". (Raw implicit-VR files without it are
+    // still read from a folder, where GDCM sniffs them.)
+    std::ifstream in(file, std::ios::binary);
+    char head[132] = {};
+    if (!in.read(head, sizeof head)) return false;
+    return head[128] == 'D' && head[129] == 'I' && head[130] == 'C' && head[131] == 'M';
+}
 
 Result<DicomFolderScan> scan_dicom_folder(const fs::path& dir, const DicomReadOptions& options) {
     auto scanned = scan_folder(dir, options, {});

@@ -78,11 +78,17 @@ struct DicomFolderScan {
         not_image;  ///< DICOM files without pixel data (RT plan, SR, …)
 };
 
-/// Lists the image series in `dir` (headers only; fast). Errors: Io (not a folder, unreadable).
+/// Whether `file` is a DICOM Part 10 file by its content ("DICM" after the 128-byte preamble),
+/// whatever its name or extension.
+bool looks_like_dicom(const std::filesystem::path& file);
+
+/// Lists the image series in `dir` (headers only; fast); `dir` may also be one DICOM file.
+/// Errors: Io (neither a file nor a folder, unreadable).
 [[nodiscard]] Result<DicomFolderScan> scan_dicom_folder(const std::filesystem::path& dir,
                                                         const DicomReadOptions& options = {});
 
-/// Loads one series of `dir` into a Volume of HU (stored value × RescaleSlope + RescaleIntercept,
+/// Loads one series of `dir` (a folder, or one DICOM file: a multi-frame Enhanced CT or a single
+/// slice) into a Volume of HU (stored value × RescaleSlope + RescaleIntercept,
 /// rounded and clamped to int16). Slices are ordered by the projection of ImagePositionPatient on
 /// the slice normal (row × column of ImageOrientationPatient), never by file name or
 /// InstanceNumber; direction = (row, column, normal), spacing k = the (uniform) step between

@@ -593,12 +593,17 @@ Result<Volume> read_volume_file(const fs::path& path, Report* report) {
     const std::string name = lower(path.filename().string());
     if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return read_nrrd(path, report);
     if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return read_nifti(path, report);
-    return unsupported(path, "not a volume file (.nrrd, .nhdr, .nii, .nii.gz)");
+    return unsupported(path, "not a volume file (.nrrd, .nhdr, .nii, .nii.gz) and not DICOM");
 }
 
 Result<Volume> read_volume(const fs::path& path, Report* report) {
     std::error_code ec;
     if (fs::is_directory(path, ec)) return read_dicom_series(path, report);
+    // By content, not by name: a DICOMDIR, a ".dcm", a file without an extension.
+    if (fs::is_regular_file(path, ec) && !is_volume_file(path) && looks_like_dicom(path)) {
+        if (lower(path.filename().string()) == "dicomdir") return read_dicom_series(path.parent_path(), report);
+        return read_dicom_series(path, report);
+    }
     return read_volume_file(path, report);
 }
 

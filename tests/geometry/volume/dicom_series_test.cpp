@@ -10,6 +10,7 @@
 
 #include "fixtures/fixtures.h"
 #include "geometry/volume/dicom_series.h"
+#include "geometry/volume/volume_file.h"
 
 namespace geo = crownprep::geo;
 namespace fs = std::filesystem;
@@ -375,4 +376,49 @@ TEST(DicomSeriesSharedData, SingleSliceAndEnhancedMultiFrame) {
     auto tr = geo::read_dicom_series(tmp / "trunc");
     ASSERT_FALSE(tr);
     EXPECT_NE(tr.error().message.find("MR_truncated.dcm"), std::string::npos) << tr.error().message;
+}
+
+// DICOM is recognised by its content wherever a volume is accepted: one file of a series, under
+// any name (".dcm", no extension, a misleading one), reads as a series of its own.
+TEST(DicomSeries, OneFileByContentWhateverItsName) {
+    const auto tmp = temp_dir("dicom_one_file");
+    const geo::Volume v = test_volume();
+    ASSERT_TRUE(geo::write_dicom_series(tmp / "series", v));
+    const fs::path slice = files_in(tmp / "series").front();
+    EXPECT_TRUE(geo::looks_like_dicom(slice));
+    fs::copy_file(slice, tmp / "IM0001");
+    fs::copy_file(slice, tmp / "slice.img");
+    for (const fs::path& f : {slice, tmp / "IM0001", tmp / "slice.img"}) {
+        geo::Report report;
+        auto r = geo::read_volume(f, &report);
+        ASSERT_TRUE(r) << f << ": " << r.error().message;
+        EXPECT_EQ(r->dims[0], v.dims[0]);
+        EXPECT_EQ(r->dims[1], v.dims[1]);
+        EXPECT_EQ(r->dims[2], 1);
+        // The first slice's voxels, bit for bit.
+        for (int j = 0; j < v.dims[1]; ++j)
+            for (int i = 0; i < v.dims[0]; ++i)
+                EXPECT_EQ(r->hu[static_cast<std::size_t>(j * v.dims[0] + i)],
+                          v.hu[static_cast<std::size_t>(j * v.dims[0] + i)]);
+    }
+    // Not DICOM: a text file, an empty file, a short one.
+    std::ofstream(tmp / "notes.dcm") << "not a dicom file";
+    std::ofstream(tmp / "empty");
+    EXPECT_FALSE(geo::looks_like_dicom(tmp / "notes.dcm"));
+    EXPECT_FALSE(geo::looks_like_dicom(tmp / "empty"));
+    EXPECT_FALSE(geo::looks_like_dicom(tmp / "missing"));
+    auto bad = geo::read_volume(tmp / "notes.dcm");
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("not DICOM"), std::string::npos) << bad.error().message;
+}
+
+// pydicom's multi-frame Enhanced CT, the way many CBCT units export: one file, two frames.
+TEST(DicomSeries, EnhancedCtMultiFrameFileReadsAlone) {
+    const fs::path f = shared_data("pydicom_testfiles/from_pydicom-data/eCT_Supplemental.dcm");
+    if (!fs::exists(f)) GTEST_SKIP() << "no " << f;
+    auto r = geo::read_volume(f);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->dims[0], 512);
+    EXPECT_EQ(r->dims[1], 512);
+    EXPECT_EQ(r->dims[2], 2);
 }
