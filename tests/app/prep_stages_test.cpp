@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -128,7 +129,11 @@ TEST(PreparationStage, ASliderStalesTheDesignAndLaterButNotTheAxis) {
     // The live path: the designer made for the first design is reused; the new design is narrower.
     auto run = app::stage_def(StageId::Preparation).prepare(plan);
     ASSERT_TRUE(run) << run.error().message;
+    const auto t0 = std::chrono::steady_clock::now();
     ASSERT_TRUE(app::run_and_store(plan, std::move(*run)));
+    // What a slider step costs in the window (design, half-edge mesh, maps); a figure, not a bound.
+    std::printf("[design] slider step (designer reused): %.0f ms\n",
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     auto after = plan.output<app::PreparationOutput>();
     ASSERT_TRUE(after && after != before);
     EXPECT_LT(after->design->figures.removed_volume_mm3,

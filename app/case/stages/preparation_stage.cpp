@@ -51,12 +51,29 @@ void reduction_maps(const geo::TriangleBvh& original, const geo::Axis& axis,
     std::vector<Eigen::Vector3d> pts(m.n_vertices());
     for (auto v : m.vertices()) pts[static_cast<std::size_t>(v.idx())] = geo::to_eigen(m.point(v));
     out.thickness_mm.assign(pts.size(), PreparationOutput::kNoReduction);
+    // Only the prepared crown's vertices need a distance: the root is the original's own surface
+    // (the design lists its triangles' regions; the half-edge mesh keeps the vertex order).
+    std::vector<std::uint32_t> query;
+    const geo::PreparationDesign* d = out.design.get();
+    if (d && d->face_regions.size() == d->mesh.triangles.size() && d->mesh.positions.size() == pts.size()) {
+        std::vector<char> crown(pts.size(), 0);
+        for (std::size_t f = 0; f < d->mesh.triangles.size(); ++f)
+            if (d->face_regions[f] != geo::PrepRegion::Root)
+                for (auto v : d->mesh.triangles[f]) crown[v] = 1;
+        for (std::uint32_t i = 0; i < pts.size(); ++i)
+            if (crown[i]) query.push_back(i);
+    } else {
+        query.resize(pts.size());
+        for (std::uint32_t i = 0; i < pts.size(); ++i) query[i] = i;
+    }
     geo::parallel_for(
-        pts.size(), 2,
+        query.size(), 2,
         [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i)
+            for (std::size_t q = b; q < e; ++q) {
+                const std::uint32_t i = query[q];
                 if (auto c = original.closest_point(pts[i]); c && c->distance > kUntouchedMm)
                     out.thickness_mm[i] = static_cast<float>(c->distance);
+            }
         },
         2048);
     out.min_thickness_mm = 1e30;
