@@ -24,7 +24,9 @@ function(crownprep_add_test_exe name label)
     if(NOT label STREQUAL "geometry")
         set(fixture_props FIXTURES_REQUIRED sample_cases)
     endif()
-    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60 ${fixture_props})
+    # DISCOVERY_TIMEOUT before PROPERTIES: after it, it would end the property list and drop the
+    # fixture requirement (the sample cases would be made after the tests that read them).
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label} ${fixture_props})
 endfunction()
 
 # Geometry: every *_test.cpp under tests/geometry in one executable.
