@@ -114,6 +114,8 @@ struct PreparationOutput {
     std::vector<float> undercut;
     double undercut_area_mm2 = 0;
     double min_thickness_mm = 0;  ///< over the prepared surface (the thinnest reduction)
+    /// design.json as read back with a saved case (design is null then): written again as is.
+    nlohmann::json saved_design_json;
     static constexpr float kNoReduction = 1e30f;
 };
 

@@ -39,7 +39,7 @@ const app::Plan& computed_plan() {
         auto p = app::open_plan(crownprep::fixtures::sample_case_dir(1) / "case.json");
         EXPECT_TRUE(p) << p.error().message;
         app::PipelineOptions o;
-        o.until = StageId::ClinicalCrown;
+        o.until = StageId::Preparation;
         for (const auto& r : app::run_pipeline(*p, o))
             EXPECT_NE(r.status, app::StageStatus::Failed) << app::stage_key(r.stage) << ": " << r.message;
         return std::move(*p);
@@ -59,7 +59,8 @@ std::vector<StageId> stale_stages(const app::Plan& plan) {
 TEST(PlanStaleness, EveryComputedStageIsCurrentAfterARun) {
     const app::Plan& plan = computed_plan();
     for (StageId s : {StageId::Scan, StageId::Cbct, StageId::CtTooth, StageId::Margin, StageId::ScanCrown,
-                      StageId::Registration, StageId::Fusion, StageId::Axis, StageId::ClinicalCrown}) {
+                      StageId::Registration, StageId::Fusion, StageId::Axis, StageId::ClinicalCrown,
+                      StageId::Preparation}) {
         EXPECT_TRUE(plan.has(s)) << app::stage_key(s);
         EXPECT_FALSE(plan.stale(s)) << app::stage_key(s);
     }
@@ -70,13 +71,13 @@ TEST(PlanStaleness, RecuttingTheMarginStalesTheAxisAndLaterButNotTheRegistration
     // Move one margin pick by 0.2 mm along the scan: a re-cut.
     plan.edit([](app::Case& c) { c.picks.margin[2].mm += Eigen::Vector3d(0.2, 0, 0); });
     const std::vector<StageId> expected = {StageId::Margin, StageId::ScanCrown, StageId::Fusion,
-                                           StageId::Axis, StageId::ClinicalCrown};
+                                           StageId::Axis, StageId::ClinicalCrown, StageId::Preparation};
     EXPECT_EQ(stale_stages(plan), expected);
     EXPECT_FALSE(plan.stale(StageId::Registration));
     EXPECT_FALSE(plan.stale(StageId::CtTooth));
     // Running the plan again brings everything back; only the stale stages ran.
     app::PipelineOptions o;
-    o.until = StageId::ClinicalCrown;
+    o.until = StageId::Preparation;
     for (const auto& r : app::run_pipeline(plan, o)) {
         const bool was_stale = std::find(expected.begin(), expected.end(), r.stage) != expected.end();
         EXPECT_EQ(r.status, was_stale ? app::StageStatus::Done : app::StageStatus::Current) << app::stage_key(r.stage);
@@ -87,19 +88,25 @@ TEST(PlanStaleness, RecuttingTheMarginStalesTheAxisAndLaterButNotTheRegistration
 TEST(PlanStaleness, AParameterStalesItsStageAndWhatFollows) {
     app::Plan plan = computed_plan();
     plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::AxisLayers, 12)); });
-    EXPECT_EQ(stale_stages(plan), std::vector<StageId>{StageId::Axis});
+    EXPECT_EQ(stale_stages(plan), (std::vector<StageId>{StageId::Axis, StageId::Preparation}));
     plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::AxisLayers, 10)); });
     EXPECT_TRUE(stale_stages(plan).empty()) << "the same inputs again: current again";
     plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::IsoHu, 1100)); });
-    for (StageId s : {StageId::CtTooth, StageId::Registration, StageId::Fusion, StageId::Axis, StageId::ClinicalCrown})
+    for (StageId s : {StageId::CtTooth, StageId::Registration, StageId::Fusion, StageId::Axis, StageId::ClinicalCrown,
+                      StageId::Preparation})
         EXPECT_TRUE(plan.stale(s)) << app::stage_key(s);
     EXPECT_FALSE(plan.stale(StageId::ScanCrown));
+    // A design slider stales the design only (and what would follow it), never the axis.
+    plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::IsoHu, 1000)); });
+    plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::ConvergenceDeg, 8)); });
+    EXPECT_EQ(stale_stages(plan), std::vector<StageId>{StageId::Preparation});
 }
 
 TEST(PlanStaleness, ARegisteredCtPickStalesTheRegistrationOnly) {
     app::Plan plan = computed_plan();
     plan.edit([](app::Case& c) { c.picks.registration_ct[0].mm.x() += 0.1; });
-    for (StageId s : {StageId::Registration, StageId::Fusion, StageId::Axis, StageId::ClinicalCrown})
+    for (StageId s : {StageId::Registration, StageId::Fusion, StageId::Axis, StageId::ClinicalCrown,
+                      StageId::Preparation})
         EXPECT_TRUE(plan.stale(s)) << app::stage_key(s);
     for (StageId s : {StageId::Margin, StageId::ScanCrown, StageId::CtTooth}) EXPECT_FALSE(plan.stale(s)) << app::stage_key(s);
 }
@@ -175,7 +182,7 @@ TEST(PlanPersistence, SavedReopenedAndReplayedGiveIdenticalResults) {
     ASSERT_TRUE(reopened) << reopened.error().message;
     EXPECT_TRUE(warnings.empty()) << warnings.front();
     app::PipelineOptions o;
-    o.until = StageId::ClinicalCrown;
+    o.until = StageId::Preparation;
     for (const auto& r : app::run_pipeline(*reopened, o)) {
         const bool input = r.stage == StageId::Scan || r.stage == StageId::Cbct;
         EXPECT_EQ(r.status, input ? app::StageStatus::Done : app::StageStatus::Current) << app::stage_key(r.stage);
@@ -184,7 +191,7 @@ TEST(PlanPersistence, SavedReopenedAndReplayedGiveIdenticalResults) {
     const fs::path out = dir / "out";
     const std::vector<std::string> files = {"ct_tooth.stl", "margin.json", "scan_crown.stl", "gingiva.stl",
                                             "ct_to_scan.json", "fused_tooth.stl", "axis.json",
-                                            "clinical_crown.stl", "root.stl"};
+                                            "clinical_crown.stl", "root.stl", "preparation.stl", "design.json"};
     std::map<std::string, std::string> first;
     for (const auto& f : files) first[f] = read_bytes(out / f);
     ASSERT_TRUE(app::save_plan(*reopened, dir / "case.json"));
@@ -193,7 +200,7 @@ TEST(PlanPersistence, SavedReopenedAndReplayedGiveIdenticalResults) {
     // Replayed from scratch by `crownprep run`: the same results.
     const fs::path replay = crownprep::fixtures::temp_dir("plan_replay") / "results";
     auto r = run_crownprep("run " + sh_quote((dir / "case.json").string()) + " --out " + sh_quote(replay.string()) +
-                           " --force --quiet --until clinical_crown");
+                           " --force --quiet --until preparation");
     ASSERT_EQ(r.exit_code, 0) << r.out;
     for (const auto& f : files) EXPECT_TRUE(read_bytes(replay / f) == first[f]) << f << " differs when replayed";
 }

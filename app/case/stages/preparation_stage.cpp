@@ -141,6 +141,7 @@ geo::Result<PreparationOutput> run_preparation(const PreparationInputs& in,
 }
 
 json design_json(const PreparationOutput& prep, const ParameterValues& parameters) {
+    if (!prep.design && prep.saved_design_json.is_object()) return prep.saved_design_json;
     json j;
     for (ParamId id :
          {ParamId::OcclusalReductionMm, ParamId::ShoulderWidthMm, ParamId::ConvergenceDeg,
@@ -236,6 +237,7 @@ geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
     if (!tooth) return tooth.error();
     PreparationOutput out;
     out.tooth = *tooth;
+    if (auto j = read_json_file(dir / "design.json")) out.saved_design_json = std::move(*j);
     return StageValue(std::make_shared<const PreparationOutput>(std::move(out)));
 }
 
