@@ -76,7 +76,9 @@ class DesignTool final : public Tool {
         const bool active = ctx.state().active_tool == key();
         // The original, translucent around the preparation while designing.
         if (ViewObject* f = ctx.state().find(kFusedObject)) {
-            const bool see_through = active && ghost_ && ctx.plan().has(StageId::Preparation);
+            // The Evaluate tool measures the same preparation: it sees it through the original too.
+            const bool shows_preparation = active || ctx.state().active_tool == "evaluate";
+            const bool see_through = shows_preparation && ghost_ && ctx.plan().has(StageId::Preparation);
             f->material.opacity = see_through ? 0.22f : 1.0f;
             if (see_through) f->visible = true;
         }

@@ -258,12 +258,10 @@ class EvaluationTool final : public Tool {
     }
 
     static void metrics_table(const nlohmann::json& m) {
-        if (!ImGui::BeginTable("metrics", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg))
-            return;
-        for (const char* h : {"", "design", "mean +- sd", "min .. max", "|error| max"})
-            ImGui::TableSetupColumn(h);
+        if (!ImGui::BeginTable("metrics", 4, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) return;
+        for (const char* h : {"", "design", "measured", "max |error|"}) ImGui::TableSetupColumn(h);
         ImGui::TableHeadersRow();
-        const char* names[] = {"Occlusal (mm)", "Shoulder (mm)", "Convergence (deg)"};
+        const char* names[] = {"Occlusal mm", "Shoulder mm", "Convergence deg"};
         const char* keys[] = {"occlusal_reduction_mm", "shoulder_width_mm", "convergence_deg"};
         for (int i = 0; i < 3; ++i) {
             if (!m.contains(keys[i])) continue;
@@ -272,11 +270,12 @@ class EvaluationTool final : public Tool {
             ImGui::TableNextColumn();
             ImGui::TextUnformatted(names[i]);
             ImGui::TableNextColumn();
-            ImGui::Text("%.3f", number(p, "design"));
+            ImGui::Text("%.2f", number(p, "design"));
             ImGui::TableNextColumn();
-            ImGui::Text("%.4f +- %.4f", number(p, "mean"), number(p, "sd"));
-            ImGui::TableNextColumn();
-            ImGui::Text("%.4f .. %.4f", number(p, "min"), number(p, "max"));
+            ImGui::Text("%.4f", number(p, "mean"));
+            if (ImGui::IsItemHovered())
+                ImGui::SetTooltip("sd %.4f, min %.4f, max %.4f, %zu values", number(p, "sd"), number(p, "min"),
+                                  number(p, "max"), p.contains("values") ? p["values"].size() : std::size_t{0});
             ImGui::TableNextColumn();
             ImGui::Text("%.4f", p.contains("error") ? number(p["error"], "max") : NAN);
         }
