@@ -22,6 +22,8 @@ IterativeLongAxis::IterativeLongAxis(IterativeLongAxis&&) noexcept = default;
 IterativeLongAxis& IterativeLongAxis::operator=(IterativeLongAxis&&) noexcept = default;
 IterativeLongAxis::~IterativeLongAxis() = default;
 
+const HeatGeodesics& IterativeLongAxis::heat() const { return *impl_->heat; }
+
 Result<IterativeLongAxis> IterativeLongAxis::create(const TriMesh& tooth,
                                                     const IterativeAxisOptions& options) {
     if (options.max_iterations < 0 || !(options.tolerance_rad > 0.0) ||

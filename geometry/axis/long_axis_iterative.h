@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "geometry/axis/long_axis.h"
+#include "geometry/geodesic/heat_geodesics.h"
 #include "geometry/core/mesh.h"
 #include "geometry/core/result.h"
 
@@ -58,6 +59,10 @@ class IterativeLongAxis {
     /// fitted axis does not leave the surface on the occlusal side: an open or broken mesh),
     /// SolverFailed.
     [[nodiscard]] Result<IterativeAxisResult> solve(const Eigen::Vector3d& pick) const;
+
+    /// The factorised heat operator of the tooth (e.g. the geodesic field from the final origin
+    /// for display, without factorising a second time).
+    const HeatGeodesics& heat() const;
 
     IterativeLongAxis(IterativeLongAxis&&) noexcept;
     IterativeLongAxis& operator=(IterativeLongAxis&&) noexcept;

@@ -66,11 +66,10 @@ geo::Result<AxisOutput> run_axis(const AxisInputs& in, const geo::Progress& prog
     out.rms_mm = axis->axis.rms_mm;
     out.iterations = axis->iterations + 1;
     if (!axis->converged)
-        report.warn("the axis origin did not settle in " + std::to_string(axis->iterations) + " steps");
-    const geo::MeshArrays arrays = geo::to_arrays(*in.tooth);
-    auto heat = geo::HeatGeodesics::create(arrays);
-    if (!heat) return heat.error();
+        report.warn("the axis origin did not settle in " + std::to_string(axis->iterations) +
+                    " steps");
     origin = axis->origin;
+    const geo::HeatGeodesics* heat = &solver->heat();  // the factorisation the solve used
     auto distance = heat->distance_from_point(origin);
     if (!distance) return distance.error();
     const double dmax = distance->maxCoeff();
@@ -85,11 +84,14 @@ namespace {
 
 using namespace stages;
 
-StageDeps deps(const Case&) { return {{StageId::Fusion}, {DocPart::AxisOrigin, DocPart::Orientation}}; }
+StageDeps deps(const Case&) {
+    return {{StageId::Fusion}, {DocPart::AxisOrigin, DocPart::Orientation}};
+}
 
 geo::Result<StageRun> prepare(const Plan& plan) {
     auto fused = need_output<FusionOutput>(plan, StageId::Axis, StageId::Fusion);
-    if (!fused) return needs(StageId::Axis, "no fused tooth yet: fuse the CT tooth with the scan first");
+    if (!fused)
+        return needs(StageId::Axis, "no fused tooth yet: fuse the CT tooth with the scan first");
     AxisInputs in;
     in.tooth = (*fused)->tooth;
     in.origin = plan.doc().picks.axis_origin;
@@ -121,7 +123,8 @@ json figures(const Plan& plan) {
     j.erase("layer_centres");
     if (const auto& t = plan.truth())
         j["vs_truth_deg"] =
-            std::acos(std::clamp(a->axis.direction.dot(t->axis_direction), -1.0, 1.0)) * 180.0 / M_PI;
+            std::acos(std::clamp(a->axis.direction.dot(t->axis_direction), -1.0, 1.0)) * 180.0 /
+            M_PI;
     return j;
 }
 
@@ -140,8 +143,10 @@ geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
     if (!j) return j.error();
     AxisOutput out;
     out.axis = *axis;
-    if (auto p = point_from_json(j->value("origin_pick", json()), "origin_pick")) out.origin_pick = ScanPoint{*p};
-    if (auto p = point_from_json(j->value("origin_used", json()), "origin_used")) out.origin_used = ScanPoint{*p};
+    if (auto p = point_from_json(j->value("origin_pick", json()), "origin_pick"))
+        out.origin_pick = ScanPoint{*p};
+    if (auto p = point_from_json(j->value("origin_used", json()), "origin_used"))
+        out.origin_used = ScanPoint{*p};
     out.layers = j->value("layers", 10);
     out.iterations = j->value("iterations", 1);
     out.rms_mm = j->value("fit_rms_mm", 0.0);

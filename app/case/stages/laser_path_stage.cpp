@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <optional>
 
 #include "app/case/stage_runs.h"
@@ -31,17 +30,12 @@ using namespace stages;
 
 /// The planner of the last (original, prepared, axis): its column model of the tooth is the
 /// expensive part; the laser sliders only re-run plan(), which is const and thread-safe.
-struct PlannerCache {
-    std::mutex mutex;
+struct PlannerKey {
     MeshPtr original, prepared;
-    geo::Axis axis;
-    std::shared_ptr<const geo::LaserPlanner> planner;
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero(), direction = Eigen::Vector3d::Zero();
+    bool operator==(const PlannerKey&) const = default;
 };
-
-PlannerCache& planner_cache() {
-    static PlannerCache cache;
-    return cache;
-}
+LastPrecomputed<PlannerKey, geo::LaserPlanner> planner_cache;
 
 /// The stage output of a path (its totals; the tilt from the planner when known).
 LaserPathOutput laser_output(geo::LaserPath path, double tilt_deg) {
@@ -64,27 +58,16 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
     if (!in.original || !in.prepared)
         return geo::make_error(geo::ErrorCode::InvalidInput,
                                "Laser path: no original or prepared tooth");
-    std::shared_ptr<const geo::LaserPlanner> planner;
-    {
-        PlannerCache& cache = planner_cache();
-        std::lock_guard lock(cache.mutex);
-        if (cache.planner && cache.original == in.original && cache.prepared == in.prepared &&
-            cache.axis.origin == in.axis.origin && cache.axis.direction == in.axis.direction) {
-            planner = cache.planner;
-        } else {
+    auto cached = planner_cache.get(
+        PlannerKey{in.original, in.prepared, in.axis.origin, in.axis.direction}, [&] {
             progress.report(0.05, "modelling the tooth along the beam");
             geo::LaserPlanOptions opt;
             opt.threads = 2;
-            auto p = geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt, nullptr,
-                                               &report, progress);
-            if (!p) return p.error();
-            planner = std::make_shared<const geo::LaserPlanner>(std::move(*p));
-            cache.planner = planner;
-            cache.original = in.original;
-            cache.prepared = in.prepared;
-            cache.axis = in.axis;
-        }
-    }
+            return geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt, nullptr,
+                                             &report, progress);
+        });
+    if (!cached) return cached.error();
+    const std::shared_ptr<const geo::LaserPlanner> planner = *cached;
     progress.report(0.6, "laying out the layers");
     auto path = planner->plan(laser_parameters(in.parameters), &report, progress);
     if (!path) return path.error();

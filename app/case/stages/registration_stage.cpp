@@ -8,7 +8,6 @@
 
 #include "app/case/stage_runs.h"
 #include "app/case/stages/stage_common.h"
-#include <mutex>
 
 #include "geometry/registration/register_ct_to_scan.h"
 #include "geometry/spatial/bvh.h"
@@ -28,11 +27,12 @@ geo::Result<void> check_on_surface(const std::vector<Eigen::Vector3d>& picks,
         const auto cp = bvh.closest_point(picks[i]);
         if (!cp || cp->distance > kMaxPickDistanceMm) {
             char text[256];
-            std::snprintf(text, sizeof text,
-                          "Registration: %s point %zu (%.3f, %.3f, %.3f) is %.2f mm from the surface "
-                          "of its mesh (at most %.0f mm); pick points on that mesh, in its frame",
-                          what, i + 1, picks[i].x(), picks[i].y(), picks[i].z(),
-                          cp ? cp->distance : 0.0, kMaxPickDistanceMm);
+            std::snprintf(
+                text, sizeof text,
+                "Registration: %s point %zu (%.3f, %.3f, %.3f) is %.2f mm from the surface "
+                "of its mesh (at most %.0f mm); pick points on that mesh, in its frame",
+                what, i + 1, picks[i].x(), picks[i].y(), picks[i].z(), cp ? cp->distance : 0.0,
+                kMaxPickDistanceMm);
             return geo::make_error(geo::ErrorCode::InvalidInput, text);
         }
     }
@@ -41,19 +41,7 @@ geo::Result<void> check_on_surface(const std::vector<Eigen::Vector3d>& picks,
 
 /// The registrar of the last (CT tooth, scan): its BVH, normals and kd-tree are built once, so a
 /// re-pick or an automatic retry only registers. The registrar's queries are const.
-geo::Result<std::shared_ptr<const geo::CtToScanRegistrar>> cached_registrar(const MeshPtr& ct, const MeshPtr& scan) {
-    static std::mutex mutex;
-    static MeshPtr cached_ct, cached_scan;
-    static std::shared_ptr<const geo::CtToScanRegistrar> cached;
-    std::lock_guard lock(mutex);
-    if (cached && cached_ct == ct && cached_scan == scan) return cached;
-    auto r = geo::CtToScanRegistrar::create(*ct, *scan);
-    if (!r) return r.error();
-    cached = std::make_shared<const geo::CtToScanRegistrar>(std::move(*r));
-    cached_ct = ct;
-    cached_scan = scan;
-    return cached;
-}
+stages::LastPrecomputed<std::pair<MeshPtr, MeshPtr>, geo::CtToScanRegistrar> registrar_cache;
 
 }  // namespace
 
@@ -61,7 +49,8 @@ geo::Result<RegistrationOutput> run_registration(const RegistrationInputs& in,
                                                  const geo::Progress& progress,
                                                  geo::Report& report) {
     if (!in.ct_tooth || !in.scan)
-        return geo::make_error(geo::ErrorCode::InvalidInput, "Registration: needs the CT tooth and the scan");
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               "Registration: needs the CT tooth and the scan");
     if (in.ct_points.size() != in.scan_points.size())
         return geo::make_error(geo::ErrorCode::InvalidInput,
                                "Registration: " + std::to_string(in.ct_points.size()) +
@@ -75,12 +64,15 @@ geo::Result<RegistrationOutput> run_registration(const RegistrationInputs& in,
         if (auto ok = check_on_surface(scan, *in.scan, "scan"); !ok) return ok.error();
     }
     progress.report(0.02, "preparing the CT tooth and the scan");
-    auto registrar = cached_registrar(in.ct_tooth, in.scan);
+    auto registrar = registrar_cache.get({in.ct_tooth, in.scan}, [&] {
+        return geo::CtToScanRegistrar::create(*in.ct_tooth, *in.scan);
+    });
     if (!registrar) return registrar.error();
     geo::CtScanRefineOptions opt;
     opt.record_history = in.record_history;
     opt.threads = 2;
-    auto r = ct.empty() ? (*registrar)->automatic({}, opt, progress) : (*registrar)->from_picks(ct, scan, opt, progress);
+    auto r = ct.empty() ? (*registrar)->automatic({}, opt, progress)
+                        : (*registrar)->from_picks(ct, scan, opt, progress);
     if (!r) return r.error();
     RegistrationOutput out;
     out.ct_to_scan = r->ct_to_scan;
@@ -95,7 +87,8 @@ geo::Result<RegistrationOutput> run_registration(const RegistrationInputs& in,
     out.landmark_rms_mm = r->landmarks.rms_mm;
     out.landmark_residuals_mm = r->landmarks.residuals_mm;
     out.history = std::move(r->history);
-    if (out.history.empty() || !out.history.back().isApprox(out.ct_to_scan)) out.history.push_back(out.ct_to_scan);
+    if (out.history.empty() || !out.history.back().isApprox(out.ct_to_scan))
+        out.history.push_back(out.ct_to_scan);
     for (const auto& w : r->warnings) report.warn(w);
     if (out.score < geo::kLowRegistrationScore)
         report.warn("registration score " + std::to_string(out.score).substr(0, 4) +
@@ -130,13 +123,13 @@ geo::Result<StageRun> prepare(const Plan& plan) {
         return needs(StageId::Registration,
                      "pick at least 3 matching points on the CT tooth and on the scan (or none: "
                      "automatic alignment)");
-    return StageRun{StageId::Registration, plan.expected_input_id(StageId::Registration),
-                    [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
-                        auto out = run_registration(in, p, r);
-                        if (!out) return out.error();
-                        return StageValue(
-                            std::make_shared<const RegistrationOutput>(std::move(*out)));
-                    }};
+    return StageRun{
+        StageId::Registration, plan.expected_input_id(StageId::Registration),
+        [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
+            auto out = run_registration(in, p, r);
+            if (!out) return out.error();
+            return StageValue(std::make_shared<const RegistrationOutput>(std::move(*out)));
+        }};
 }
 
 json transform_json(const RegistrationOutput& r) {
@@ -202,7 +195,8 @@ geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
 }  // namespace
 
 const StageDef& registration_stage() {
-    static const StageDef def{StageId::Registration, deps, false, false, prepare, figures, write, read};
+    static const StageDef def{
+        StageId::Registration, deps, false, false, prepare, figures, write, read};
     return def;
 }
 

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -21,8 +22,7 @@ using nlohmann::json;
 
 /// "Stage X needs Y first: do Z" (NotFound: the stage cannot run yet).
 inline geo::Error needs(StageId s, const std::string& what) {
-    return geo::make_error(geo::ErrorCode::NotFound,
-                           std::string(stage_title(s)) + ": " + what);
+    return geo::make_error(geo::ErrorCode::NotFound, std::string(stage_title(s)) + ": " + what);
 }
 
 /// The output of upstream stage T, or the "run it first" error.
@@ -33,7 +33,9 @@ geo::Result<std::shared_ptr<const T>> need_output(const Plan& plan, StageId self
     return p;
 }
 
-inline json point_json(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
+inline json point_json(const Eigen::Vector3d& p) {
+    return json::array({p.x(), p.y(), p.z()});
+}
 json points_json(const std::vector<Eigen::Vector3d>& pts);
 json matrix_json(const Eigen::Matrix4d& m);
 geo::Result<Eigen::Vector3d> point_from_json(const json& j, const std::string& what);
@@ -65,7 +67,33 @@ std::shared_ptr<const T> stored(const Plan& plan) {
     return plan.output<T>();
 }
 
+/// The precomputation (a registrar, a planner) made for the last inputs, kept while the inputs
+/// stay the same: a stage re-run by a slider or a re-pick reuses it. `Key` holds the inputs'
+/// shared pointers (so they cannot be freed and their addresses reused) and compares with ==.
+/// The value must be const-safe to share between threads; `make` runs under the lock.
+template <class Key, class T>
+class LastPrecomputed {
+  public:
+    template <class Make>
+    geo::Result<std::shared_ptr<const T>> get(const Key& key, Make&& make) {
+        std::lock_guard lock(mutex_);
+        if (value_ && key_ == key) return value_;
+        geo::Result<T> made = make();
+        if (!made) return made.error();
+        value_ = std::make_shared<const T>(std::move(*made));
+        key_ = key;
+        return value_;
+    }
+
+  private:
+    std::mutex mutex_;
+    Key key_{};
+    std::shared_ptr<const T> value_;
+};
+
 /// The parameters of a document as the stages read them.
-inline double param(const Plan& plan, ParamId id) { return plan.doc().parameters.get(id); }
+inline double param(const Plan& plan, ParamId id) {
+    return plan.doc().parameters.get(id);
+}
 
 }  // namespace crownprep::app::stages

@@ -21,8 +21,6 @@ namespace {
 using app::ParamId;
 using app::StageId;
 
-enum class DesignMap { None, Thickness, Undercut };
-
 class DesignTool final : public Tool {
   public:
     const char* key() const override { return "design"; }
@@ -44,11 +42,11 @@ class DesignTool final : public Tool {
         if (name == "preset") return apply(ctx, args[0]);
         if (name == "design-map") {
             if (args[0] == "none")
-                map_ = DesignMap::None;
+                map_ = ui::ColourMap::None;
             else if (args[0] == "thickness")
-                map_ = DesignMap::Thickness;
+                map_ = ui::ColourMap::Thickness;
             else if (args[0] == "undercut")
-                map_ = DesignMap::Undercut;
+                map_ = ui::ColourMap::Undercut;
             else
                 return geo::make_error(geo::ErrorCode::InvalidInput,
                                        "design-map: none, thickness or undercut");
@@ -78,7 +76,8 @@ class DesignTool final : public Tool {
         if (ViewObject* f = ctx.state().find(kFusedObject)) {
             // The Evaluate tool measures the same preparation: it sees it through the original too.
             const bool shows_preparation = active || ctx.state().active_tool == "evaluate";
-            const bool see_through = shows_preparation && ghost_ && ctx.plan().has(StageId::Preparation);
+            const bool see_through =
+                shows_preparation && ghost_ && ctx.plan().has(StageId::Preparation);
             f->material.opacity = see_through ? 0.22f : 1.0f;
             if (see_through) f->visible = true;
         }
@@ -86,8 +85,8 @@ class DesignTool final : public Tool {
         auto prep = ctx.plan().output<app::PreparationOutput>();
         if (!o || !prep) return;
         const bool wanted =
-            active && map_ != DesignMap::None &&
-            (map_ == DesignMap::Thickness ? prep->thickness_mm : prep->undercut).size() ==
+            active && map_ != ui::ColourMap::None &&
+            (map_ == ui::ColourMap::Thickness ? prep->thickness_mm : prep->undercut).size() ==
                 o->num_vertices;
         if (!wanted) {
             if (o->field_key == field_key_) o->field.style = render::FieldStyle::None;
@@ -97,10 +96,11 @@ class DesignTool final : public Tool {
                                  static_cast<std::uint64_t>(map_)) |
                                 (1ull << 61);
         if (o->field_key != k) {
-            o->gpu->set_field(map_ == DesignMap::Thickness ? prep->thickness_mm : prep->undercut);
+            o->gpu->set_field(map_ == ui::ColourMap::Thickness ? prep->thickness_mm
+                                                               : prep->undercut);
             o->field_key = field_key_ = k;
         }
-        if (map_ == DesignMap::Thickness) {
+        if (map_ == ui::ColourMap::Thickness) {
             o->field.style = render::FieldStyle::Thickness;
             o->field.tolerance_mm = kMinThicknessMm;
             o->field.range_mm = kThicknessRangeMm;
@@ -146,14 +146,14 @@ class DesignTool final : public Tool {
         auto prep = ctx.plan().output<app::PreparationOutput>();
         auto fused = ctx.plan().output<app::FusionOutput>();
         auto axis = ctx.plan().output<app::AxisOutput>();
-        if (map_ == DesignMap::Thickness && prep && !prep->thickness_mm.empty())
+        if (map_ == ui::ColourMap::Thickness && prep && !prep->thickness_mm.empty())
             ui::color_legend(
                 "Reduction", "red: thinner than 0.5 mm", 0.0f, kThicknessRangeMm,
                 [](float t) {
                     return render::thickness_color(t, kThicknessRangeMm, kMinThicknessMm);
                 },
                 "%.2f mm");
-        else if (map_ == DesignMap::Undercut && prep && !prep->undercut.empty())
+        else if (map_ == ui::ColourMap::Undercut && prep && !prep->undercut.empty())
             ui::color_legend(
                 "Undercut", "red: hidden from the insertion axis", 0.0f, 1.0f,
                 [](float t) { return render::deviation_color(t, 1.0f, 0.5f); }, "%.0f", 2);
@@ -207,15 +207,7 @@ class DesignTool final : public Tool {
         ImGui::Checkbox("Section", &show_section_);
         if (show_section_)
             ImGui::SliderFloat("Section angle", &section_deg_, 0.0f, 360.0f, "%.0f deg");
-        int m = static_cast<int>(map_);
-        ImGui::TextUnformatted("Colour");
-        ImGui::SameLine();
-        ImGui::RadioButton("none", &m, 0);
-        ImGui::SameLine();
-        ImGui::RadioButton("thickness", &m, 1);
-        ImGui::SameLine();
-        ImGui::RadioButton("undercut", &m, 2);
-        map_ = static_cast<DesignMap>(m);
+        ui::colour_map_choice("design", map_);
 
         auto prep = ctx.plan().output<app::PreparationOutput>();
         if (!prep) return;
@@ -260,9 +252,9 @@ class DesignTool final : public Tool {
         nlohmann::json j = {{"object", kPreparationObject},
                             {"has_preparation", prep != nullptr},
                             {"stale", ctx.plan().stale(StageId::Preparation)},
-                            {"map", map_ == DesignMap::None        ? "none"
-                                    : map_ == DesignMap::Thickness ? "thickness"
-                                                                   : "undercut"},
+                            {"map", map_ == ui::ColourMap::None        ? "none"
+                                    : map_ == ui::ColourMap::Thickness ? "thickness"
+                                                                       : "undercut"},
                             {"section_deg", section_deg_},
                             {"preset", preset_key_}};
         if (prep) {
@@ -308,7 +300,7 @@ class DesignTool final : public Tool {
         return *it->second.second;
     }
 
-    DesignMap map_ = DesignMap::None;
+    ui::ColourMap map_ = ui::ColourMap::None;
     bool ghost_ = true, show_section_ = true;
     float section_deg_ = 0.0f;
     std::string preset_key_, preset_label_ = "(choose)", preset_source_;

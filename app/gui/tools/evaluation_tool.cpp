@@ -24,8 +24,6 @@ double number(const nlohmann::json& o, const char* k) {
     return o.is_object() && o.contains(k) && o[k].is_number() ? o[k].get<double>() : NAN;
 }
 
-enum class EvalMap { None, Thickness, Undercut };
-
 class EvaluationTool final : public Tool {
   public:
     const char* key() const override { return "evaluate"; }
@@ -66,8 +64,8 @@ class EvaluationTool final : public Tool {
         const std::vector<double>* values = nullptr;
         if (active && e && e->evaluation && !ctx.plan().stale(StageId::Evaluation)) {
             const auto& maps = e->evaluation->maps;
-            if (map_ == EvalMap::Thickness) values = &maps.reduction_thickness_mm;
-            if (map_ == EvalMap::Undercut) values = &maps.undercut_mm;
+            if (map_ == ui::ColourMap::Thickness) values = &maps.reduction_thickness_mm;
+            if (map_ == ui::ColourMap::Undercut) values = &maps.undercut_mm;
         }
         if (!values || values->size() != o->num_vertices) {
             if (o->field_key == field_key_) o->field.style = render::FieldStyle::None;
@@ -82,14 +80,14 @@ class EvaluationTool final : public Tool {
                 const double v = (*values)[i];
                 const bool changed = e->evaluation->maps.changed.size() == f.size() &&
                                      e->evaluation->maps.changed[i];
-                f[i] = std::isfinite(v) && (changed || map_ == EvalMap::Undercut)
+                f[i] = std::isfinite(v) && (changed || map_ == ui::ColourMap::Undercut)
                            ? static_cast<float>(v)
                            : render::kFieldNoData;
             }
             o->gpu->set_field(std::move(f));
             o->field_key = field_key_ = k;
         }
-        if (map_ == EvalMap::Thickness) {
+        if (map_ == ui::ColourMap::Thickness) {
             o->field.style = render::FieldStyle::Thickness;
             o->field.tolerance_mm = 0.5f;
             o->field.range_mm = 2.5f;
@@ -144,11 +142,11 @@ class EvaluationTool final : public Tool {
         auto e = ctx.plan().output<app::EvaluationOutput>();
         if (!e || !e->evaluation) return;
         const geo::Evaluation& ev = *e->evaluation;
-        if (map_ == EvalMap::Thickness)
+        if (map_ == ui::ColourMap::Thickness)
             ui::color_legend(
                 "Reduction", "red: thinner than 0.5 mm", 0.0f, 2.5f,
                 [](float t) { return render::thickness_color(t, 2.5f, 0.5f); }, "%.2f mm");
-        else if (map_ == EvalMap::Undercut)
+        else if (map_ == ui::ColourMap::Undercut)
             ui::color_legend(
                 "Undercut", "green: none (< 0.01 mm)", 0.0f, 0.2f,
                 [](float t) { return render::deviation_color(t, 0.2f, 0.01f); }, "%.2f mm");
@@ -207,15 +205,7 @@ class EvaluationTool final : public Tool {
                                    ev.pulp->exposed ? " (EXPOSED)" : "");
             ImGui::SliderInt("Section", &section_, 0, 5,
                              section_names()[static_cast<std::size_t>(std::clamp(section_, 0, 5))]);
-            int m = static_cast<int>(map_);
-            ImGui::TextUnformatted("Colour");
-            ImGui::SameLine();
-            ImGui::RadioButton("none##e", &m, 0);
-            ImGui::SameLine();
-            ImGui::RadioButton("thickness##e", &m, 1);
-            ImGui::SameLine();
-            ImGui::RadioButton("undercut##e", &m, 2);
-            map_ = static_cast<EvalMap>(m);
+            ui::colour_map_choice("evaluate", map_);
             for (const auto& w : ev.report.warnings) ImGui::TextWrapped("! %s", w.c_str());
         }
         ImGui::Separator();
@@ -258,7 +248,8 @@ class EvaluationTool final : public Tool {
     }
 
     static void metrics_table(const nlohmann::json& m) {
-        if (!ImGui::BeginTable("metrics", 4, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) return;
+        if (!ImGui::BeginTable("metrics", 4, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg))
+            return;
         for (const char* h : {"", "design", "measured", "max |error|"}) ImGui::TableSetupColumn(h);
         ImGui::TableHeadersRow();
         const char* names[] = {"Occlusal mm", "Shoulder mm", "Convergence deg"};
@@ -274,8 +265,9 @@ class EvaluationTool final : public Tool {
             ImGui::TableNextColumn();
             ImGui::Text("%.4f", number(p, "mean"));
             if (ImGui::IsItemHovered())
-                ImGui::SetTooltip("sd %.4f, min %.4f, max %.4f, %zu values", number(p, "sd"), number(p, "min"),
-                                  number(p, "max"), p.contains("values") ? p["values"].size() : std::size_t{0});
+                ImGui::SetTooltip("sd %.4f, min %.4f, max %.4f, %zu values", number(p, "sd"),
+                                  number(p, "min"), number(p, "max"),
+                                  p.contains("values") ? p["values"].size() : std::size_t{0});
             ImGui::TableNextColumn();
             ImGui::Text("%.4f", p.contains("error") ? number(p["error"], "max") : NAN);
         }
@@ -327,7 +319,7 @@ class EvaluationTool final : public Tool {
     }
 
     int section_ = 0;
-    EvalMap map_ = EvalMap::None;
+    ui::ColourMap map_ = ui::ColourMap::None;
     std::uint64_t field_key_ = 0;
     char study_dir_[512] = "";
     nlohmann::json study_;

@@ -138,17 +138,20 @@ void color_legend(const char* title, const char* note, float lo, float hi,
     const float s = ImGui::GetFontSize() / 17.0f;
     const float x = io.DisplaySize.x - (412.0f + 200.0f + 210.0f * static_cast<float>(slot)) * s;
     const float y0 = 60.0f * s, h = 200.0f * s, w = 18.0f * s;
-    auto rgba = [](float r, float g, float b, float a = 1) { return ImGui::GetColorU32(ImVec4(r, g, b, a)); };
+    auto rgba = [](float r, float g, float b, float a = 1) {
+        return ImGui::GetColorU32(ImVec4(r, g, b, a));
+    };
     dl->AddRectFilled(ImVec2(x - 10 * s, y0 - 30 * s), ImVec2(x + w + 175 * s, y0 + h + 40 * s),
                       rgba(0.08f, 0.09f, 0.11f, 0.75f), 6.0f);
     dl->AddText(ImVec2(x - 4 * s, y0 - 26 * s), rgba(0.9f, 0.9f, 0.9f), title);
-    if (note && *note) dl->AddText(ImVec2(x - 4 * s, y0 + h + 18 * s), rgba(0.75f, 0.85f, 0.78f), note);
+    if (note && *note)
+        dl->AddText(ImVec2(x - 4 * s, y0 + h + 18 * s), rgba(0.75f, 0.85f, 0.78f), note);
     const int steps = 64;
     for (int i = 0; i < steps; ++i) {
         const float v = hi + (lo - hi) * (static_cast<float>(i) + 0.5f) / steps;
         const glm::vec3 c = color(v);
-        dl->AddRectFilled(ImVec2(x, y0 + h * i / steps), ImVec2(x + w, y0 + h * (i + 1) / steps + 1),
-                          rgba(c.r, c.g, c.b));
+        dl->AddRectFilled(ImVec2(x, y0 + h * i / steps),
+                          ImVec2(x + w, y0 + h * (i + 1) / steps + 1), rgba(c.r, c.g, c.b));
     }
     for (int k = 0; k < ticks; ++k) {
         const float f = ticks > 1 ? static_cast<float>(k) / static_cast<float>(ticks - 1) : 0.0f;
@@ -159,6 +162,19 @@ void color_legend(const char* title, const char* note, float lo, float hi,
         dl->AddLine(ImVec2(x + w, y), ImVec2(x + w + 4, y), rgba(0.9f, 0.9f, 0.9f));
         dl->AddText(ImVec2(x + w + 7 * s, y - 7 * s), rgba(0.9f, 0.9f, 0.9f), text);
     }
+}
+
+void colour_map_choice(const char* id, ColourMap& map) {
+    int m = static_cast<int>(map);
+    ImGui::PushID(id);
+    ImGui::TextUnformatted("Colour");
+    const char* names[] = {"none", "thickness", "undercut"};
+    for (int i = 0; i < 3; ++i) {
+        ImGui::SameLine();
+        ImGui::RadioButton(names[i], &m, i);
+    }
+    ImGui::PopID();
+    map = static_cast<ColourMap>(m);
 }
 
 Eigen::Vector3d across_axis(const Eigen::Vector3d& axis_direction, double angle_rad) {
@@ -199,7 +215,8 @@ void section_pane(const char* title, const std::vector<SectionCurve>& curves,
     const float w = 360.0f * s, h = 300.0f * s;
     const float x0 = 400.0f * s, y0 = io.DisplaySize.y - h - 40.0f * s;
     auto rgba = [](const glm::vec4& c) { return ImGui::GetColorU32(ImVec4(c.r, c.g, c.b, c.a)); };
-    dl->AddRectFilled(ImVec2(x0, y0), ImVec2(x0 + w, y0 + h), rgba({0.07f, 0.08f, 0.10f, 0.86f}), 6.0f);
+    dl->AddRectFilled(ImVec2(x0, y0), ImVec2(x0 + w, y0 + h), rgba({0.07f, 0.08f, 0.10f, 0.86f}),
+                      6.0f);
     dl->AddText(ImVec2(x0 + 8 * s, y0 + 6 * s), rgba({0.9f, 0.9f, 0.9f, 1.0f}), title);
     Eigen::Vector2d lo(1e30, 1e30), hi(-1e30, -1e30);
     for (const auto& c : curves)
@@ -208,7 +225,8 @@ void section_pane(const char* title, const std::vector<SectionCurve>& curves,
             hi = hi.cwiseMax(p);
         }
     if (!(hi.x() >= lo.x())) {
-        dl->AddText(ImVec2(x0 + 8 * s, y0 + 30 * s), rgba({0.7f, 0.7f, 0.7f, 1.0f}), "nothing to cut yet");
+        dl->AddText(ImVec2(x0 + 8 * s, y0 + 30 * s), rgba({0.7f, 0.7f, 0.7f, 1.0f}),
+                    "nothing to cut yet");
         return;
     }
     const float pad = 26.0f * s;
@@ -221,7 +239,8 @@ void section_pane(const char* title, const std::vector<SectionCurve>& curves,
     };
     // The axis, dashed.
     for (double v = lo.y() - 0.5; v < hi.y() + 0.5; v += 0.6)
-        dl->AddLine(at({0.0, v}), at({0.0, std::min(v + 0.3, hi.y() + 0.5)}), rgba({0.95f, 0.3f, 0.55f, 0.6f}), 1.0f);
+        dl->AddLine(at({0.0, v}), at({0.0, std::min(v + 0.3, hi.y() + 0.5)}),
+                    rgba({0.95f, 0.3f, 0.55f, 0.6f}), 1.0f);
     std::vector<ImVec2> pts;
     for (const auto& c : curves) {
         pts.clear();
@@ -234,9 +253,10 @@ void section_pane(const char* title, const std::vector<SectionCurve>& curves,
         const ImVec2 p = at(m.at);
         dl->AddCircleFilled(p, 3.5f * s, rgba(m.color));
         if (!m.label.empty())
-            dl->AddText(ImVec2(m.left ? p.x - 8 * s - ImGui::CalcTextSize(m.label.c_str()).x : p.x + 6 * s,
-                               p.y + (m.below ? 4.0f : -7.0f) * s),
-                        rgba(m.color), m.label.c_str());
+            dl->AddText(
+                ImVec2(m.left ? p.x - 8 * s - ImGui::CalcTextSize(m.label.c_str()).x : p.x + 6 * s,
+                       p.y + (m.below ? 4.0f : -7.0f) * s),
+                rgba(m.color), m.label.c_str());
     }
     // 1 mm scale bar.
     const float bar = static_cast<float>(scale);

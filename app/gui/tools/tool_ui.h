@@ -42,6 +42,12 @@ inline glm::vec3 to_glm(const Eigen::Vector3d& p) {
 void point_labels(const ToolContext& ctx, const std::vector<Eigen::Vector3d>& points,
                   const glm::vec3& color);
 
+/// How a preparation is coloured (the Design and Evaluate tools).
+enum class ColourMap { None, Thickness, Undercut };
+/// "Colour  (o) none  ( ) thickness  ( ) undercut" on one line; `id` keeps two panels' buttons
+/// apart.
+void colour_map_choice(const char* id, ColourMap& map);
+
 /// A 2-D curve of a section pane (mm in the section plane: u across, v along the axis).
 struct SectionCurve {
     std::vector<Eigen::Vector2d> points;
