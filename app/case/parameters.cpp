@@ -32,10 +32,10 @@ const ParameterSpec kTable[] = {
     {ParamId::CtSmoothIterations, "ct_smooth_iterations", "CT smoothing", "", ParamKind::Integer,
      0, 50, 0, 1, "%.0f iterations", "--smooth", StageId::CtTooth,
      "Taubin smoothing of the segmented tooth; 0 keeps the sub-voxel iso-surface as measured."},
-    {ParamId::AxisLayers, "axis_layers", "Geodesic layers", "", ParamKind::Integer, 3, 100, 10, 1,
+    {ParamId::AxisLayers, "axis_layers", "Geodesic layers", "", ParamKind::Integer, 4, 100, 20, 1,
      "%.0f layers", "--layers", StageId::Axis,
-     "Intervals of the geodesic distance whose centres the long axis is fitted through (paper: "
-     "stratified centre fitting)."},
+     "Intervals of the geodesic distance; the long axis is fitted through the centres of the "
+     "occlusal 65 % of them (paper: stratified centre fitting, 10 layers, all fitted)."},
     {ParamId::OcclusalReductionMm, "occlusal_reduction_mm", "Occlusal reduction", "mm",
      ParamKind::Real, 0.5, 3.0, 2.0, 0.05, "%.2f mm", "--occlusal", StageId::Preparation,
      "Distance along the long axis between the original and the prepared occlusal surfaces."},

@@ -102,10 +102,10 @@ struct AxisInputs {
     MeshPtr tooth;                     ///< the fused tooth, scan frame
     std::optional<ScanPoint> origin;   ///< unset: the crown's top along `occlusal`
     Eigen::Vector3d occlusal = Eigen::Vector3d::UnitZ();
-    int layers = 10;
+    int layers = 20;
 };
-/// The long axis from geodesic layers, with the origin moved to where the axis leaves the crown
-/// until it settles (so it does not depend on where the origin was clicked).
+/// The long axis from geodesic layers, with the origin moved to where the axis through the
+/// crown's centre leaves the crown until it settles (so it does not depend on where the origin was clicked).
 /// Errors: InvalidInput (origin off the tooth), SolverFailed.
 [[nodiscard]] geo::Result<AxisOutput> run_axis(const AxisInputs& in, const geo::Progress& progress,
                                                geo::Report& report);

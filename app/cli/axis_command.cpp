@@ -18,9 +18,10 @@ int axis_command(const Args& args) {
     const std::string usage =
         "usage: crownprep axis --mesh MESH [--origin x,y,z] [--occlusal x,y,z] --out AXIS.json [--layers N]\n"
         "  Long axis of a tooth: geodesic distance (heat method) from an origin on the crown,\n"
-        "  stratified into N layers, a line fitted through the layer centres, pointing occlusally;\n"
-        "  the origin moves to where the axis leaves the crown until it settles, so any origin on\n"
-        "  the occlusal half gives the same axis. Without --origin: where the occlusal direction\n"
+        "  stratified into N layers, a line fitted through the centres of the occlusal 65 % of them,\n"
+        "  pointing occlusally; the origin moves to where the line through the crown's centre (its\n"
+        "  widest cross-section) leaves the crown until it settles, so any origin on the occlusal\n"
+        "  half gives the same axis. Without --origin: where the occlusal direction\n"
         "  (--occlusal, default +z) through the tooth's centre meets the crown.\n"
         "  Writes AXIS.json = {\"origin\": [x,y,z], \"direction\": [x,y,z], ...} (mm, unit).\n" +
         parameter_flags_help(app::StageId::Axis) +

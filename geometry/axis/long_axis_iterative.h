@@ -2,19 +2,27 @@
 // A long axis that does not depend on where the user clicks (issue 9). The paper stratifies the
 // tooth by the geodesic distance from ONE origin on the crown and fits a line through the layer
 // centres: the layers are rings about the line through the origin, so an origin on a cusp tip
-// tilts the axis towards that cusp (10-13 degrees on the sample). Here the origin moves: fit the
-// axis, put the origin where the fitted axis leaves the crown (its occlusal exit through the
-// surface), fit again, until origin and direction settle. The fixed point is the origin on the
-// axis itself, which the paper's choice approximates; it does not depend on the first pick.
-// Measured on the sample (seeds 1-10, cusp tips, a point 1 mm off a tip, random points on the
-// occlusal half): one origin (the paper) is 13 deg off the generator's axis on average, up to
-// 26 deg; iterated, every origin ends at the same axis, which is still 1.6-2.2 deg off the
-// generator's axis on seeds 9 and 10 (the geodesic layers' own bias: the two roots are not
-// symmetric about the crown's axis). Fitting only the middle layers or taking the occlusal cap
-// as the heat source moves that bias between 1.5 and 2.3 deg, no better.
+// tilts the axis towards that cusp (10-13 degrees on the sample). Here the origin moves to the
+// centre of the crown and the fit leaves out the root tips:
+//   1. fit the paper's line from the current origin (the first time, from the click: all layers,
+//      as the paper does), after that through the centres of the layers in the occlusal
+//      `fit_fraction` of the geodesic range (crown, trunk and the cervical part of the roots; the
+//      apical part, where molar roots curve distally, tilts the line by ~1 degree);
+//   2. cut the tooth across that line at its widest (the crown at its height of contour) and take
+//      the centroid of that cross-section: the crown's centre, which a tilted first line barely
+//      moves;
+//   3. the new origin is where the line through that centre, along the fitted direction, leaves
+//      the crown occlusally; repeat until origin and direction settle.
+// Measured on the sample (seeds 1-10, cusp tips, the fossa, a point 1 mm off a tip, random points
+// on the occlusal half): one origin (the paper, 10 layers) is 13 deg off the generator's axis on
+// average, up to 26 deg; the paper's fit from the ideal origin (the true axis' exit) is 1.0-1.3 deg
+// off. Iterated as here every origin ends at the same axis, within 0.9 deg of the generator's.
+// An earlier version moved the origin to the exit of the fitted line itself: that fixed point
+// amplifies the fit's own tilt (1.6-2.2 deg); the cross-section centre does not depend on it.
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -26,7 +34,13 @@
 namespace crownprep::geo {
 
 struct IterativeAxisOptions {
-    AxisOptions axis;         ///< the stratification (layers, heat time) of every fit
+    IterativeAxisOptions() { axis.layers = 20; }
+    /// The stratification of every fit (layers, heat time). Its first_layer / last_layer are
+    /// replaced by fit_fraction.
+    AxisOptions axis;
+    /// The fit uses the layers whose geodesic distance lies in this occlusal fraction of the
+    /// range (0.65 of 20 layers: layers 0-12), in (0, 1].
+    double fit_fraction = 0.65;
     int max_iterations = 30;  ///< fits after the first (it converges geometrically, ~0.75 a step)
     /// Settled when one step turns the direction by less than this (radians) ...
     double tolerance_rad = 3.4906585039886593e-4;  // 0.02 degrees
@@ -38,8 +52,12 @@ struct IterativeAxisResult {
     AxisResult axis;  ///< the last fit: line, layer centres and areas, fit RMS
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< the final origin: the axis' occlusal
                                                        ///< exit through the surface, mm
-    int iterations = 0;                                ///< fits after the first
-    bool converged = false;                            ///< settled within max_iterations
+    /// The centroid of the widest cross-section across the axis (the crown at its height of
+    /// contour), on the axis line, mm. NaN when the tooth had no closed cross-section (an open
+    /// mesh: then the origin followed the fitted line's own exit).
+    Eigen::Vector3d crown_centre = Eigen::Vector3d::Constant(std::nan(""));
+    int iterations = 0;      ///< fits after the first
+    bool converged = false;  ///< settled within max_iterations
     /// The origin of every fit (the pick first) and the direction each fit gave: #iterations + 1.
     std::vector<Eigen::Vector3d> origins, directions;
 };

@@ -87,9 +87,10 @@ TEST(PlanStaleness, RecuttingTheMarginStalesTheAxisAndLaterButNotTheRegistration
 
 TEST(PlanStaleness, AParameterStalesItsStageAndWhatFollows) {
     app::Plan plan = computed_plan();
-    plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::AxisLayers, 12)); });
+    const int layers = plan.doc().parameters.get_int(app::ParamId::AxisLayers);
+    plan.edit([&](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::AxisLayers, layers + 2)); });
     EXPECT_EQ(stale_stages(plan), (std::vector<StageId>{StageId::Axis, StageId::Preparation}));
-    plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::AxisLayers, 10)); });
+    plan.edit([&](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::AxisLayers, layers)); });
     EXPECT_TRUE(stale_stages(plan).empty()) << "the same inputs again: current again";
     plan.edit([](app::Case& c) { ASSERT_TRUE(c.parameters.set(app::ParamId::IsoHu, 1100)); });
     for (StageId s : {StageId::CtTooth, StageId::Registration, StageId::Fusion, StageId::Axis, StageId::ClinicalCrown,

@@ -54,8 +54,9 @@ geo::Result<AxisOutput> run_axis(const AxisInputs& in, const geo::Progress& prog
     auto solver = geo::IterativeLongAxis::create(*in.tooth, opt);
     if (!solver) return solver.error();
     if (progress.cancelled()) return geo::make_error(geo::ErrorCode::Cancelled, "cancelled");
-    // The origin moves to where the fitted axis leaves the crown until it settles, so any pick on
-    // the occlusal half gives the same axis (geometry/axis/long_axis_iterative.h).
+    // The origin moves to where the axis through the crown's centre leaves the crown until it
+    // settles, so any pick on the occlusal half gives the same axis
+    // (geometry/axis/long_axis_iterative.h).
     progress.report(0.4, "geodesic layers, origin settling");
     auto axis = solver->solve(origin);
     if (!axis) return axis.error();

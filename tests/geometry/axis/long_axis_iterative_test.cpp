@@ -72,9 +72,8 @@ TEST(LongAxisIterative, AnyOcclusalOriginGivesTheSameAxisOverSeeds) {
             after_sum += e;
             worst_iterations = std::max(worst_iterations, r->iterations);
             ++n;
-            // The issue asks for 1 deg; the geodesic layers' own bias leaves up to ~2.2 deg on
-            // seeds 9 and 10 (see long_axis_iterative.h). The pick no longer matters:
-            EXPECT_LT(e, 2.5) << "seed " << seed << " origin " << o.transpose();
+            // The issue's target: within 1 deg of the true axis from any occlusal origin.
+            EXPECT_LT(e, 1.0) << "seed " << seed << " origin " << o.transpose();
             results.push_back(r->axis.direction);
             EXPECT_TRUE(r->converged) << "seed " << seed;
             EXPECT_EQ(r->origins.size(), static_cast<std::size_t>(r->iterations) + 1);
