@@ -49,6 +49,9 @@ struct VolumeOutput {
 struct CtToothOutput {
     MeshPtr tooth;           ///< closed outer surface, CT frame
     MeshPtr pulp;            ///< the pulp cavity (closed, inside the tooth), CT frame; may be null
+    /// The enamel (closed, in the tooth) from the CBCT at enamel_hu, CT frame; null when the tooth
+    /// came from a mesh file or the CBCT shows no enamel (the laser then assumes a fixed thickness).
+    MeshPtr enamel;
     CtPoint seed;            ///< where the segmentation started
     bool seed_automatic = false;
     std::string seed_from = "user";  ///< "user", or automatic: "enamel" / "iso" (brightest part)
@@ -82,6 +85,7 @@ struct RegistrationOutput {
 struct FusionOutput {
     MeshPtr tooth;  ///< the fused tooth: scan crown on CT roots (or inputs.tooth)
     MeshPtr pulp;   ///< the CT pulp mapped into the scan frame; may be null
+    MeshPtr enamel; ///< the CT enamel mapped into the scan frame; may be null
     bool from_file = false;
     double crown_mean_distance_mm = 0, crown_max_distance_mm = 0;
     std::size_t constrained = 0, anchored = 0, flipped_faces = 0;
@@ -131,6 +135,7 @@ struct LaserPathOutput {
     std::uint64_t pulses = 0;
     int layers = 0;
     double tilt_deg = 0, unreachable_mm3 = 0;
+    bool enamel_from_cbct = false;  ///< the CBCT's enamel, else the fixed enamel thickness
 };
 
 struct AblationOutput {

@@ -157,6 +157,7 @@ struct EvaluationInputs {
 struct LaserPathInputs {
     MeshPtr original;
     MeshPtr prepared;
+    MeshPtr enamel;  ///< the enamel from the CBCT (scan frame); null: the fixed enamel thickness
     geo::Axis axis;
     ParameterValues parameters;  ///< laser_* (stage LaserPath)
 };
@@ -175,6 +176,7 @@ struct AblationInputs {
     MeshPtr original;
     std::shared_ptr<const geo::LaserPath> path;
     MeshPtr design;  ///< may be null: no residual / over-ablation figures
+    MeshPtr enamel;  ///< the enamel from the CBCT (scan frame); null: the fixed enamel thickness
     double voxel_mm = 0.02;
     double noise_mm = 0;  ///< robot position sigma; the focus sigma is twice it (published ratio)
 };

@@ -25,8 +25,8 @@ geo::Result<AblationOutput> run_ablation(const AblationInputs& in, const geo::Pr
     opt.voxel_mm = in.voxel_mm;
     opt.noise = robot_noise(in.noise_mm);
     opt.threads = 2;
-    auto result = geo::simulate_ablation(*in.original, *in.path, opt, in.design.get(), nullptr,
-                                         &report, progress);
+    auto result = geo::simulate_ablation(*in.original, *in.path, opt, in.design.get(),
+                                         in.enamel.get(), &report, progress);
     if (!result) return result.error();
     auto surface = geo::build_trimesh(result->surface, &report);
     if (!surface) return surface.error();
@@ -54,6 +54,7 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     AblationInputs in;
     in.original = (*fused)->tooth;
     in.design = (*prep)->tooth;
+    in.enamel = (*fused)->enamel;
     in.path = (*path)->path;
     in.voxel_mm = param(plan, ParamId::AblationVoxelMm);
     in.noise_mm = param(plan, ParamId::RobotNoiseMm);

@@ -5,6 +5,7 @@
 #include "app/case/stages/stage_common.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/mesh_ops/components.h"
+#include "geometry/volume/enamel.h"
 #include "geometry/volume/segmentation.h"
 
 namespace crownprep::app {
@@ -43,8 +44,9 @@ geo::Result<CtToothOutput> run_ct_tooth(const CtToothInputs& in, const geo::Prog
         out.seed_automatic = true;
         out.seed_from = s->from_enamel ? "enamel" : "iso";
         if (!s->from_enamel)
-            report.warn("no enamel in the CBCT: seeded in the largest bright component, which "
-                        "may be bone; click on the tooth in a slice to place the seed");
+            report.warn(
+                "no enamel in the CBCT: seeded in the largest bright component, which "
+                "may be bone; click on the tooth in a slice to place the seed");
     }
     out.seed = CtPoint{seed};
     auto mesh = geo::segment_tooth(*in.volume, seed, opt, progress, &report);
@@ -61,10 +63,22 @@ geo::Result<CtToothOutput> run_ct_tooth(const CtToothInputs& in, const geo::Prog
         const geo::MeshArrays a = geo::to_arrays(shell);
         const auto base = static_cast<std::uint32_t>(pulp.positions.size());
         pulp.positions.insert(pulp.positions.end(), a.positions.begin(), a.positions.end());
-        for (auto t : a.triangles) pulp.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+        for (auto t : a.triangles)
+            pulp.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
     }
     if (!pulp.triangles.empty())
         if (auto p = geo::build_trimesh(pulp)) out.pulp = std::make_shared<const geo::TriMesh>(*p);
+    // The enamel, for the laser's depth per pass. Without it the laser assumes a fixed thickness,
+    // so its absence is a warning, not a failure.
+    geo::EnamelOptions eo;
+    eo.enamel_hu = pv.get(ParamId::EnamelHu);
+    if (auto e = geo::segment_enamel(*in.volume, *out.tooth, eo, progress))
+        out.enamel = std::make_shared<const geo::TriMesh>(std::move(*e));
+    else if (e.error().code == geo::ErrorCode::Cancelled)
+        return e.error();
+    else
+        report.warn("no enamel found in the CBCT (" + e.error().message +
+                    "); the laser path assumes a fixed enamel thickness");
     return out;
 }
 
@@ -104,6 +118,7 @@ json figures(const Plan& plan) {
     return {{"triangles", t->tooth->n_faces()},
             {"volume_mm3", geo::signed_volume(*t->tooth)},
             {"pulp_volume_mm3", t->pulp ? geo::signed_volume(*t->pulp) : 0.0},
+            {"enamel_volume_mm3", t->enamel ? geo::signed_volume(*t->enamel) : 0.0},
             {"seed_mm", point_json(t->seed.mm)},
             {"seed_automatic", t->seed_automatic},
             {"seed_from", t->seed_from},
@@ -114,7 +129,9 @@ geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::
     auto t = plan.output<CtToothOutput>();
     if (!t) return {};
     if (auto w = write_mesh_result(dir, "ct_tooth.stl", *t->tooth, files); !w) return w;
-    if (t->pulp) return write_mesh_result(dir, "ct_pulp.stl", *t->pulp, files);
+    if (t->pulp)
+        if (auto w = write_mesh_result(dir, "ct_pulp.stl", *t->pulp, files); !w) return w;
+    if (t->enamel) return write_mesh_result(dir, "ct_enamel.stl", *t->enamel, files);
     return {};
 }
 
@@ -128,6 +145,11 @@ geo::Result<StageValue> read(const Plan& plan, const fs::path& dir) {
         auto pulp = read_mesh_result(dir, "ct_pulp.stl");
         if (!pulp) return pulp.error();
         out.pulp = *pulp;
+    }
+    if (fs::exists(dir / "ct_enamel.stl", ec)) {
+        auto enamel = read_mesh_result(dir, "ct_enamel.stl");
+        if (!enamel) return enamel.error();
+        out.enamel = *enamel;
     }
     out.from_file = !plan.doc().inputs.ct_mesh.empty();
     if (plan.doc().picks.segmentation_seed) out.seed = *plan.doc().picks.segmentation_seed;

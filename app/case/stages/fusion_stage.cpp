@@ -57,7 +57,8 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     const StageId self = StageId::Fusion;
     const ContentId id = plan.expected_input_id(self);
     if (const fs::path file = plan.doc().inputs.tooth; !file.empty())
-        return StageRun{self, id, [file](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
+        return StageRun{self, id,
+                        [file](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
                             p.report(0.1, "reading the tooth");
                             auto m = geo::read_mesh(file, &r);
                             if (!m) return m.error();
@@ -75,11 +76,17 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     auto c = *ct;
     const Eigen::Isometry3d T = (*reg)->ct_to_scan;
     MeshPtr scan_crown = (*crown)->crown;
-    return StageRun{self, id, [c, T, scan_crown](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
-                        auto out = run_fusion(*c->tooth, c->pulp.get(), T, *scan_crown, p, r);
-                        if (!out) return out.error();
-                        return StageValue(std::make_shared<const FusionOutput>(std::move(*out)));
-                    }};
+    return StageRun{
+        self, id,
+        [c, T, scan_crown](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
+            auto out = run_fusion(*c->tooth, c->pulp.get(), T, *scan_crown, p, r);
+            if (!out) return out.error();
+            // The enamel moves rigidly with the CT tooth (the fusion only reshapes
+            // the crown's outer surface to the scan, by micrometres on a good scan).
+            if (c->enamel)
+                out->enamel = std::make_shared<const geo::TriMesh>(transformed(*c->enamel, T));
+            return StageValue(std::make_shared<const FusionOutput>(std::move(*out)));
+        }};
 }
 
 json figures(const Plan& plan) {
@@ -98,7 +105,9 @@ geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::
     auto f = plan.output<FusionOutput>();
     if (!f) return {};
     if (auto w = write_mesh_result(dir, "fused_tooth.stl", *f->tooth, files); !w) return w;
-    if (f->pulp) return write_mesh_result(dir, "pulp.stl", *f->pulp, files);
+    if (f->pulp)
+        if (auto w = write_mesh_result(dir, "pulp.stl", *f->pulp, files); !w) return w;
+    if (f->enamel) return write_mesh_result(dir, "enamel.stl", *f->enamel, files);
     return {};
 }
 
@@ -113,6 +122,11 @@ geo::Result<StageValue> read(const Plan& plan, const fs::path& dir) {
         auto pulp = read_mesh_result(dir, "pulp.stl");
         if (!pulp) return pulp.error();
         out.pulp = *pulp;
+    }
+    if (fs::exists(dir / "enamel.stl", ec)) {
+        auto enamel = read_mesh_result(dir, "enamel.stl");
+        if (!enamel) return enamel.error();
+        out.enamel = *enamel;
     }
     return StageValue(std::make_shared<const FusionOutput>(std::move(out)));
 }

@@ -31,7 +31,7 @@ using namespace stages;
 /// The planner of the last (original, prepared, axis): its column model of the tooth is the
 /// expensive part; the laser sliders only re-run plan(), which is const and thread-safe.
 struct PlannerKey {
-    MeshPtr original, prepared;
+    MeshPtr original, prepared, enamel;
     Eigen::Vector3d origin = Eigen::Vector3d::Zero(), direction = Eigen::Vector3d::Zero();
     bool operator==(const PlannerKey&) const = default;
 };
@@ -59,19 +59,21 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
         return geo::make_error(geo::ErrorCode::InvalidInput,
                                "Laser path: no original or prepared tooth");
     auto cached = planner_cache.get(
-        PlannerKey{in.original, in.prepared, in.axis.origin, in.axis.direction}, [&] {
+        PlannerKey{in.original, in.prepared, in.enamel, in.axis.origin, in.axis.direction}, [&] {
             progress.report(0.05, "modelling the tooth along the beam");
             geo::LaserPlanOptions opt;
             opt.threads = 2;
-            return geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt, nullptr,
-                                             &report, progress);
+            return geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt,
+                                             in.enamel.get(), &report, progress);
         });
     if (!cached) return cached.error();
     const std::shared_ptr<const geo::LaserPlanner> planner = *cached;
     progress.report(0.6, "laying out the layers");
     auto path = planner->plan(laser_parameters(in.parameters), &report, progress);
     if (!path) return path.error();
-    return laser_output(std::move(*path), planner->tilt_rad() * 180.0 / M_PI);
+    LaserPathOutput out = laser_output(std::move(*path), planner->tilt_rad() * 180.0 / M_PI);
+    out.enamel_from_cbct = in.enamel != nullptr;
+    return out;
 }
 
 namespace {
@@ -90,6 +92,7 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     LaserPathInputs in;
     in.original = (*fused)->tooth;
     in.prepared = (*prep)->tooth;
+    in.enamel = (*fused)->enamel;
     in.axis = (*axis)->axis;
     in.parameters = plan.doc().parameters;
     return StageRun{StageId::LaserPath, plan.expected_input_id(StageId::LaserPath),
@@ -103,10 +106,15 @@ geo::Result<StageRun> prepare(const Plan& plan) {
 json figures(const Plan& plan) {
     auto l = plan.output<LaserPathOutput>();
     if (!l) return nullptr;
-    return {{"time_s", l->time_s},          {"time_min", l->time_s / 60.0},
-            {"length_mm", l->length_mm},    {"volume_mm3", l->volume_mm3},
-            {"pulses", l->pulses},          {"layers", l->layers},
-            {"beam_tilt_deg", l->tilt_deg}, {"unreachable_mm3", l->unreachable_mm3}};
+    return {{"time_s", l->time_s},
+            {"time_min", l->time_s / 60.0},
+            {"length_mm", l->length_mm},
+            {"volume_mm3", l->volume_mm3},
+            {"pulses", l->pulses},
+            {"layers", l->layers},
+            {"beam_tilt_deg", l->tilt_deg},
+            {"unreachable_mm3", l->unreachable_mm3},
+            {"enamel", l->enamel_from_cbct ? "cbct" : "fixed thickness"}};
 }
 
 geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::string>& files) {
@@ -130,8 +138,9 @@ geo::Result<StageValue> read(const Plan& plan, const fs::path& dir) {
         tilt_deg = std::acos(std::clamp(-path->direction.normalized().dot(axis->axis.direction),
                                         -1.0, 1.0)) *
                    180.0 / M_PI;
-    return StageValue(
-        std::make_shared<const LaserPathOutput>(laser_output(std::move(*path), tilt_deg)));
+    LaserPathOutput out = laser_output(std::move(*path), tilt_deg);
+    if (auto fused = plan.output<FusionOutput>()) out.enamel_from_cbct = fused->enamel != nullptr;
+    return StageValue(std::make_shared<const LaserPathOutput>(std::move(out)));
 }
 
 }  // namespace

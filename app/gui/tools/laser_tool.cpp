@@ -158,7 +158,8 @@ class LaserTool final : public Tool {
         const double t = ctx.state().playback.time();
         if (t + 1e-9 < sim_->time_s()) {
             // Scrubbing back: the removal cannot be undone, so start over and run up to t.
-            auto fresh = geo::AblationSimulator::create(*original_, sim_path_, options(ctx));
+            auto fresh =
+                geo::AblationSimulator::create(*original_, sim_path_, options(ctx), enamel_.get());
             if (!fresh) return;
             sim_ = std::make_unique<geo::AblationSimulator>(std::move(*fresh));
             bricks_.clear();
@@ -437,14 +438,16 @@ class LaserTool final : public Tool {
         stop(ctx);
         sim_path_ = path->path;
         original_ = fused->tooth;
+        enamel_ = fused->enamel;
         design_ = prep->tooth;
         speed_index_ = speed > 0 ? -1 : 3;
         speed_ = speed > 0 ? speed : std::max(1.0, path->time_s / 60.0);
         const geo::AblationOptions opt = options(ctx);
         auto original = original_;
+        auto enamel = enamel_;
         auto p = sim_path_;
-        creating_ = std::async(std::launch::async, [original, p, opt] {
-            return geo::AblationSimulator::create(*original, p, opt);
+        creating_ = std::async(std::launch::async, [original, enamel, p, opt] {
+            return geo::AblationSimulator::create(*original, p, opt, enamel.get());
         });
         if (ViewObject* o = ctx.state().find(kFusedObject)) o->visible = false;
         if (ViewObject* o = ctx.state().find(kPreparationObject)) o->visible = false;
@@ -491,7 +494,7 @@ class LaserTool final : public Tool {
     std::future<geo::Result<geo::AblationSimulator>> creating_;
     std::unique_ptr<geo::AblationSimulator> sim_;
     std::shared_ptr<const geo::LaserPath> sim_path_;
-    app::MeshPtr original_, design_;
+    app::MeshPtr original_, design_, enamel_;  // enamel_: from the CBCT, may be null
     std::map<std::uint64_t, std::unique_ptr<render::MeshRenderable>> bricks_;
     std::map<std::uint64_t, geo::BrickKey> pending_;  ///< changed bricks not re-extracted yet
     std::unique_ptr<render::MeshRenderable> result_;
