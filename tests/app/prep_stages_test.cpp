@@ -19,6 +19,7 @@
 #include "fixtures/fixtures.h"
 #include "geometry/core/mesh_info.h"
 #include "geometry/io/mesh_io.h"
+#include "geometry/mesh_ops/components.h"
 #include "geometry/prep/preparation_designer.h"
 #include "geometry/spatial/bvh.h"
 
@@ -170,6 +171,16 @@ TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
             << app::stage_key(r.stage) << ": " << r.message;
     auto path = plan.output<app::LaserPathOutput>();
     ASSERT_TRUE(path);
+    // The sample has a CBCT: the laser's enamel is the one segmented from it (the generator's
+    // enamel is ~256 mm3), not the fixed thickness.
+    EXPECT_TRUE(path->enamel_from_cbct);
+    auto fused = plan.output<app::FusionOutput>();
+    ASSERT_TRUE(fused && fused->enamel);
+    const double enamel_mm3 = geo::signed_volume(*fused->enamel);
+    EXPECT_GT(enamel_mm3, 180.0);
+    EXPECT_LT(enamel_mm3, 330.0);
+    std::printf("[ laser stage ] enamel from the CBCT %.1f mm3; job %.1f min, %d layers\n",
+                enamel_mm3, path->time_s / 60.0, path->layers);
     EXPECT_GT(path->layers, 10);
     EXPECT_GT(path->volume_mm3, 10.0);
     // Minutes, not seconds or hours: the published system takes about 17 min per molar.
