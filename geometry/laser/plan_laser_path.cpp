@@ -18,6 +18,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <utility>
 
@@ -128,6 +129,7 @@ struct LaserPlanner::Impl {
     MaterialColumns columns;
     std::vector<float> floor;
     std::unique_ptr<TriangleBvh> original_bvh;  ///< how far a mark beyond the material may go
+    MeshArrays original;                        ///< the soup original_bvh indexes
     double removal_mm3 = 0.0, unreachable_mm3 = 0.0, axis_unreachable_mm3 = 0.0;
 };
 
@@ -283,6 +285,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
         }
     }
     im.original_bvh = std::make_unique<TriangleBvh>(m.original);
+    im.original = std::move(m.original);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;
 }
@@ -311,6 +314,8 @@ struct LayerFields {
     std::vector<std::int32_t> hatch_base;  ///< before the overscan
     std::vector<std::int32_t> hatch_ring;  ///< after its first ring
     std::vector<std::uint16_t> code;       ///< count | kCodeOverscan | kCodeFar, for sampling
+    std::vector<double> near_d;            ///< overscan columns: distance to the original (mm)
+    std::vector<std::uint32_t> near_t;     ///< ... and its nearest triangle
     // Active rectangle (columns with need >= 0.5), inclusive; empty when i1 < i0.
     int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
 };
@@ -333,15 +338,84 @@ struct Rect {
     bool empty() const { return i1 < i0; }
 };
 
+/// Coarse occupancy of the column grid in blocks of kBlock x kBlock columns. A wall layer's work
+/// is a ring a few tenths of a millimetre wide whose bounding rectangle is the whole tooth; the
+/// layer loops visit only flagged blocks (a superset of the columns that can change), so their
+/// cost follows the ring's area, not the rectangle's. The dilations below rely on kBlock >= 4
+/// (the widest neighbourhood a layer field reads is four columns).
+constexpr int kBlock = 8;
+constexpr int kWeightBins = 1024;
+
+struct BlockMask {
+    int nbi = 0, nbj = 0;
+    std::vector<std::uint8_t> on;
+
+    void reset(const ColumnGrid& g, std::uint8_t value) {
+        nbi = (g.na + kBlock - 1) / kBlock;
+        nbj = (g.nb + kBlock - 1) / kBlock;
+        on.assign(std::size_t(nbi) * std::size_t(nbj), value);
+    }
+    std::size_t block(int bi, int bj) const {
+        return std::size_t(bi) + std::size_t(nbi) * std::size_t(bj);
+    }
+    bool at(int i, int j) const { return on[block(i / kBlock, j / kBlock)] != 0; }
+    /// Grown by one block in each direction (8-neighbourhood).
+    BlockMask dilated() const {
+        BlockMask d = *this;
+        for (int bj = 0; bj < nbj; ++bj)
+            for (int bi = 0; bi < nbi; ++bi) {
+                if (!on[block(bi, bj)]) continue;
+                for (int dj = -1; dj <= 1; ++dj)
+                    for (int di = -1; di <= 1; ++di) {
+                        const int a = bi + di, b = bj + dj;
+                        if (a >= 0 && b >= 0 && a < nbi && b < nbj) d.on[block(a, b)] = 1;
+                    }
+            }
+        return d;
+    }
+};
+
+/// Calls f(bi, bj, ia, ib, ja, jb, chunk) for every flagged block meeting `r`, with the block's
+/// columns clipped to r (inclusive ranges); block rows are split among `threads` workers, so
+/// each column belongs to one worker (chunk: the worker's index).
+template <class F>
+void for_each_block(const BlockMask& m, const Rect& r, int threads, F&& f) {
+    if (r.empty()) return;
+    const int bj0 = r.j0 / kBlock, bj1 = r.j1 / kBlock, bi0 = r.i0 / kBlock, bi1 = r.i1 / kBlock;
+    laser_detail::parallel_chunks_indexed(
+        std::size_t(bj1 - bj0 + 1), threads, [&](std::size_t b, std::size_t e, std::size_t chunk) {
+            for (std::size_t q = b; q < e; ++q) {
+                const int bj = bj0 + int(q);
+                const int ja = std::max(r.j0, bj * kBlock),
+                          jb = std::min(r.j1, bj * kBlock + kBlock - 1);
+                for (int bi = bi0; bi <= bi1; ++bi) {
+                    if (!m.on[m.block(bi, bj)]) continue;
+                    f(bi, bj, std::max(r.i0, bi * kBlock), std::min(r.i1, bi * kBlock + kBlock - 1),
+                      ja, jb, chunk);
+                }
+            }
+        });
+}
+
+/// Calls f(i, j) for every column of `r` in a flagged block (in parallel, see for_each_block).
+template <class F>
+void for_each_flagged(const BlockMask& m, const Rect& r, int threads, F&& f) {
+    for_each_block(m, r, threads, [&](int, int, int ia, int ib, int ja, int jb, std::size_t) {
+        for (int j = ja; j <= jb; ++j)
+            for (int i = ia; i <= ib; ++i) f(i, j);
+    });
+}
+
 // =============================================================================================
 // [SECTION] Contours
 // =============================================================================================
 
 /// Iso-lines {phi = 0} over the cells of rect whose four corners pass `mask`, chained into
 /// polylines (closed ones repeat their first point at the end). Coordinates are frame (a, b).
+/// `blocks` flags (at least) every block holding a column that passes `mask`.
 template <class Phi, class Mask>
 std::vector<std::vector<Eigen::Vector2d>> iso_lines(const ColumnGrid& g, const Rect& r, Phi&& phi,
-                                                    Mask&& mask) {
+                                                    Mask&& mask, const BlockMask& blocks) {
     // Edge keys: 2·index(i, j) for the edge (i,j)-(i+1,j), 2·index(i, j) + 1 for (i,j)-(i,j+1).
     struct Seg {
         std::uint64_t e0, e1;
@@ -358,6 +432,10 @@ std::vector<std::vector<Eigen::Vector2d>> iso_lines(const ColumnGrid& g, const R
     };
     for (int j = std::max(r.j0, 0); j < std::min(r.j1, g.nb - 1); ++j)
         for (int i = std::max(r.i0, 0); i < std::min(r.i1, g.na - 1); ++i) {
+            if (!blocks.at(i, j)) {  // the cell's corner (i, j) fails the mask: skip the block
+                i = (i / kBlock) * kBlock + kBlock - 1;
+                continue;
+            }
             if (!mask(i, j) || !mask(i + 1, j) || !mask(i, j + 1) || !mask(i + 1, j + 1)) continue;
             const double v00 = phi(i, j), v10 = phi(i + 1, j), v01 = phi(i, j + 1),
                          v11 = phi(i + 1, j + 1);
@@ -508,6 +586,30 @@ std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& p, dou
     for (std::size_t k = 0; k < p.size(); ++k)
         if (keep[k]) out.push_back(p[k]);
     return out;
+}
+
+/// Distance (mm) from p to the triangle abc (closest point by Voronoi regions).
+double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0 && d2 <= 0) return ap.norm();
+    const Eigen::Vector3d bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0 && d4 <= d3) return bp.norm();
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + (d1 / (d1 - d3)) * ab)).norm();
+    const Eigen::Vector3d cp = p - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0 && d5 <= d6) return cp.norm();
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + (d2 / (d2 - d6)) * ac)).norm();
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+        return (p - (b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b))).norm();
+    const double denom = va + vb + vc;
+    if (!(std::abs(denom) > 0)) return ap.norm();  // degenerate: a corner bounds it from above
+    return (p - (a + (vb / denom) * ab + (vc / denom) * ac)).norm();
 }
 
 // =============================================================================================
@@ -745,6 +847,8 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     f.hatch_base.assign(n, 0);
     f.hatch_ring.assign(n, 0);
     f.code.assign(n, 0);
+    f.near_d.assign(n, 0.0);
+    f.near_t.assign(n, 0);
     DoseField dose;
     dose.reset(n);
 
@@ -771,8 +875,37 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         return path;
     }
     const int max_layers = int(std::ceil((h_top - h_low) / step)) + 1;
+    // The hatch's dose model (step 4 of a layer) weighs the lines within the groove's radius kr
+    // (in line spacings) of a column by (kr² - y²)^{3/2}, normalised over the lattice: the
+    // weights depend only on the column's fractional position across the lines, so they are
+    // tabulated once (offsets d_lo..d_hi from the line below, linear between kWeightBins bins;
+    // error ~1e-7 of a pass).
+    const double kr = clearance / spacing;
+    const double kr2 = kr * kr;
+    const int d_lo = int(std::floor(-kr)), d_hi = int(std::ceil(1 + kr));
+    const int n_offsets = d_hi - d_lo + 1;
+    std::vector<double> weight_table(std::size_t(kWeightBins + 1) * std::size_t(n_offsets), 0.0);
+    for (int b = 0; b <= kWeightBins; ++b) {
+        const double fr = double(b) / kWeightBins;
+        double* w = &weight_table[std::size_t(b) * std::size_t(n_offsets)];
+        double norm = 0.0;
+        for (int d = 0; d < n_offsets; ++d) {
+            const double y = fr - (d_lo + d), t = kr2 - y * y;
+            w[d] = t > 0 ? t * std::sqrt(t) : 0.0;
+            norm += w[d];
+        }
+        for (int d = 0; d < n_offsets; ++d) w[d] = norm > 0 ? w[d] / norm : 0.0;
+    }
     const int radius_cells = int(std::ceil((clearance + 2 * g.pitch) / g.pitch));
     const double far = clearance + 3 * g.pitch;
+    // Blocks with a column not yet finished (the surface only goes down, so a block once all
+    // finished or air stays so), blocks of this layer's need, and of the last layer's hatch
+    // fields (cleared before the next layer writes its own).
+    BlockMask live, need_mask, prev_work;
+    live.reset(g, 1);
+    need_mask.reset(g, 0);
+    prev_work.reset(g, 0);
+    const Rect all{0, g.na - 1, 0, g.nb - 1};
     for (int l = 0; l < max_layers; ++l) {
         if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
         progress.report(std::min(1.0, double(l) / max_layers), "planning layers");
@@ -780,12 +913,15 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         const double slab_bottom = slab_top - step;
         // Fields: need (passes to max(floor, slab bottom)), finished columns.
         std::vector<Rect> rects(static_cast<std::size_t>(threads));
-        laser_detail::parallel_chunks_indexed(
-            std::size_t(g.nb), threads, [&](std::size_t jb, std::size_t je, std::size_t chunk) {
+        std::fill(need_mask.on.begin(), need_mask.on.end(), std::uint8_t(0));
+        for_each_block(
+            live, all, threads,
+            [&](int bi, int bj, int ia, int ib, int ja, int jb, std::size_t chunk) {
                 Rect r;
-                for (std::size_t j = jb; j < je; ++j)
-                    for (int i = 0; i < g.na; ++i) {
-                        const std::size_t c = g.index(i, int(j));
+                bool any_live = false, any_need = false;
+                for (int j = ja; j <= jb; ++j)
+                    for (int i = ia; i <= ib; ++i) {
+                        const std::size_t c = g.index(i, j);
                         f.need[c] = 0.0f;
                         // Finished stays finished (the surface only goes down); air stays air.
                         if (f.finished[c]) continue;
@@ -815,9 +951,15 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         // last of a bulge's underside) gets a pass: left alone it would stay.
                         if (need > 1e-3 && need < 0.5 && fl < slab_bottom - 2 * step) need = 1.0;
                         f.need[c] = float(need);
-                        if (need >= 0.5) r.add(i, int(j));
+                        any_live = true;
+                        if (need >= 0.5) {
+                            r.add(i, j);
+                            any_need = true;
+                        }
                     }
                 rects[chunk].add(r);
+                if (!any_live) live.on[live.block(bi, bj)] = 0;
+                need_mask.on[need_mask.block(bi, bj)] = any_need ? 1 : 0;
             });
         Rect act;
         for (const Rect& r : rects) act.add(r);
@@ -827,35 +969,26 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // into dentine, which goes twice as fast, leaves some) makes the model's columns follow
         // commands that real ones, anywhere between them, do not.
         if (!act.empty()) {
-            laser_detail::parallel_chunks(
-                std::size_t(act.j1 - act.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
-                    for (std::size_t jj = jb; jj < je; ++jj) {
-                        const int j = act.j0 + int(jj);
-                        for (int i = act.i0; i <= act.i1; ++i) {
-                            const std::size_t c = g.index(i, j);
-                            f.need_capped[c] = f.need[c];
-                            if (!(f.need[c] >= 0.5f) ||
-                                !(double(floor[c]) < slab_bottom - 2 * step))
-                                continue;
-                            double sum = 0.0, wsum = 0.0;
-                            for (int dj = -1; dj <= 1; ++dj)
-                                for (int di = -1; di <= 1; ++di) {
-                                    const int ni = i + di, nj = j + dj;
-                                    if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
-                                    const std::size_t nc = g.index(ni, nj);
-                                    if (!(f.need[nc] >= 0.5f))
-                                        continue;  // only among columns to be cut
-                                    const double w8 = (di ? 1.0 : 2.0) * (dj ? 1.0 : 2.0);
-                                    sum += w8 * f.need[nc];
-                                    wsum += w8;
-                                }
-                            f.need_capped[c] = float(sum / wsum);
-                        }
+            for_each_flagged(need_mask, act, threads, [&](int i, int j) {
+                const std::size_t c = g.index(i, j);
+                f.need_capped[c] = f.need[c];
+                if (!(f.need[c] >= 0.5f) || !(double(floor[c]) < slab_bottom - 2 * step)) return;
+                double sum = 0.0, wsum = 0.0;
+                for (int dj = -1; dj <= 1; ++dj)
+                    for (int di = -1; di <= 1; ++di) {
+                        const int ni = i + di, nj = j + dj;
+                        if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
+                        const std::size_t nc = g.index(ni, nj);
+                        if (!(f.need[nc] >= 0.5f)) continue;  // only among columns to be cut
+                        const double w8 = (di ? 1.0 : 2.0) * (dj ? 1.0 : 2.0);
+                        sum += w8 * f.need[nc];
+                        wsum += w8;
                     }
-                });
-            for (int j = act.j0; j <= act.j1; ++j)
-                for (int i = act.i0; i <= act.i1; ++i)
-                    f.need[g.index(i, j)] = f.need_capped[g.index(i, j)];
+                f.need_capped[c] = float(sum / wsum);
+            });
+            for_each_flagged(need_mask, act, threads, [&](int i, int j) {
+                f.need[g.index(i, j)] = f.need_capped[g.index(i, j)];
+            });
         }
         // A groove reaches the columns within its radius, so a column gets no more passes than
         // any neighbour within the radius can take before its floor (the dose there is an
@@ -869,28 +1002,21 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 for (int di = -rc; di <= rc; ++di)
                     if ((di || dj) && g.pitch * std::sqrt(double(di * di + dj * dj)) <= clearance)
                         disk.push_back({di, dj});
-            laser_detail::parallel_chunks(
-                std::size_t(act.j1 - act.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
-                    for (std::size_t jj = jb; jj < je; ++jj) {
-                        const int j = act.j0 + int(jj);
-                        for (int i = act.i0; i <= act.i1; ++i) {
-                            const std::size_t c = g.index(i, j);
-                            if (!(f.need[c] >= 0.5f)) continue;
-                            float lim = f.need[c];
-                            for (const auto& [di, dj] : disk) {
-                                const int ni = i + di, nj = j + dj;
-                                if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
-                                lim = std::min(lim, f.allow[g.index(ni, nj)]);
-                            }
-                            f.need_capped[c] = lim;
-                        }
-                    }
-                });
-            for (int j = act.j0; j <= act.j1; ++j)
-                for (int i = act.i0; i <= act.i1; ++i) {
-                    const std::size_t c = g.index(i, j);
-                    if (f.need[c] >= 0.5f) f.need[c] = f.need_capped[c];
+            for_each_flagged(need_mask, act, threads, [&](int i, int j) {
+                const std::size_t c = g.index(i, j);
+                if (!(f.need[c] >= 0.5f)) return;
+                float lim = f.need[c];
+                for (const auto& [di, dj] : disk) {
+                    const int ni = i + di, nj = j + dj;
+                    if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
+                    lim = std::min(lim, f.allow[g.index(ni, nj)]);
                 }
+                f.need_capped[c] = lim;
+            });
+            for_each_flagged(need_mask, act, threads, [&](int i, int j) {
+                const std::size_t c = g.index(i, j);
+                if (f.need[c] >= 0.5f) f.need[c] = f.need_capped[c];
+            });
         }
         if (act.empty()) {
             continue;
@@ -904,9 +1030,13 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         Rect ext{
             std::max(0, act.i0 - radius_cells - 1), std::min(g.na - 1, act.i1 + radius_cells + 1),
             std::max(0, act.j0 - radius_cells - 1), std::min(g.nb - 1, act.j1 + radius_cells + 1)};
-        for (int j = ext.j0; j <= ext.j1; ++j)
-            for (int i = ext.i0; i <= ext.i1; ++i)
-                f.dist[g.index(i, j)] = f.dist_low[g.index(i, j)] = float(far);
+        // The fields are read within four columns of a column with need (work), and a column's
+        // value comes from finished columns within radius_cells (<= kBlock) of it (src).
+        const BlockMask work = need_mask.dilated();
+        const BlockMask src = work.dilated();
+        for_each_flagged(work, ext, threads, [&](int i, int j) {
+            f.dist[g.index(i, j)] = f.dist_low[g.index(i, j)] = float(far);
+        });
         // Steeper than 2:1 (63°), or at the design's edge.
         const auto steep_floor = [&](int i, int j) {
             const auto fl = [&](int a, int b) -> double {
@@ -919,38 +1049,36 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                          gy = std::max(std::abs(fl(i, j + 1) - c0), std::abs(fl(i, j - 1) - c0));
             return !(std::max(gx, gy) <= 2.0 * g.pitch);
         };
-        for (int j = ext.j0; j <= ext.j1; ++j)
-            for (int i = ext.i0; i <= ext.i1; ++i) {
-                const std::size_t c = g.index(i, j);
-                if (!f.finished[c]) continue;
-                const bool wall = cols.top(c) > slab_top + step;
-                // A finished column at or below the slab caps its neighbours at one pass when
-                // its surface is flat enough for a groove's flank to cut into it; on a steep
-                // design surface (the root's flank under a bulge) the flank's vertical bite is a
-                // small normal one, and the material above must go.
-                if (!wall && steep_floor(i, j)) continue;
-                std::vector<float>& field = wall ? f.dist : f.dist_low;
-                const bool edge = (i > 0 && !f.finished[c - 1]) ||
-                                  (i + 1 < g.na && !f.finished[c + 1]) ||
-                                  (j > 0 && !f.finished[c - std::size_t(g.na)]) ||
-                                  (j + 1 < g.nb && !f.finished[c + std::size_t(g.na)]);
-                if (!edge) {
-                    field[c] = std::min(field[c], float(-0.5 * g.pitch));
-                    continue;
-                }
-                for (int dj = -radius_cells; dj <= radius_cells; ++dj) {
-                    const int jj = j + dj;
-                    if (jj < ext.j0 || jj > ext.j1) continue;
-                    for (int di = -radius_cells; di <= radius_cells; ++di) {
-                        const int ii = i + di;
-                        if (ii < ext.i0 || ii > ext.i1) continue;
-                        const double d =
-                            g.pitch * std::sqrt(double(di * di + dj * dj)) - 0.5 * g.pitch;
-                        float& slot = field[g.index(ii, jj)];
-                        if (d < slot) slot = float(d);
-                    }
+        for_each_flagged(src, ext, 1, [&](int i, int j) {
+            const std::size_t c = g.index(i, j);
+            if (!f.finished[c]) return;
+            const bool wall = cols.top(c) > slab_top + step;
+            // A finished column at or below the slab caps its neighbours at one pass when
+            // its surface is flat enough for a groove's flank to cut into it; on a steep
+            // design surface (the root's flank under a bulge) the flank's vertical bite is a
+            // small normal one, and the material above must go.
+            if (!wall && steep_floor(i, j)) return;
+            std::vector<float>& field = wall ? f.dist : f.dist_low;
+            const bool edge = (i > 0 && !f.finished[c - 1]) ||
+                              (i + 1 < g.na && !f.finished[c + 1]) ||
+                              (j > 0 && !f.finished[c - std::size_t(g.na)]) ||
+                              (j + 1 < g.nb && !f.finished[c + std::size_t(g.na)]);
+            if (!edge) {
+                field[c] = std::min(field[c], float(-0.5 * g.pitch));
+                return;
+            }
+            for (int dj = -radius_cells; dj <= radius_cells; ++dj) {
+                const int jj = j + dj;
+                if (jj < ext.j0 || jj > ext.j1) continue;
+                for (int di = -radius_cells; di <= radius_cells; ++di) {
+                    const int ii = i + di;
+                    if (ii < ext.i0 || ii > ext.i1) continue;
+                    const double d = g.pitch * std::sqrt(double(di * di + dj * dj)) - 0.5 * g.pitch;
+                    float& slot = field[g.index(ii, jj)];
+                    if (d < slot) slot = float(d);
                 }
             }
+        });
         const auto in_grid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.na && j < g.nb; };
         const auto need_at = [&](int i, int j) {
             return in_grid(i, j) ? double(f.need[g.index(i, j)]) : 0.0;
@@ -970,7 +1098,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             r.j1 = std::min(g.nb - 1, r.j1 + 1);
             auto lines = iso_lines(
                 g, r, [&](int i, int j) { return dist_at(i, j) - clearance; },
-                [&](int i, int j) { return need_at(i, j) >= 1.5; });
+                [&](int i, int j) { return need_at(i, j) >= 1.5; }, need_mask);
             for (auto& line : lines) {
                 line = simplify(line, 0.05 * g.pitch);
                 // Pass count per vertex: the need of the nearest fireable column (outside the
@@ -1035,71 +1163,75 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // lines (the overscan stays within half a spot of the material).
         const Rect hr{std::max(0, act.i0 - 2), std::min(g.na - 1, act.i1 + 2),
                       std::max(0, act.j0 - 2), std::min(g.nb - 1, act.j1 + 2)};
-        laser_detail::parallel_chunks(
-            std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
-                for (std::size_t jj = jb; jj < je; ++jj) {
-                    const int j = hr.j0 + int(jj);
-                    for (int i = hr.i0; i <= hr.i1; ++i) {
-                        const std::size_t c = g.index(i, j);
-                        int cnt = 0;
-                        if (f.need[c] >= 0.5f && f.dist[c] >= clearance) {
-                            // Passes the contour already gives, in the tissue on top.
-                            const bool enamel_top =
-                                !cols.empty(c) &&
-                                cols.segments[cols.cursor[c]].tissue == Tissue::Enamel;
-                            const double done =
-                                enamel_top ? dose.enamel[c] / de : dose.dentine[c] / dd;
-                            const double want = std::max(0.0, double(f.need[c]) - done);
-                            // In a column's last layer round with a bias to less: the groove's
-                            // blur is not in the model, and what stays is better than what is cut.
-                            cnt = f.last[c] ? int(std::floor(want)) : int(std::lround(want));
-                            if (f.dist_low[c] < clearance) cnt = std::min(cnt, 1);
-                        }
-                        f.hatch_base[c] = cnt;
-                    }
-                }
-            });
+        // Counts are non-zero only within two columns of a column with need (work); what the
+        // last layer wrote is cleared first, so outside work every count and code is zero.
+        for_each_flagged(prev_work, all, threads, [&](int i, int j) {
+            const std::size_t c = g.index(i, j);
+            f.hatch_base[c] = f.hatch_ring[c] = f.hatch_count[c] = 0;
+            f.code[c] = 0;
+        });
+        prev_work = work;
+        for_each_flagged(work, hr, threads, [&](int i, int j) {
+            const std::size_t c = g.index(i, j);
+            int cnt = 0;
+            if (f.need[c] >= 0.5f && f.dist[c] >= clearance) {
+                // Passes the contour already gives, in the tissue on top.
+                const bool enamel_top =
+                    !cols.empty(c) && cols.segments[cols.cursor[c]].tissue == Tissue::Enamel;
+                const double done = enamel_top ? dose.enamel[c] / de : dose.dentine[c] / dd;
+                const double want = std::max(0.0, double(f.need[c]) - done);
+                // In a column's last layer round with a bias to less: the groove's
+                // blur is not in the model, and what stays is better than what is cut.
+                cnt = f.last[c] ? int(std::floor(want)) : int(std::lround(want));
+                if (f.dist_low[c] < clearance) cnt = std::min(cnt, 1);
+            }
+            f.hatch_base[c] = cnt;
+        });
         // Two rings of overscan (marks are kept within half a spot of the material below).
         const auto dilate = [&](const std::vector<std::int32_t>& from,
                                 std::vector<std::int32_t>& to) {
-            laser_detail::parallel_chunks(
-                std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
-                    for (std::size_t jj = jb; jj < je; ++jj) {
-                        const int j = hr.j0 + int(jj);
-                        for (int i = hr.i0; i <= hr.i1; ++i) {
-                            const std::size_t c = g.index(i, j);
-                            int cnt = from[c];
-                            if (cnt == 0 && !f.finished[c] && f.dist[c] >= clearance &&
-                                f.dist_low[c] >= clearance && f.need[c] < 0.5f) {
-                                int nb = 0;
-                                for (int dj = -1; dj <= 1; ++dj)
-                                    for (int di = -1; di <= 1; ++di) {
-                                        const int ni = i + di, nj = j + dj;
-                                        if ((di || dj) && ni >= hr.i0 && ni <= hr.i1 &&
-                                            nj >= hr.j0 && nj <= hr.j1)
-                                            nb = std::max(nb, from[g.index(ni, nj)]);
-                                    }
-                                if (nb > 0 && (cols.empty(c) ||
-                                               cols.passes_to(c, floor[c], de, dd) >= 2.0 * nb))
-                                    cnt = nb;
-                            }
-                            to[c] = cnt;
+            for_each_flagged(work, hr, threads, [&](int i, int j) {
+                const std::size_t c = g.index(i, j);
+                int cnt = from[c];
+                if (cnt == 0 && !f.finished[c] && f.dist[c] >= clearance &&
+                    f.dist_low[c] >= clearance && f.need[c] < 0.5f) {
+                    int nb = 0;
+                    for (int dj = -1; dj <= 1; ++dj)
+                        for (int di = -1; di <= 1; ++di) {
+                            const int ni = i + di, nj = j + dj;
+                            if ((di || dj) && ni >= hr.i0 && ni <= hr.i1 && nj >= hr.j0 &&
+                                nj <= hr.j1)
+                                nb = std::max(nb, from[g.index(ni, nj)]);
                         }
-                    }
-                });
+                    if (nb > 0 &&
+                        (cols.empty(c) || cols.passes_to(c, floor[c], de, dd) >= 2.0 * nb))
+                        cnt = nb;
+                }
+                to[c] = cnt;
+            });
         };
         dilate(f.hatch_base, f.hatch_ring);
         dilate(f.hatch_ring, f.hatch_count);
-        for (int j = hr.j0; j <= hr.j1; ++j)
-            for (int i = hr.i0; i <= hr.i1; ++i) {
-                const std::size_t c = g.index(i, j);
-                const int cnt = f.hatch_count[c];
-                // The hatch samples read one compact code: count, overscan, floor far.
-                std::uint16_t code = std::uint16_t(std::min(cnt, int(kCodeCount)));
-                if (cnt > 0 && f.hatch_base[c] == 0) code |= kCodeOverscan;
-                if (double(floor[c]) < slab_bottom - 2 * step) code |= kCodeFar;
-                f.code[c] = code;
-            }
+        // Blocks with a hatch count (the hatch samples skip the others).
+        BlockMask hatch_mask;
+        hatch_mask.reset(g, 0);
+        for_each_block(
+            work, hr, threads, [&](int bi, int bj, int ia, int ib, int ja, int jb, std::size_t) {
+                bool any = false;
+                for (int j = ja; j <= jb; ++j)
+                    for (int i = ia; i <= ib; ++i) {
+                        const std::size_t c = g.index(i, j);
+                        const int cnt = f.hatch_count[c];
+                        // The hatch samples read one compact code: count, overscan,
+                        // floor far.
+                        std::uint16_t code = std::uint16_t(std::min(cnt, int(kCodeCount)));
+                        if (cnt > 0 && f.hatch_base[c] == 0) code |= kCodeOverscan;
+                        if (double(floor[c]) < slab_bottom - 2 * step) code |= kCodeFar;
+                        f.code[c] = code;
+                        any |= cnt > 0;
+                    }
+                hatch_mask.on[hatch_mask.block(bi, bj)] = any ? 1 : 0;
+            });
         // (2) Hatch lines at this layer's angle over the active rectangle.
         const double theta = std::fmod(l * laser.hatch_rotation_rad, std::numbers::pi);
         const Eigen::Vector2d dir(std::cos(theta), std::sin(theta)),
@@ -1126,10 +1258,32 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             j = int((p.y() - g.b0) * inv_pitch + 16384.5) - 16384;
             return i >= hr.i0 && i <= hr.i1 && j >= hr.j0 && j <= hr.j1;
         };
-        const auto overscan_ok = [&](const Eigen::Vector2d& p, int, int) {
-            // Overscan: a mark beyond the slab's material stays within half a spot of the tooth.
+        // Overscan: a mark beyond the slab's material stays within half a spot of the tooth.
+        // The distance from the column's centre (d_c, cached per overscan column with its
+        // nearest triangle) bounds it for a sample p: d_c - |p - c| <= d(p) <= min(d_c + |p - c|,
+        // d(p, nearest triangle of c)); only where the bounds straddle half a spot is the BVH
+        // asked again, so the answer is the exact query's.
+        for_each_flagged(hatch_mask, hr, threads, [&](int i, int j) {
+            const std::size_t c = g.index(i, j);
+            if (!(f.code[c] & kCodeOverscan)) return;
             const auto cp =
-                im.original_bvh->closest_point(im.frame.to_world(p.x(), p.y(), h_focus));
+                im.original_bvh->closest_point(im.frame.to_world(g.a(i), g.b(j), h_focus));
+            f.near_d[c] = cp ? cp->distance : std::numeric_limits<double>::infinity();
+            f.near_t[c] = cp ? cp->triangle : 0;
+        });
+        const auto overscan_ok = [&](const Eigen::Vector2d& p, int i, int j) {
+            const std::size_t c = g.index(i, j);
+            const double dc = f.near_d[c];
+            if (!std::isfinite(dc)) return false;
+            const double dpc = (p - Eigen::Vector2d(g.a(i), g.b(j))).norm();
+            if (dc - dpc > half_spot) return false;
+            if (dc + dpc <= half_spot) return true;
+            const Eigen::Vector3d P = im.frame.to_world(p.x(), p.y(), h_focus);
+            const auto& t = im.original.triangles[f.near_t[c]];
+            if (point_triangle_distance(P, im.original.positions[t[0]], im.original.positions[t[1]],
+                                        im.original.positions[t[2]]) <= half_spot)
+                return true;
+            const auto cp = im.original_bvh->closest_point(P);
             return cp && cp->distance <= half_spot;
         };
         // The rectangle the counts cover, for clipping the lines.
@@ -1138,8 +1292,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // Interlaced hatch: set A (odd passes) on lines at (k + 1/2)·h, set B (even passes) at
         // k·h. A column needing n passes gets ceil(n/2) from A and floor(n/2) from B.
         const int min_run = std::max(2, int(std::ceil(0.3 / sample)));
-        std::vector<int> values;
-        std::vector<std::uint8_t> far_floor;
         // Per hatch line, its sampled values (passes of its set) after absorption: the planner's
         // dose model reads them back (a tent across the lines, linear along them).
         struct LineSamples {
@@ -1152,8 +1304,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             std::vector<LineSamples> lines;
         };
         LineSet set_a, set_b;
+        std::vector<Stroke> strokes_b_slot;
         const auto build_strokes = [&](double phase, bool odd) {
             std::vector<Stroke> strokes;
+            std::vector<int> values;
+            std::vector<std::uint8_t> far_floor;
             const int k_lo = int(std::floor(on_lo / spacing - phase)) - 1;
             const int k_hi = int(std::ceil(on_hi / spacing - phase)) + 1;
             LineSet& set = odd ? set_a : set_b;
@@ -1207,26 +1362,48 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 values.assign(std::size_t(count) + 1, 0);
                 far_floor.assign(std::size_t(count) + 1, 0);
                 bool any = false;
-                Eigen::Vector2d p = base + (os_lo + m0 * sample) * dir;
+                const Eigen::Vector2d p0 = base + (os_lo + m0 * sample) * dir;
                 const Eigen::Vector2d step_vec = sample * dir;
-                for (int q = 0; q < count; ++q, p += step_vec) {
+                // Samples from q on that stay inside the block of columns [c0, c0 + kBlock) x
+                // [d0, d0 + kBlock) (the current one included): a block without counts is
+                // skipped whole (its samples would all read zero).
+                const auto run_in_block = [&](const Eigen::Vector2d& p, int c0, int d0) {
+                    double t = std::numeric_limits<double>::infinity();
+                    for (int ax = 0; ax < 2; ++ax) {
+                        const double sv = step_vec[ax];
+                        if (std::abs(sv) < 1e-15) continue;
+                        const double lo = (ax ? g.b0 : g.a0) + ((ax ? d0 : c0) - 0.5) * g.pitch;
+                        t = std::min(t, ((sv > 0 ? lo + kBlock * g.pitch : lo) - p[ax]) / sv);
+                    }
+                    return std::max(1, int(std::min(std::floor(t), double(count))));
+                };
+                for (int q = 0; q < count;) {
+                    const Eigen::Vector2d p = p0 + double(q) * step_vec;
                     int i = 0, j = 0;
-                    if (!column_of(p, i, j)) continue;
+                    if (!column_of(p, i, j)) {
+                        ++q;
+                        continue;
+                    }
+                    if (!hatch_mask.at(i, j)) {
+                        q += run_in_block(p, (i / kBlock) * kBlock, (j / kBlock) * kBlock);
+                        continue;
+                    }
                     const std::uint16_t code = f.code[g.index(i, j)];
-                    if (!(code & kCodeCount)) continue;
-                    if ((code & kCodeOverscan) && !overscan_ok(p, i, j)) continue;
                     const int cnt = code & kCodeCount;
-                    const int v = value_of(cnt);
-                    values[std::size_t(q)] = v;
-                    any |= v > 0;
-                    far_floor[std::size_t(q)] = (code & kCodeFar) ? 1 : 0;
+                    if (cnt && (!(code & kCodeOverscan) || overscan_ok(p, i, j))) {
+                        const int v = value_of(cnt);
+                        values[std::size_t(q)] = v;
+                        any |= v > 0;
+                        far_floor[std::size_t(q)] = (code & kCodeFar) ? 1 : 0;
+                    }
+                    ++q;
                 }
                 if (!any) continue;
                 absorb_short_runs(values, far_floor, min_run);
-                set.lines[std::size_t(k - k_lo)] = LineSamples{m0, values};
                 for (int q = 0; q <= count; ++q) {
-                    const double sv = os_lo + (m0 + q) * sample;
                     const int v = values[std::size_t(q)];
+                    if (v == 0 && prev == 0) continue;  // between strokes
+                    const double sv = os_lo + (m0 + q) * sample;
                     if (v > 0) {
                         if (prev == 0) {
                             cur = Stroke{};
@@ -1248,11 +1425,21 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     s_prev = sv;
                 }
                 if (!cur.pieces.empty()) close();
+                set.lines[std::size_t(k - k_lo)] = LineSamples{m0, std::move(values)};
             }
             return strokes;
         };
-        const std::vector<Stroke> strokes_a = build_strokes(0.5, true);
-        const std::vector<Stroke> strokes_b = build_strokes(0.0, false);
+        // The two sets are independent (each writes its own LineSet): one per worker.
+        std::vector<Stroke> strokes_a;
+        if (threads > 1) {
+            std::thread worker([&] { strokes_a = build_strokes(0.5, true); });
+            strokes_b_slot = build_strokes(0.0, false);
+            worker.join();
+        } else {
+            strokes_a = build_strokes(0.5, true);
+            strokes_b_slot = build_strokes(0.0, false);
+        }
+        std::vector<Stroke>& strokes_b = strokes_b_slot;
         // (3) Order: contours (nearest first), then each hatch set as a serpentine.
         std::vector<Mark> marks;
         Eigen::Vector2d at = !contour_marks.empty() ? contour_marks.front().points.front()
@@ -1288,18 +1475,17 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             }
         }
         const Eigen::Vector2d after_contours = at;
-        for (const std::vector<Stroke>* set : {&strokes_a, &strokes_b}) {
+        for (std::vector<Stroke>* set : {&strokes_a, &strokes_b}) {
             at = after_contours;
             for (const auto& [k, rev] :
                  order_strokes(*set, at, 4 * spacing + 2 * sample, spacing)) {
-                const Stroke& st = (*set)[std::size_t(k)];
+                Stroke& st = (*set)[std::size_t(k)];
                 if (!rev) {
-                    for (const Mark& m : st.pieces) marks.push_back(m);
+                    for (Mark& m : st.pieces) marks.push_back(std::move(m));
                 } else {
                     for (auto it = st.pieces.rbegin(); it != st.pieces.rend(); ++it) {
-                        Mark m = *it;
-                        std::reverse(m.points.begin(), m.points.end());
-                        marks.push_back(std::move(m));
+                        std::reverse(it->points.begin(), it->points.end());
+                        marks.push_back(std::move(*it));
                     }
                 }
             }
@@ -1315,76 +1501,68 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // passes reaches its neighbours as far as the real groove does); along a line the
         // samples' values, linearly interpolated. With the contour's grooves the layer's dose
         // is consumed: the surface model moves on.
-        const double kr = clearance / spacing;  // groove radius in line spacings
-        const double kr2 = kr * kr;
-        laser_detail::parallel_chunks(
-            std::size_t(hr.j1 - hr.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
-                for (std::size_t jj = jb; jj < je; ++jj) {
-                    const int j = hr.j0 + int(jj);
-                    for (int i = hr.i0; i <= hr.i1; ++i) {
-                        // Dose lands within the groove's radius (two columns) of a marked column.
-                        const std::size_t c = g.index(i, j);
-                        bool near = false;
-                        for (int dj = -2; dj <= 2 && !near; ++dj)
-                            for (int di = -2; di <= 2 && !near; ++di) {
-                                const int ni = i + di, nj = j + dj;
-                                near = ni >= hr.i0 && ni <= hr.i1 && nj >= hr.j0 && nj <= hr.j1 &&
-                                       f.hatch_count[g.index(ni, nj)] > 0;
-                            }
-                        if (!near) continue;
-                        const Eigen::Vector2d rel = Eigen::Vector2d(g.a(i), g.b(j)) - o;
-                        const double sq = (rel.dot(dir) - os_lo) / sample;
-                        const int q0 = int(std::floor(sq));
-                        const double fq = sq - q0;
-                        double passes = 0.0;
-                        for (const LineSet* set : {&set_a, &set_b}) {
-                            const double u = rel.dot(nrm) / spacing - set->phase;
-                            double sum = 0.0, norm = 0.0;
-                            for (int k = int(std::ceil(u - kr)); k <= int(std::floor(u + kr));
-                                 ++k) {
-                                const double y2 = (u - k) * (u - k);
-                                if (!(y2 < kr2)) continue;
-                                const double t = kr2 - y2, wgt = t * std::sqrt(t);
-                                norm += wgt;
-                                const int idx = k - set->k_lo;
-                                if (idx < 0 || idx >= int(set->lines.size())) continue;
-                                const LineSamples& ls = set->lines[std::size_t(idx)];
-                                if (ls.values.empty()) continue;
-                                const auto value = [&](int q) {
-                                    const int slot = q - ls.m0;
-                                    return slot >= 0 && slot < int(ls.values.size())
-                                               ? double(ls.values[std::size_t(slot)])
-                                               : 0.0;
-                                };
-                                sum += wgt * ((1 - fq) * value(q0) + fq * value(q0 + 1));
-                            }
-                            if (norm > 0) passes += sum / norm;
-                        }
-                        if (passes > 0) {
-                            dose.enamel[c] += float(passes * de);
-                            dose.dentine[c] += float(passes * dd);
-                        }
-                    }
+        for_each_flagged(hatch_mask.dilated(), hr, threads, [&](int i, int j) {
+            // Dose lands within the groove's radius (two columns) of a marked column.
+            const std::size_t c = g.index(i, j);
+            bool near = false;
+            for (int dj = -2; dj <= 2 && !near; ++dj)
+                for (int di = -2; di <= 2 && !near; ++di) {
+                    const int ni = i + di, nj = j + dj;
+                    near = ni >= hr.i0 && ni <= hr.i1 && nj >= hr.j0 && nj <= hr.j1 &&
+                           f.hatch_count[g.index(ni, nj)] > 0;
                 }
-            });
+            if (!near) return;
+            const Eigen::Vector2d rel = Eigen::Vector2d(g.a(i), g.b(j)) - o;
+            const double sq = (rel.dot(dir) - os_lo) / sample;
+            const int q0 = int(std::floor(sq));
+            const double fq = sq - q0;
+            double passes = 0.0;
+            for (const LineSet* set : {&set_a, &set_b}) {
+                const double u = rel.dot(nrm) / spacing - set->phase;
+                const double fl = std::floor(u);
+                const double x = (u - fl) * kWeightBins;
+                const int bin = std::min(int(x), kWeightBins - 1);
+                const double tb = x - bin;
+                const double* w0 = &weight_table[std::size_t(bin) * std::size_t(n_offsets)];
+                const double* w1 = w0 + n_offsets;
+                double sum = 0.0;
+                for (int d = 0; d < n_offsets; ++d) {
+                    const double wgt = (1 - tb) * w0[d] + tb * w1[d];
+                    if (!(wgt > 0)) continue;
+                    const int idx = int(fl) + d_lo + d - set->k_lo;
+                    if (idx < 0 || idx >= int(set->lines.size())) continue;
+                    const LineSamples& ls = set->lines[std::size_t(idx)];
+                    if (ls.values.empty()) continue;
+                    const auto value = [&](int q) {
+                        const int slot = q - ls.m0;
+                        return slot >= 0 && slot < int(ls.values.size())
+                                   ? double(ls.values[std::size_t(slot)])
+                                   : 0.0;
+                    };
+                    sum += wgt * ((1 - fq) * value(q0) + fq * value(q0 + 1));
+                }
+                passes += sum;
+            }
+            if (passes > 0) {
+                dose.enamel[c] += float(passes * de);
+                dose.dentine[c] += float(passes * dd);
+            }
+        });
         dose.i0 = std::min(dose.i0, hr.i0);
         dose.i1 = std::max(dose.i1, hr.i1);
         dose.j0 = std::min(dose.j0, hr.j0);
         dose.j1 = std::max(dose.j1, hr.j1);
         if (dose.i1 >= dose.i0) {
-            laser_detail::parallel_chunks(
-                std::size_t(dose.j1 - dose.j0 + 1), threads, [&](std::size_t jb, std::size_t je) {
-                    for (std::size_t jj = jb; jj < je; ++jj) {
-                        const int j = dose.j0 + int(jj);
-                        for (int i = dose.i0; i <= dose.i1; ++i) {
-                            const std::size_t c = g.index(i, j);
-                            if (dose.enamel[c] > 0 || dose.dentine[c] > 0) {
-                                cols.consume(c, dose.enamel[c], dose.dentine[c]);
-                                dose.enamel[c] = dose.dentine[c] = 0.0f;
-                            }
-                        }
-                    }
-                });
+            // Every groove lands within three columns of a column with need (work), the hatch's
+            // within hatch_mask.dilated(): both inside src.
+            const Rect dr{dose.i0, dose.i1, dose.j0, dose.j1};
+            for_each_flagged(src, dr, threads, [&](int i, int j) {
+                const std::size_t c = g.index(i, j);
+                if (dose.enamel[c] > 0 || dose.dentine[c] > 0) {
+                    cols.consume(c, dose.enamel[c], dose.dentine[c]);
+                    dose.enamel[c] = dose.dentine[c] = 0.0f;
+                }
+            });
         }
         dose.i0 = dose.j0 = std::numeric_limits<int>::max();
         dose.i1 = dose.j1 = -1;
