@@ -22,6 +22,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "geometry/evaluate/surface_distance.h"
 #include "geometry/laser/detail/columns.h"
 #include "geometry/spatial/bvh.h"
 
@@ -586,30 +587,6 @@ std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& p, dou
     for (std::size_t k = 0; k < p.size(); ++k)
         if (keep[k]) out.push_back(p[k]);
     return out;
-}
-
-/// Distance (mm) from p to the triangle abc (closest point by Voronoi regions).
-double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-    const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-    if (d1 <= 0 && d2 <= 0) return ap.norm();
-    const Eigen::Vector3d bp = p - b;
-    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-    if (d3 >= 0 && d4 <= d3) return bp.norm();
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + (d1 / (d1 - d3)) * ab)).norm();
-    const Eigen::Vector3d cp = p - c;
-    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-    if (d6 >= 0 && d5 <= d6) return cp.norm();
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + (d2 / (d2 - d6)) * ac)).norm();
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-        return (p - (b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b))).norm();
-    const double denom = va + vb + vc;
-    if (!(std::abs(denom) > 0)) return ap.norm();  // degenerate: a corner bounds it from above
-    return (p - (a + (vb / denom) * ab + (vc / denom) * ac)).norm();
 }
 
 // =============================================================================================
@@ -1280,8 +1257,12 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             if (dc + dpc <= half_spot) return true;
             const Eigen::Vector3d P = im.frame.to_world(p.x(), p.y(), h_focus);
             const auto& t = im.original.triangles[f.near_t[c]];
-            if (point_triangle_distance(P, im.original.positions[t[0]], im.original.positions[t[1]],
-                                        im.original.positions[t[2]]) <= half_spot)
+            Eigen::Vector3d bary;
+            if ((closest_point_on_triangle(P, im.original.positions[t[0]],
+                                           im.original.positions[t[1]], im.original.positions[t[2]],
+                                           bary) -
+                 P)
+                    .norm() <= half_spot)
                 return true;
             const auto cp = im.original_bvh->closest_point(P);
             return cp && cp->distance <= half_spot;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "geometry/volume/distance_transform.h"
+#include "geometry/volume/triangle_columns.h"
 
 namespace crownprep::geo {
 
@@ -37,23 +38,6 @@ Result<GridMesh> place_mesh(const TriMesh& mesh, const Eigen::Isometry3d& mesh_t
         out.index.push_back(to_index * (p - grid.origin_mm));
     }
     return out;
-}
-
-/// Edge function of p against the directed edge a→b, computed in a canonical endpoint order so
-/// that the two triangles sharing an edge get exactly opposite values.
-inline double edge_fn(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
-    const bool forward = a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-    if (forward) return (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
-    return -((a.x() - b.x()) * (p.y() - b.y()) - (a.y() - b.y()) * (p.x() - b.x()));
-}
-
-/// Tie-break for p exactly on edge a→b: exactly one of a→b and b→a owns the edge.
-inline bool owns_edge(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return b.y() < a.y() || (b.y() == a.y() && b.x() > a.x());
-}
-
-inline bool covers(double w, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return w > 0 || (w == 0 && owns_edge(a, b));
 }
 
 /// Squared distance from p to triangle abc (Ericson, Real-Time Collision Detection, 5.1.5).
@@ -95,33 +79,10 @@ Result<std::vector<std::uint8_t>> voxelize_placed(const GridMesh& gm, const Voxe
         double k;
     };
     std::vector<Crossing> crossings;
-    for (const auto& t : gm.triangles) {
-        const Eigen::Vector3d& A = gm.index[t[0]];
-        Eigen::Vector3d B = gm.index[t[1]], C = gm.index[t[2]];
-        Eigen::Vector2d a = A.head<2>(), b = B.head<2>(), c = C.head<2>();
-        const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-        if (area == 0 || !std::isfinite(area)) continue;  // edge-on: no column crosses its interior
-        if (area < 0) {
-            std::swap(b, c);
-            std::swap(B, C);
-        }
-        const double lo_x = std::min({a.x(), b.x(), c.x()}), hi_x = std::max({a.x(), b.x(), c.x()});
-        const double lo_y = std::min({a.y(), b.y(), c.y()}), hi_y = std::max({a.y(), b.y(), c.y()});
-        const int i0 = std::max(0, int(std::ceil(std::max(lo_x, -1.0))));
-        const int i1 = std::min(nx - 1, int(std::floor(std::min(hi_x, double(nx)))));
-        const int j0 = std::max(0, int(std::ceil(std::max(lo_y, -1.0))));
-        const int j1 = std::min(ny - 1, int(std::floor(std::min(hi_y, double(ny)))));
-        for (int j = j0; j <= j1; ++j)
-            for (int i = i0; i <= i1; ++i) {
-                const Eigen::Vector2d p(i, j);
-                const double w0 = edge_fn(b, c, p), w1 = edge_fn(c, a, p), w2 = edge_fn(a, b, p);
-                if (!covers(w0, b, c) || !covers(w1, c, a) || !covers(w2, a, b)) continue;
-                const double sum = w0 + w1 + w2;
-                if (!(sum > 0)) continue;
-                const double k = (w0 * A.z() + w1 * B.z() + w2 * C.z()) / sum;
-                crossings.push_back({std::uint32_t(std::size_t(j) * std::size_t(nx) + std::size_t(i)), k});
-            }
-    }
+    for (const auto& t : gm.triangles)
+        for_each_triangle_column(gm.index[t[0]], gm.index[t[1]], gm.index[t[2]], nx, ny, [&](int i, int j, double k) {
+            crossings.push_back({std::uint32_t(std::size_t(j) * std::size_t(nx) + std::size_t(i)), k});
+        });
     std::sort(crossings.begin(), crossings.end(), [](const Crossing& x, const Crossing& y) {
         return x.column != y.column ? x.column < y.column : x.k < y.k;
     });

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "geometry/volume/iso_surface.h"
+#include "geometry/volume/triangle_columns.h"
 #include "geometry/volume/voxelize.h"
 
 namespace crownprep::geo::laser_detail {
@@ -55,55 +56,6 @@ BoundingBox frame_bounds(const MeshArrays& mesh, const BeamFrame& frame) {
     return box;
 }
 
-namespace {
-
-/// Edge function of p against a→b with the endpoints in a canonical order, so the two triangles
-/// sharing an edge get exactly opposite values.
-inline double edge_fn(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                      const Eigen::Vector2d& p) {
-    const bool forward = a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-    if (forward) return (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
-    return -((a.x() - b.x()) * (p.y() - b.y()) - (a.y() - b.y()) * (p.x() - b.x()));
-}
-/// For p exactly on an edge, exactly one of a→b and b→a owns it.
-inline bool owns_edge(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return b.y() < a.y() || (b.y() == a.y() && b.x() > a.x());
-}
-inline bool covers(double e, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return e > 0 || (e == 0 && owns_edge(a, b));
-}
-
-/// Calls hit(column, height) for every column centre inside the projected triangle.
-template <class Hit>
-void triangle_hits(const Eigen::Vector3d& A, Eigen::Vector3d B, Eigen::Vector3d C, int na, int nb,
-                   Hit&& hit) {
-    Eigen::Vector2d a = A.head<2>(), b = B.head<2>(), c = C.head<2>();
-    const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-    if (area == 0 || !std::isfinite(area)) return;  // edge-on: no column crosses its interior
-    if (area < 0) {
-        std::swap(b, c);
-        std::swap(B, C);
-    }
-    const double lo_x = std::min({a.x(), b.x(), c.x()}), hi_x = std::max({a.x(), b.x(), c.x()});
-    const double lo_y = std::min({a.y(), b.y(), c.y()}), hi_y = std::max({a.y(), b.y(), c.y()});
-    const int i0 = std::max(0, int(std::ceil(std::max(lo_x, -1.0))));
-    const int i1 = std::min(na - 1, int(std::floor(std::min(hi_x, double(na)))));
-    const int j0 = std::max(0, int(std::ceil(std::max(lo_y, -1.0))));
-    const int j1 = std::min(nb - 1, int(std::floor(std::min(hi_y, double(nb)))));
-    for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) {
-            const Eigen::Vector2d p(i, j);
-            const double w0 = edge_fn(b, c, p), w1 = edge_fn(c, a, p), w2 = edge_fn(a, b, p);
-            if (!covers(w0, b, c) || !covers(w1, c, a) || !covers(w2, a, b)) continue;
-            const double sum = w0 + w1 + w2;
-            if (!(sum > 0)) continue;
-            hit(std::size_t(i) + std::size_t(na) * std::size_t(j),
-                (w0 * A.z() + w1 * B.z() + w2 * C.z()) / sum);
-        }
-}
-
-}  // namespace
-
 Result<ColumnIntervals> cast_columns(const MeshArrays& mesh, const BeamFrame& frame,
                                      const ColumnGrid& grid, const Progress& progress) {
     std::vector<Eigen::Vector3d> q(mesh.positions.size());
@@ -119,16 +71,17 @@ Result<ColumnIntervals> cast_columns(const MeshArrays& mesh, const BeamFrame& fr
     const std::size_t n = grid.size();
     std::vector<std::uint32_t> count(n + 1, 0);
     for (const auto& t : mesh.triangles)
-        triangle_hits(q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
-                      [&](std::size_t c, double) { ++count[c]; });
+        for_each_triangle_column(q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
+                                 [&](int i, int j, double) { ++count[grid.index(i, j)]; });
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     std::vector<std::uint32_t> start(n + 1, 0);
     for (std::size_t c = 0; c < n; ++c) start[c + 1] = start[c] + count[c];
     std::vector<double> hits(start[n]);
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (const auto& t : mesh.triangles)
-        triangle_hits(q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
-                      [&](std::size_t c, double h) { hits[fill[c]++] = h; });
+        for_each_triangle_column(
+            q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
+            [&](int i, int j, double h) { hits[fill[grid.index(i, j)]++] = h; });
     ColumnIntervals out;
     out.offset.resize(n + 1);
     out.z.reserve(hits.size());
