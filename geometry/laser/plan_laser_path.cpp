@@ -617,30 +617,67 @@ struct Stroke {
 /// differs by one pass: either neighbour where the design's floor is far (`far`: the next
 /// layers correct a pass either way), only the lower one elsewhere (one pass less at most
 /// leaves material, never removes design).
+/// After a replacement the merged run is judged again (it may still be short). Linear: the runs
+/// are a linked list that merges in O(1).
 void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far, int min_run) {
+    struct Run {
+        int value;
+        std::size_t start, len, far;
+        int prev, next;
+    };
     const std::size_t n = v.size();
-    std::size_t a = 0;
-    while (a < n) {
-        std::size_t b = a;
-        while (b + 1 < n && v[b + 1] == v[a]) ++b;
-        const std::size_t len = b - a + 1;
-        if (v[a] > 0 && int(len) < min_run) {
-            bool all_far = true;
-            for (std::size_t k = a; k <= b && all_far; ++k) all_far = far[k] != 0;
-            const int left = a > 0 ? v[a - 1] : 0, right = b + 1 < n ? v[b + 1] : 0;
+    std::vector<Run> runs;
+    for (std::size_t a = 0; a < n;) {
+        std::size_t b = a, far_count = far[a] != 0;
+        while (b + 1 < n && v[b + 1] == v[a]) far_count += far[++b] != 0;
+        runs.push_back({v[a], a, b - a + 1, far_count, int(runs.size()) - 1, int(runs.size()) + 1});
+        a = b + 1;
+    }
+    const int m = int(runs.size());
+    const auto unlink = [&](int r) {
+        if (runs[std::size_t(r)].prev >= 0)
+            runs[std::size_t(runs[std::size_t(r)].prev)].next = runs[std::size_t(r)].next;
+        if (runs[std::size_t(r)].next < m)
+            runs[std::size_t(runs[std::size_t(r)].next)].prev = runs[std::size_t(r)].prev;
+    };
+    for (int r = 0; r < m;) {
+        Run& run = runs[std::size_t(r)];
+        if (run.value > 0 && int(run.len) < min_run) {
+            const bool all_far = run.far == run.len;
+            const int left = run.prev >= 0 ? runs[std::size_t(run.prev)].value : 0;
+            const int right = run.next < m ? runs[std::size_t(run.next)].value : 0;
             const auto ok = [&](int to) {
-                return to > 0 && (to == v[a] - 1 || (all_far && to == v[a] + 1));
+                return to > 0 && (to == run.value - 1 || (all_far && to == run.value + 1));
             };
             int to = 0;
             if (ok(left)) to = left;
             if (ok(right) && (to == 0 || right < to)) to = right;
             if (to > 0) {
-                for (std::size_t k = a; k <= b; ++k) v[k] = to;
-                while (a > 0 && v[a - 1] == to) --a;  // re-scan the merged run
-                continue;
+                run.value = to;
+                if (run.prev >= 0 && runs[std::size_t(run.prev)].value == to) {
+                    Run& l = runs[std::size_t(run.prev)];
+                    l.len += run.len;
+                    l.far += run.far;
+                    const int keep = run.prev;
+                    unlink(r);
+                    r = keep;
+                }
+                Run& merged = runs[std::size_t(r)];
+                if (merged.next < m && runs[std::size_t(merged.next)].value == to) {
+                    const int q = merged.next;
+                    merged.len += runs[std::size_t(q)].len;
+                    merged.far += runs[std::size_t(q)].far;
+                    unlink(q);
+                }
+                continue;  // judge the merged run again
             }
         }
-        a = b + 1;
+        r = run.next;
+    }
+    for (int r = 0; r < m; r = runs[std::size_t(r)].next) {
+        const Run& run = runs[std::size_t(r)];
+        std::fill(v.begin() + std::ptrdiff_t(run.start),
+                  v.begin() + std::ptrdiff_t(run.start + run.len), run.value);
     }
 }
 
