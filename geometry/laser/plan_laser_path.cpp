@@ -947,7 +947,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         const double to_floor = cols.passes_to(c, fl, de, dd);
                         if (to_floor < 0.5) {
                             f.finished[c] = 1;
-                            f.allow[c] = float(to_floor);
+                            // Only a design below needs protecting: a column that ran out of
+                            // material (the last skin of a bulge's underside, no design under
+                            // it) must not cap its neighbours, or the skin next to it stays.
+                            f.allow[c] = fl > -1e30 ? float(to_floor)
+                                                    : std::numeric_limits<float>::infinity();
                             continue;
                         }
                         // What a neighbour's groove may add here before it cuts the design

@@ -197,11 +197,17 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
 /// from them. Where a layer crosses the dentine-enamel junction, neighbouring columns need 4 and
 /// 9 um a pass, a 2.8-column-wide groove cannot give them different depths, and the dentine side
 /// runs ahead (with the enamel/dentine split switched off the molar's over-ablation max drops
-/// from 0.12 to 0.03 mm); and the last columns at the foot of a wall and under a bulge are
-/// reached only by flanks.
+/// from 0.12 to 0.03 mm); and a column that lags its neighbours by a layer (the smoothed need
+/// where the floor is far cannot single it out) reaches the floor's last layers next to columns
+/// already finished, whose one-pass cap (a groove's flank cuts ~45 % of a pass one column away)
+/// leaves it: measured residual max 0.19 / 0.24 mm (sample molar / FDI 36), on the shoulder's
+/// floor 0.1-0.2 mm above it, within 0.3 mm of the wall's foot. (Under a bulge with no design
+/// below, the last skin used to stay too, up to 0.52 mm: a column that ran out of material
+/// capped its neighbours as if a design lay under it; fixed.)
 void expect_within_tolerances(const JobFigures& r) {
     const double removal = r.ideal.design_removal_mm3;
-    EXPECT_LT(r.ideal.residual.max_mm, 0.6);
+    EXPECT_LT(r.ideal.residual.max_mm, 0.35);
+    EXPECT_LT(r.ideal.edge_residual.max_mm, 0.3);
     EXPECT_LT(r.ideal.residual.volume_mm3, 0.01 * removal);
     EXPECT_LT(r.ideal.over_ablation.max_mm, 0.2);
     EXPECT_LT(r.ideal.over_ablation.volume_mm3, 5e-4 * removal);
