@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "geometry/volume/iso_surface.h"
 #include "geometry/volume/triangle_columns.h"
@@ -286,6 +287,8 @@ Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const Tr
 
 namespace {
 
+constexpr int kGrooveBins = 4096;
+
 /// The physical track of a profile, scaled.
 struct GrooveKernel {
     const TrackProfile* profile;
@@ -325,6 +328,27 @@ void rasterize_rows(const ColumnGrid& grid, const std::vector<Track>& tracks,
     const double p = grid.pitch, inv_p = 1.0 / p;
     constexpr double kInf = std::numeric_limits<double>::infinity();
     int bi0 = bbox[0], bi1 = bbox[1], bj0 = bbox[2], bj1 = bbox[3];
+    // The two tissues' grooves (the simulator's case): away from a track's ends (|along| and
+    // |len - along| >= R) a groove's depth depends only on the distance y from its centre line,
+    // scale·coef·(4/3)·(R_k² - y²)^{3/2}; tabulated in y² (kGrooveBins bins, linear between
+    // them: error < 1e-5 of the centre depth), it costs a lookup instead of two square roots.
+    constexpr bool kPair = K == 2 && std::is_same_v<Kernel, GrooveKernel>;
+    std::vector<double> pair_table;
+    double pair_inv_h = 0.0;
+    if constexpr (kPair) {
+        pair_table.assign(2 * (kGrooveBins + 2), 0.0);
+        const double h = R * R / kGrooveBins;
+        pair_inv_h = 1.0 / h;
+        for (int b = 0; b <= kGrooveBins + 1; ++b)
+            for (int k = 0; k < 2; ++k) {
+                const TrackProfile& pr = *kernel[std::size_t(k)].profile;
+                const double a2 = pr.radius_mm * pr.radius_mm - b * h;
+                pair_table[std::size_t(2 * b + k)] = a2 > 0 ? kernel[std::size_t(k)].scale *
+                                                                  pr.coefficient_per_mm *
+                                                                  (4.0 / 3.0) * a2 * std::sqrt(a2)
+                                                            : 0.0;
+            }
+    }
     for (const Track& t : tracks) {
         const Eigen::Vector2d dv = t.to - t.from;
         const double len = dv.norm();
@@ -371,6 +395,20 @@ void rasterize_rows(const ColumnGrid& grid, const std::vector<Track>& tracks,
             bool any = false;
             for (int i = ia; i <= ib; ++i, ra += p) {
                 const double x = ra * dx + rb * dy, y = -ra * dy + rb * dx;
+                if constexpr (kPair) {
+                    if (x >= R && len - x >= R) {
+                        const double sy = y * y * pair_inv_h;
+                        if (!(sy < kGrooveBins)) continue;
+                        const int b = int(sy);
+                        const double f = sy - b;
+                        const double* e = &pair_table[std::size_t(2 * b)];
+                        const double d0 = e[0] + f * (e[2] - e[0]), d1 = e[1] + f * (e[3] - e[1]);
+                        if (d0 > 0) out[0][row + std::size_t(i)] += float(t.weight * d0);
+                        if (d1 > 0) out[1][row + std::size_t(i)] += float(t.weight * d1);
+                        any |= d0 > 0 || d1 > 0;
+                        continue;
+                    }
+                }
                 for (int k = 0; k < K; ++k) {
                     const double d = kernel[std::size_t(k)](x, y, len);
                     if (d > 0) {
