@@ -3,6 +3,10 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
+
+#include "geometry/laser/detail/parallel.h"
 
 namespace crownprep::geo {
 
@@ -68,28 +72,45 @@ Result<void> validate_path(const LaserPath& path) {
 }
 
 PathTotals summarize_path(const LaserPath& path) {
-    PathTotals t;
+    // Layers are independent (each pass's moves depend on its layer only): summed per layer in
+    // parallel, then in layer order (deterministic).
     const double delay = path.laser.jump_delay_s;
-    for (std::size_t l = 0; l < path.layers.size(); ++l) {
-        const PathLayer& layer = path.layers[l];
-        if (l > 0) t.layer_change_time_s += path.laser.layer_change_s;
-        // The first pass of a layer starts where the robot put the head: no jump before it.
-        for (int k = 1; k <= layer.passes; ++k) {
-            ++t.passes;
-            Eigen::Vector3d head = Eigen::Vector3d::Zero();
-            const bool have = head_after_pass(layer, k - 1, head);
-            for_each_move(layer, k, have ? &head : nullptr, delay, [&](const PathMove& m) {
-                const double len = (m.to - m.from).norm();
-                if (m.laser) {
-                    t.length_mm += len;
-                    t.marking_time_s += m.duration_s;
-                } else {
-                    t.jump_length_mm += len;
-                    t.jump_time_s += m.duration_s;
-                    if (m.delay) ++t.jumps;
+    std::vector<PathTotals> per(path.layers.size());
+    const unsigned hw = std::thread::hardware_concurrency();
+    laser_detail::parallel_chunks(
+        path.layers.size(), hw ? int(hw) : 1, [&](std::size_t lb, std::size_t le) {
+            for (std::size_t l = lb; l < le; ++l) {
+                const PathLayer& layer = path.layers[l];
+                PathTotals& t = per[l];
+                // The first pass of a layer starts where the robot put the head: no jump
+                // before it.
+                for (int k = 1; k <= layer.passes; ++k) {
+                    ++t.passes;
+                    Eigen::Vector3d head = Eigen::Vector3d::Zero();
+                    const bool have = head_after_pass(layer, k - 1, head);
+                    for_each_move(layer, k, have ? &head : nullptr, delay, [&](const PathMove& m) {
+                        const double len = (m.to - m.from).norm();
+                        if (m.laser) {
+                            t.length_mm += len;
+                            t.marking_time_s += m.duration_s;
+                        } else {
+                            t.jump_length_mm += len;
+                            t.jump_time_s += m.duration_s;
+                            if (m.delay) ++t.jumps;
+                        }
+                    });
                 }
-            });
-        }
+            }
+        });
+    PathTotals t;
+    for (std::size_t l = 0; l < per.size(); ++l) {
+        if (l > 0) t.layer_change_time_s += path.laser.layer_change_s;
+        t.passes += per[l].passes;
+        t.length_mm += per[l].length_mm;
+        t.marking_time_s += per[l].marking_time_s;
+        t.jump_length_mm += per[l].jump_length_mm;
+        t.jump_time_s += per[l].jump_time_s;
+        t.jumps += per[l].jumps;
     }
     t.time_s = t.marking_time_s + t.jump_time_s + t.layer_change_time_s;
     t.pulses =
