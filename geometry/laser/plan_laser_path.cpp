@@ -16,6 +16,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -246,6 +247,18 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
     progress.report(0.1, "modelling the tooth along the beam");
     const Eigen::Vector3d centre = bounding_box(original).center();
     im.frame = laser_detail::make_frame(im.beam, centre);
+    // The dentine core (a signed distance field of the whole tooth, the largest single cost
+    // here) depends only on the tooth and the frame: it is computed on a second thread while
+    // this one casts the design and the original and builds the BVH.
+    const bool want_core = !m.have_enamel && options.material.enamel_thickness_mm > 0;
+    std::optional<Result<MeshArrays>> core;
+    std::jthread core_worker;
+    if (want_core)
+        core_worker = std::jthread([&] {
+            core.emplace(laser_detail::dentine_core(
+                original, im.frame, options.material.enamel_thickness_mm,
+                -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()));
+        });
     const BoundingBox box = laser_detail::frame_bounds(m.original, im.frame);
     auto grid = laser_detail::grid_covering(box.min.head<2>(), box.max.head<2>(), pitch, 0.1);
     if (!grid) return grid.error();
@@ -256,18 +269,6 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
                      " beam column(s) crossed the prepared tooth an odd number of times (is it "
                      "closed?)");
     im.floor = floors_of(*P, grid->size());
-    // Enamel matters only where the job goes: from the lowest floor up.
-    double h_low = std::numeric_limits<double>::infinity();
-    for (float f : im.floor)
-        if (f > kNoFloor) h_low = std::min(h_low, double(f));
-    laser_detail::TissueSource tissue;
-    tissue.enamel = m.have_enamel ? &m.enamel : nullptr;
-    tissue.enamel_thickness_mm = options.material.enamel_thickness_mm;
-    tissue.h_min = std::isfinite(h_low) ? h_low - 0.5 : box.min.z();
-    auto cols = laser_detail::build_material_columns(m.original, &original, im.frame, *grid, tissue,
-                                                     report, progress);
-    if (!cols) return cols.error();
-    im.columns = std::move(*cols);
     {
         auto T = laser_detail::cast_columns(m.original, im.frame, *grid);
         if (!T) return T.error();
@@ -286,6 +287,23 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
         }
     }
     im.original_bvh = std::make_unique<TriangleBvh>(m.original);
+    // Enamel matters only where the job goes: from the lowest floor up.
+    double h_low = std::numeric_limits<double>::infinity();
+    for (float f : im.floor)
+        if (f > kNoFloor) h_low = std::min(h_low, double(f));
+    laser_detail::TissueSource tissue;
+    tissue.enamel = m.have_enamel ? &m.enamel : nullptr;
+    tissue.enamel_thickness_mm = options.material.enamel_thickness_mm;
+    tissue.h_min = std::isfinite(h_low) ? h_low - 0.5 : box.min.z();
+    if (want_core) {
+        core_worker.join();
+        if (!*core) return core->error();
+        tissue.core = &**core;
+    }
+    auto cols = laser_detail::build_material_columns(m.original, &original, im.frame, *grid, tissue,
+                                                     report, progress);
+    if (!cols) return cols.error();
+    im.columns = std::move(*cols);
     im.original = std::move(m.original);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <optional>
 #include <thread>
 #include <type_traits>
 
@@ -235,9 +236,14 @@ Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const Tr
     } else if (tissue.enamel_thickness_mm > 0) {
         if (!tooth_mesh)
             return Error{ErrorCode::Internal, "material columns: no tooth mesh for the core"};
-        auto core = dentine_core(*tooth_mesh, frame, tissue.enamel_thickness_mm, tissue.h_min,
-                                 tissue.h_max);
-        if (!core) return core.error();
+        std::optional<Result<MeshArrays>> computed;
+        const MeshArrays* core = tissue.core;
+        if (!core) {
+            computed.emplace(dentine_core(*tooth_mesh, frame, tissue.enamel_thickness_mm,
+                                          tissue.h_min, tissue.h_max));
+            if (!*computed) return computed->error();
+            core = &**computed;
+        }
         in = Tissue::Dentine;
         out = Tissue::Enamel;
         if (!core->triangles.empty()) {

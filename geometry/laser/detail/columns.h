@@ -121,6 +121,9 @@ class MaterialColumns {
 struct TissueSource {
     const MeshArrays* enamel = nullptr;  ///< closed: its inside is enamel
     double enamel_thickness_mm = 1.5;    ///< used without a mesh
+    /// Without a mesh: dentine_core(tooth, frame, enamel_thickness_mm, ...) when the caller has
+    /// computed it already (e.g. concurrently with other work); else it is computed here.
+    const MeshArrays* core = nullptr;
     /// Heights (frame, mm) outside which the tissue does not matter (the core is only computed
     /// there; below it everything is dentine, above it enamel near the surface).
     double h_min = -std::numeric_limits<double>::infinity();
