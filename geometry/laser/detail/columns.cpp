@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <optional>
 #include <thread>
+#include <type_traits>
 
 #include "geometry/volume/iso_surface.h"
+#include "geometry/volume/triangle_columns.h"
 #include "geometry/volume/voxelize.h"
 
 namespace crownprep::geo::laser_detail {
@@ -55,55 +58,6 @@ BoundingBox frame_bounds(const MeshArrays& mesh, const BeamFrame& frame) {
     return box;
 }
 
-namespace {
-
-/// Edge function of p against a→b with the endpoints in a canonical order, so the two triangles
-/// sharing an edge get exactly opposite values.
-inline double edge_fn(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                      const Eigen::Vector2d& p) {
-    const bool forward = a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-    if (forward) return (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
-    return -((a.x() - b.x()) * (p.y() - b.y()) - (a.y() - b.y()) * (p.x() - b.x()));
-}
-/// For p exactly on an edge, exactly one of a→b and b→a owns it.
-inline bool owns_edge(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return b.y() < a.y() || (b.y() == a.y() && b.x() > a.x());
-}
-inline bool covers(double e, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return e > 0 || (e == 0 && owns_edge(a, b));
-}
-
-/// Calls hit(column, height) for every column centre inside the projected triangle.
-template <class Hit>
-void triangle_hits(const Eigen::Vector3d& A, Eigen::Vector3d B, Eigen::Vector3d C, int na, int nb,
-                   Hit&& hit) {
-    Eigen::Vector2d a = A.head<2>(), b = B.head<2>(), c = C.head<2>();
-    const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-    if (area == 0 || !std::isfinite(area)) return;  // edge-on: no column crosses its interior
-    if (area < 0) {
-        std::swap(b, c);
-        std::swap(B, C);
-    }
-    const double lo_x = std::min({a.x(), b.x(), c.x()}), hi_x = std::max({a.x(), b.x(), c.x()});
-    const double lo_y = std::min({a.y(), b.y(), c.y()}), hi_y = std::max({a.y(), b.y(), c.y()});
-    const int i0 = std::max(0, int(std::ceil(std::max(lo_x, -1.0))));
-    const int i1 = std::min(na - 1, int(std::floor(std::min(hi_x, double(na)))));
-    const int j0 = std::max(0, int(std::ceil(std::max(lo_y, -1.0))));
-    const int j1 = std::min(nb - 1, int(std::floor(std::min(hi_y, double(nb)))));
-    for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) {
-            const Eigen::Vector2d p(i, j);
-            const double w0 = edge_fn(b, c, p), w1 = edge_fn(c, a, p), w2 = edge_fn(a, b, p);
-            if (!covers(w0, b, c) || !covers(w1, c, a) || !covers(w2, a, b)) continue;
-            const double sum = w0 + w1 + w2;
-            if (!(sum > 0)) continue;
-            hit(std::size_t(i) + std::size_t(na) * std::size_t(j),
-                (w0 * A.z() + w1 * B.z() + w2 * C.z()) / sum);
-        }
-}
-
-}  // namespace
-
 Result<ColumnIntervals> cast_columns(const MeshArrays& mesh, const BeamFrame& frame,
                                      const ColumnGrid& grid, const Progress& progress) {
     std::vector<Eigen::Vector3d> q(mesh.positions.size());
@@ -119,16 +73,17 @@ Result<ColumnIntervals> cast_columns(const MeshArrays& mesh, const BeamFrame& fr
     const std::size_t n = grid.size();
     std::vector<std::uint32_t> count(n + 1, 0);
     for (const auto& t : mesh.triangles)
-        triangle_hits(q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
-                      [&](std::size_t c, double) { ++count[c]; });
+        for_each_triangle_column(q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
+                                 [&](int i, int j, double) { ++count[grid.index(i, j)]; });
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     std::vector<std::uint32_t> start(n + 1, 0);
     for (std::size_t c = 0; c < n; ++c) start[c + 1] = start[c] + count[c];
     std::vector<double> hits(start[n]);
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (const auto& t : mesh.triangles)
-        triangle_hits(q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
-                      [&](std::size_t c, double h) { hits[fill[c]++] = h; });
+        for_each_triangle_column(
+            q[t[0]], q[t[1]], q[t[2]], grid.na, grid.nb,
+            [&](int i, int j, double h) { hits[fill[grid.index(i, j)]++] = h; });
     ColumnIntervals out;
     out.offset.resize(n + 1);
     out.z.reserve(hits.size());
@@ -281,9 +236,14 @@ Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const Tr
     } else if (tissue.enamel_thickness_mm > 0) {
         if (!tooth_mesh)
             return Error{ErrorCode::Internal, "material columns: no tooth mesh for the core"};
-        auto core = dentine_core(*tooth_mesh, frame, tissue.enamel_thickness_mm, tissue.h_min,
-                                 tissue.h_max);
-        if (!core) return core.error();
+        std::optional<Result<MeshArrays>> computed;
+        const MeshArrays* core = tissue.core;
+        if (!core) {
+            computed.emplace(dentine_core(*tooth_mesh, frame, tissue.enamel_thickness_mm,
+                                          tissue.h_min, tissue.h_max));
+            if (!*computed) return computed->error();
+            core = &**computed;
+        }
         in = Tissue::Dentine;
         out = Tissue::Enamel;
         if (!core->triangles.empty()) {
@@ -333,6 +293,8 @@ Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const Tr
 
 namespace {
 
+constexpr int kGrooveBins = 4096;
+
 /// The physical track of a profile, scaled.
 struct GrooveKernel {
     const TrackProfile* profile;
@@ -372,6 +334,27 @@ void rasterize_rows(const ColumnGrid& grid, const std::vector<Track>& tracks,
     const double p = grid.pitch, inv_p = 1.0 / p;
     constexpr double kInf = std::numeric_limits<double>::infinity();
     int bi0 = bbox[0], bi1 = bbox[1], bj0 = bbox[2], bj1 = bbox[3];
+    // The two tissues' grooves (the simulator's case): away from a track's ends (|along| and
+    // |len - along| >= R) a groove's depth depends only on the distance y from its centre line,
+    // scale·coef·(4/3)·(R_k² - y²)^{3/2}; tabulated in y² (kGrooveBins bins, linear between
+    // them: error < 1e-5 of the centre depth), it costs a lookup instead of two square roots.
+    constexpr bool kPair = K == 2 && std::is_same_v<Kernel, GrooveKernel>;
+    std::vector<double> pair_table;
+    double pair_inv_h = 0.0;
+    if constexpr (kPair) {
+        pair_table.assign(2 * (kGrooveBins + 2), 0.0);
+        const double h = R * R / kGrooveBins;
+        pair_inv_h = 1.0 / h;
+        for (int b = 0; b <= kGrooveBins + 1; ++b)
+            for (int k = 0; k < 2; ++k) {
+                const TrackProfile& pr = *kernel[std::size_t(k)].profile;
+                const double a2 = pr.radius_mm * pr.radius_mm - b * h;
+                pair_table[std::size_t(2 * b + k)] = a2 > 0 ? kernel[std::size_t(k)].scale *
+                                                                  pr.coefficient_per_mm *
+                                                                  (4.0 / 3.0) * a2 * std::sqrt(a2)
+                                                            : 0.0;
+            }
+    }
     for (const Track& t : tracks) {
         const Eigen::Vector2d dv = t.to - t.from;
         const double len = dv.norm();
@@ -418,6 +401,20 @@ void rasterize_rows(const ColumnGrid& grid, const std::vector<Track>& tracks,
             bool any = false;
             for (int i = ia; i <= ib; ++i, ra += p) {
                 const double x = ra * dx + rb * dy, y = -ra * dy + rb * dx;
+                if constexpr (kPair) {
+                    if (x >= R && len - x >= R) {
+                        const double sy = y * y * pair_inv_h;
+                        if (!(sy < kGrooveBins)) continue;
+                        const int b = int(sy);
+                        const double f = sy - b;
+                        const double* e = &pair_table[std::size_t(2 * b)];
+                        const double d0 = e[0] + f * (e[2] - e[0]), d1 = e[1] + f * (e[3] - e[1]);
+                        if (d0 > 0) out[0][row + std::size_t(i)] += float(t.weight * d0);
+                        if (d1 > 0) out[1][row + std::size_t(i)] += float(t.weight * d1);
+                        any |= d0 > 0 || d1 > 0;
+                        continue;
+                    }
+                }
                 for (int k = 0; k < K; ++k) {
                     const double d = kernel[std::size_t(k)](x, y, len);
                     if (d > 0) {
