@@ -30,7 +30,8 @@ geo::Result<ParsedArgs> parse_args(const Args& args, const std::set<std::string>
             if (with_value.count(key)) {
                 if (!inline_value) {
                     if (i + 1 >= args.size())
-                        return geo::Error{geo::ErrorCode::InvalidInput, "option " + key + " needs a value"};
+                        return geo::Error{geo::ErrorCode::InvalidInput,
+                                          "option " + key + " needs a value"};
                     value = args[++i];
                 }
                 out.options[key] = value;
@@ -64,7 +65,8 @@ geo::Result<std::array<double, 3>> parse_xyz(const std::string& text, const std:
         ++n;
     }
     if (n != 3 || s.rdbuf()->in_avail() > 0)
-        return geo::Error{geo::ErrorCode::InvalidInput, what + ": '" + text + "' is not a point x,y,z in mm"};
+        return geo::Error{geo::ErrorCode::InvalidInput,
+                          what + ": '" + text + "' is not a point x,y,z in mm"};
     return v;
 }
 
@@ -73,7 +75,8 @@ geo::Result<unsigned long long> parse_count(const std::string& text, const std::
     errno = 0;
     const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
     if (text.empty() || text[0] == '-' || *end != '\0' || errno)
-        return geo::Error{geo::ErrorCode::InvalidInput, what + ": '" + text + "' is not a non-negative integer"};
+        return geo::Error{geo::ErrorCode::InvalidInput,
+                          what + ": '" + text + "' is not a non-negative integer"};
     return v;
 }
 
@@ -87,8 +90,10 @@ int exit_code_for(const geo::Error& e) {
         case geo::ErrorCode::Io:
         case geo::ErrorCode::InvalidInput:
         case geo::ErrorCode::Unsupported:
-        case geo::ErrorCode::NotFound: return kExitBadInput;
-        default: return kExitFailure;
+        case geo::ErrorCode::NotFound:
+            return kExitBadInput;
+        default:
+            return kExitFailure;
     }
 }
 
@@ -116,8 +121,9 @@ bool is_inside(const std::filesystem::path& p, const std::filesystem::path& dir)
 
 }  // namespace
 
-geo::Result<void> check_output(const std::string& out_flag, const std::filesystem::path& out,
-                               const std::vector<std::pair<std::string, std::filesystem::path>>& inputs) {
+geo::Result<void> check_output(
+    const std::string& out_flag, const std::filesystem::path& out,
+    const std::vector<std::pair<std::string, std::filesystem::path>>& inputs) {
     namespace fs = std::filesystem;
     const fs::path o = canonical_or_absolute(out);
     std::error_code ec;
@@ -135,6 +141,53 @@ geo::Result<void> check_output(const std::string& out_flag, const std::filesyste
                                    out_flag + " '" + out.string() + "' lies inside the input " +
                                        flag + " folder '" + path.string() +
                                        "'; write somewhere else");
+    }
+    return {};
+}
+
+geo::Result<void> check_outputs(
+    const std::vector<std::pair<std::string, std::filesystem::path>>& outputs,
+    const std::vector<std::pair<std::string, std::filesystem::path>>& inputs) {
+    namespace fs = std::filesystem;
+    for (std::size_t k = 0; k < outputs.size(); ++k) {
+        const auto& [flag, path] = outputs[k];
+        if (path.empty()) continue;
+        if (auto ok = check_output(flag, path, inputs); !ok) return ok;
+        // Said now, not after a long computation.
+        std::error_code ec;
+        const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+        if (!fs::is_directory(dir, ec))
+            return geo::make_error(geo::ErrorCode::Io, flag + " '" + path.string() +
+                                                           "': the folder '" + dir.string() +
+                                                           "' does not exist");
+        if (fs::is_directory(path, ec))
+            return geo::make_error(geo::ErrorCode::InvalidInput,
+                                   flag + " '" + path.string() + "' is a folder; give a file name");
+        const fs::path o = canonical_or_absolute(path);
+        for (std::size_t m = 0; m < k; ++m) {
+            const auto& [other_flag, other] = outputs[m];
+            if (!other.empty() && canonical_or_absolute(other) == o)
+                return geo::make_error(geo::ErrorCode::InvalidInput,
+                                       flag + " '" + path.string() + "' is also " + other_flag +
+                                           ": give each output its own file");
+        }
+    }
+    return {};
+}
+
+geo::Result<void> check_output_folder(
+    const std::string& out_flag, const std::filesystem::path& out,
+    const std::vector<std::pair<std::string, std::filesystem::path>>& inputs) {
+    if (auto ok = check_output(out_flag, out, inputs); !ok) return ok;
+    const std::filesystem::path o = canonical_or_absolute(out);
+    for (const auto& [flag, path] : inputs) {
+        if (path.empty()) continue;
+        if (is_inside(canonical_or_absolute(path), o))
+            return geo::make_error(geo::ErrorCode::InvalidInput,
+                                   out_flag + " '" + out.string() + "' holds the input " + flag +
+                                       " '" + path.string() +
+                                       "': writing the results there could replace it; choose "
+                                       "another folder");
     }
     return {};
 }

@@ -28,14 +28,17 @@ struct ParsedArgs {
 
 /// Parses `args`; `with_value` lists options that take a value, `flags` those that do not.
 /// Errors: InvalidInput naming the unknown option or the option missing its value.
-[[nodiscard]] geo::Result<ParsedArgs> parse_args(const Args& args, const std::set<std::string>& with_value,
+[[nodiscard]] geo::Result<ParsedArgs> parse_args(const Args& args,
+                                                 const std::set<std::string>& with_value,
                                                  const std::set<std::string>& flags);
 
 /// Parses "x,y,z" (mm). Errors: InvalidInput naming `what`.
-[[nodiscard]] geo::Result<std::array<double, 3>> parse_xyz(const std::string& text, const std::string& what);
+[[nodiscard]] geo::Result<std::array<double, 3>> parse_xyz(const std::string& text,
+                                                           const std::string& what);
 
 /// Parses a non-negative integer. Errors: InvalidInput naming `what`.
-[[nodiscard]] geo::Result<unsigned long long> parse_count(const std::string& text, const std::string& what);
+[[nodiscard]] geo::Result<unsigned long long> parse_count(const std::string& text,
+                                                          const std::string& what);
 
 /// Prints "crownprep CMD: message" on stderr and returns `code`.
 int fail(const std::string& command, const std::string& message, int code);
@@ -50,6 +53,21 @@ int fail(const std::string& command, const geo::Error& e);
 /// DICOM series): "--out 'scan.stl' is the input --mesh; choose another file". `inputs` pairs a
 /// flag name with its path. Errors: InvalidInput.
 [[nodiscard]] geo::Result<void> check_output(
+    const std::string& out_flag, const std::filesystem::path& out,
+    const std::vector<std::pair<std::string, std::filesystem::path>>& inputs);
+
+/// The outputs of one command (flag, path; an empty path is skipped) checked together: each by
+/// check_output against `inputs`, and no two naming the same file ("--crown 'a.stl' is also
+/// --rest"), so one output never replaces another; each output's folder must exist and the
+/// output must not be a folder. Errors: InvalidInput, Io (the folder is missing).
+[[nodiscard]] geo::Result<void> check_outputs(
+    const std::vector<std::pair<std::string, std::filesystem::path>>& outputs,
+    const std::vector<std::pair<std::string, std::filesystem::path>>& inputs);
+
+/// check_output for an output folder that the command writes into or replaces (run, sample,
+/// study): also refuses a folder that holds one of the inputs ("--out '.' holds the input
+/// CASE.json 'case.json'"), since replacing it would delete the input. Errors: InvalidInput.
+[[nodiscard]] geo::Result<void> check_output_folder(
     const std::string& out_flag, const std::filesystem::path& out,
     const std::vector<std::pair<std::string, std::filesystem::path>>& inputs);
 

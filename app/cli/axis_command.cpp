@@ -16,9 +16,11 @@ namespace crownprep::cli {
 
 int axis_command(const Args& args) {
     const std::string usage =
-        "usage: crownprep axis --mesh MESH [--origin x,y,z] [--occlusal x,y,z] --out AXIS.json [--layers N]\n"
+        "usage: crownprep axis --mesh MESH [--origin x,y,z] [--occlusal x,y,z] --out AXIS.json "
+        "[--layers N]\n"
         "  Long axis of a tooth: geodesic distance (heat method) from an origin on the crown,\n"
-        "  stratified into N layers, a line fitted through the layer centres, pointing occlusally;\n"
+        "  stratified into N layers, a line fitted through the layer centres, pointing "
+        "occlusally;\n"
         "  the origin moves to where the axis leaves the crown until it settles, so any origin on\n"
         "  the occlusal half gives the same axis. Without --origin: where the occlusal direction\n"
         "  (--occlusal, default +z) through the tooth's centre meets the crown.\n"
@@ -49,11 +51,12 @@ int axis_command(const Args& args) {
         auto xyz = parse_xyz(*o, "--occlusal");
         if (!xyz) return fail("axis", xyz.error().message, kExitUsage);
         in.occlusal = Eigen::Vector3d((*xyz)[0], (*xyz)[1], (*xyz)[2]);
-        if (!(in.occlusal.norm() > 1e-9)) return fail("axis", "--occlusal must not be zero", kExitUsage);
+        if (!(in.occlusal.norm() > 1e-9))
+            return fail("axis", "--occlusal must not be zero", kExitUsage);
         in.occlusal.normalize();
     }
     const std::string mesh_file = *parsed->get("--mesh");
-    if (auto ok = check_output("--out", *parsed->get("--out"), {{"--mesh", mesh_file}}); !ok)
+    if (auto ok = check_outputs({{"--out", *parsed->get("--out")}}, {{"--mesh", mesh_file}}); !ok)
         return fail("axis", ok.error());
     auto mesh = geo::read_mesh(mesh_file);
     if (!mesh) return fail("axis", mesh.error());
@@ -69,9 +72,11 @@ int axis_command(const Args& args) {
     j["layers"] = in.layers;
     j["iterations"] = axis->iterations;
     j["fit_rms_mm"] = axis->rms_mm;
-    if (auto w = app::stages::write_json_file(*parsed->get("--out"), j); !w) return fail("axis", w.error());
+    if (auto w = app::stages::write_json_file(*parsed->get("--out"), j); !w)
+        return fail("axis", w.error());
     std::printf("%s\n", j.dump().c_str());
-    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep axis: warning: %s\n", w.c_str());
+    for (const auto& w : report.warnings)
+        std::fprintf(stderr, "crownprep axis: warning: %s\n", w.c_str());
     return kExitOk;
 }
 

@@ -7,6 +7,7 @@
 #include "app/case/stages/stage_common.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/output_batch.h"
 #include "app/cli/stage_flags.h"
 #include "geometry/io/mesh_io.h"
 
@@ -57,8 +58,7 @@ int design_command(const Args& args) {
         {"--margin", *parsed->get("--margin")},
         {"--axis", *parsed->get("--axis")}};
     if (auto p = parsed->get("--pulp")) inputs.emplace_back("--pulp", *p);
-    if (auto ok = check_output("--out", out, inputs); !ok) return fail("design", ok.error());
-    if (auto ok = check_output("--design-json", design_out, inputs); !ok)
+    if (auto ok = check_outputs({{"--out", out}, {"--design-json", design_out}}, inputs); !ok)
         return fail("design", ok.error());
 
     app::PreparationInputs in;
@@ -80,9 +80,16 @@ int design_command(const Args& args) {
     geo::Report report;
     auto prep = app::run_preparation(in, {}, report);
     if (!prep) return fail("design", prep.error());
-    if (auto w = geo::write_mesh(out, *prep->tooth); !w) return fail("design", w.error());
     const nlohmann::json j = app::design_json(*prep, values);
-    if (auto w = app::stages::write_json_file(design_out, j); !w) return fail("design", w.error());
+    OutputBatch batch;
+    if (auto w = batch.write(out, [&](const auto& p) { return geo::write_mesh(p, *prep->tooth); });
+        !w)
+        return fail("design", w.error());
+    if (auto w = batch.write(design_out,
+                             [&](const auto& p) { return app::stages::write_json_file(p, j); });
+        !w)
+        return fail("design", w.error());
+    if (auto w = batch.commit(); !w) return fail("design", w.error());
     std::printf("%s\n", j.dump().c_str());
     for (const auto& w : report.warnings)
         std::fprintf(stderr, "crownprep design: warning: %s\n", w.c_str());

@@ -41,7 +41,7 @@ int evaluate_command(const Args& args) {
     for (const char* f : {"--before", "--after", "--axis", "--design", "--pulp"})
         if (auto p = parsed->get(f)) inputs.emplace_back(f, *p);
     const std::string out = *parsed->get("--out");
-    if (auto ok = check_output("--out", out, inputs); !ok) return fail("evaluate", ok.error());
+    if (auto ok = check_outputs({{"--out", out}}, inputs); !ok) return fail("evaluate", ok.error());
 
     app::EvaluationInputs in;
     auto read = [](const std::string& file) -> geo::Result<app::MeshPtr> {

@@ -10,6 +10,7 @@
 #include "app/case/stages/stage_common.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/output_batch.h"
 #include "geometry/io/mesh_io.h"
 
 namespace crownprep::cli {
@@ -27,24 +28,32 @@ const char* kUsage =
 }  // namespace
 
 int fuse_command(const Args& args) {
-    auto parsed = parse_args(args, {"--ct", "--scan", "--transform", "--out", "--pulp", "--pulp-out"}, {"--help"});
+    auto parsed = parse_args(
+        args, {"--ct", "--scan", "--transform", "--out", "--pulp", "--pulp-out"}, {"--help"});
     if (!parsed) return fail("fuse", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(kUsage);
         return kExitOk;
     }
     for (const char* req : {"--ct", "--scan", "--transform", "--out"})
-        if (!parsed->get(req)) return fail("fuse", std::string("missing ") + req + "\n" + kUsage, kExitUsage);
+        if (!parsed->get(req))
+            return fail("fuse", std::string("missing ") + req + "\n" + kUsage, kExitUsage);
     if (!parsed->positional.empty())
-        return fail("fuse", "unexpected argument '" + parsed->positional.front() + "'\n" + kUsage, kExitUsage);
+        return fail("fuse", "unexpected argument '" + parsed->positional.front() + "'\n" + kUsage,
+                    kExitUsage);
     if (parsed->get("--pulp").has_value() != parsed->get("--pulp-out").has_value())
-        return fail("fuse", std::string("--pulp and --pulp-out go together\n") + kUsage, kExitUsage);
+        return fail("fuse", std::string("--pulp and --pulp-out go together\n") + kUsage,
+                    kExitUsage);
     const std::vector<std::pair<std::string, std::filesystem::path>> inputs = {
-        {"--ct", *parsed->get("--ct")}, {"--scan", *parsed->get("--scan")},
-        {"--transform", *parsed->get("--transform")}, {"--pulp", parsed->get("--pulp").value_or("")}};
-    for (const char* flag : {"--out", "--pulp-out"})
-        if (auto o = parsed->get(flag))
-            if (auto ok = check_output(flag, *o, inputs); !ok) return fail("fuse", ok.error());
+        {"--ct", *parsed->get("--ct")},
+        {"--scan", *parsed->get("--scan")},
+        {"--transform", *parsed->get("--transform")},
+        {"--pulp", parsed->get("--pulp").value_or("")}};
+    if (auto ok = check_outputs({{"--out", *parsed->get("--out")},
+                                 {"--pulp-out", parsed->get("--pulp-out").value_or("")}},
+                                inputs);
+        !ok)
+        return fail("fuse", ok.error());
 
     auto tj = app::stages::read_json_file(*parsed->get("--transform"));
     if (!tj) return fail("fuse", tj.error());
@@ -64,9 +73,17 @@ int fuse_command(const Args& args) {
     geo::Report report;
     auto r = app::run_fusion(*ct, pulp ? &*pulp : nullptr, *T, *scan, {}, report);
     if (!r) return fail("fuse", r.error());
-    if (auto w = geo::write_mesh(*parsed->get("--out"), *r->tooth); !w) return fail("fuse", w.error());
+    OutputBatch batch;
+    if (auto w = batch.write(*parsed->get("--out"),
+                             [&](const auto& p) { return geo::write_mesh(p, *r->tooth); });
+        !w)
+        return fail("fuse", w.error());
     if (r->pulp)
-        if (auto w = geo::write_mesh(*parsed->get("--pulp-out"), *r->pulp); !w) return fail("fuse", w.error());
+        if (auto w = batch.write(*parsed->get("--pulp-out"),
+                                 [&](const auto& p) { return geo::write_mesh(p, *r->pulp); });
+            !w)
+            return fail("fuse", w.error());
+    if (auto w = batch.commit(); !w) return fail("fuse", w.error());
     nlohmann::json j;
     j["out"] = *parsed->get("--out");
     j["constrained"] = r->constrained;

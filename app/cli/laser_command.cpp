@@ -9,6 +9,7 @@
 #include "app/case/stages/stage_common.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/output_batch.h"
 #include "app/cli/stage_flags.h"
 #include "geometry/io/atomic_file.h"
 #include "geometry/io/mesh_io.h"
@@ -63,10 +64,9 @@ int laser_command(const Args& args) {
     if (auto ok = read_parameter_flags(*parsed, app::StageId::LaserPath, values); !ok)
         return fail("laser", ok.error().message, kExitUsage);
     const std::string out = *parsed->get("--out");
-    if (auto ok = check_output("--out", out,
-                               {{"--before", *parsed->get("--before")},
-                                {"--after", *parsed->get("--after")},
-                                {"--axis", *parsed->get("--axis")}});
+    if (auto ok = check_outputs({{"--out", out}}, {{"--before", *parsed->get("--before")},
+                                                   {"--after", *parsed->get("--after")},
+                                                   {"--axis", *parsed->get("--axis")}});
         !ok)
         return fail("laser", ok.error());
     app::LaserPathInputs in;
@@ -128,9 +128,10 @@ int ablate_command(const Args& args) {
         {"--tooth", *parsed->get("--tooth")}, {"--path", *parsed->get("--path")}};
     if (auto d = parsed->get("--design")) inputs.emplace_back("--design", *d);
     const std::string out = *parsed->get("--out");
-    if (auto ok = check_output("--out", out, inputs); !ok) return fail("ablate", ok.error());
-    if (auto r = parsed->get("--report"))
-        if (auto ok = check_output("--report", *r, inputs); !ok) return fail("ablate", ok.error());
+    if (auto ok = check_outputs(
+            {{"--out", out}, {"--report", parsed->get("--report").value_or("")}}, inputs);
+        !ok)
+        return fail("ablate", ok.error());
 
     app::AblationInputs in;
     auto tooth = read_mesh_ptr(*parsed->get("--tooth"));
@@ -153,10 +154,17 @@ int ablate_command(const Args& args) {
     geo::Report report;
     auto result = app::run_ablation(in, {}, report);
     if (!result) return fail("ablate", result.error());
-    if (auto w = geo::write_mesh(out, *result->surface); !w) return fail("ablate", w.error());
+    OutputBatch batch;
+    if (auto w =
+            batch.write(out, [&](const auto& p) { return geo::write_mesh(p, *result->surface); });
+        !w)
+        return fail("ablate", w.error());
     if (auto r = parsed->get("--report"))
-        if (auto w = app::stages::write_json_file(*r, result->report); !w)
+        if (auto w = batch.write(
+                *r, [&](const auto& p) { return app::stages::write_json_file(p, result->report); });
+            !w)
             return fail("ablate", w.error());
+    if (auto w = batch.commit(); !w) return fail("ablate", w.error());
     std::printf("%s\n", result->report.dump().c_str());
     for (const auto& w : report.warnings)
         std::fprintf(stderr, "crownprep ablate: warning: %s\n", w.c_str());

@@ -12,6 +12,7 @@
 #include "app/case/stages/stage_common.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/output_batch.h"
 #include "geometry/io/mesh_io.h"
 
 namespace crownprep::cli {
@@ -24,12 +25,14 @@ int margin_command(const Args& args) {
         "  tooth, mm) by heuristic search along the concave crease, closes and smooths it, and\n"
         "  writes MARGIN.json = {\"points\": [[x,y,z], ...], \"length_mm\"} (closed, ordered,\n"
         "  ~0.15 mm apart, on the surface).\n"
-        "  --propose X,Y,Z  no picks: propose the margin from curvature around the crown containing\n"
+        "  --propose X,Y,Z  no picks: propose the margin from curvature around the crown "
+        "containing\n"
         "                   this point (e.g. the central fossa), to accept or edit.\n"
         "  --crown/--rest   also cut the mesh along the margin and write the crown (the part away\n"
         "                   from the mesh boundary) and the rest.\n"
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, picks), 3 algorithm failure";
-    auto parsed = parse_args(args, {"--mesh", "--points", "--propose", "--out", "--crown", "--rest"}, {"--help"});
+    auto parsed = parse_args(
+        args, {"--mesh", "--points", "--propose", "--out", "--crown", "--rest"}, {"--help"});
     if (!parsed) return fail("margin", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(usage);
@@ -38,12 +41,17 @@ int margin_command(const Args& args) {
     const bool propose = parsed->get("--propose").has_value();
     if (!parsed->get("--mesh") || propose == parsed->get("--points").has_value() ||
         !parsed->get("--out") || !parsed->positional.empty())
-        return fail("margin", std::string("--mesh, --out and one of --points or --propose are required\n") + usage,
-                    kExitUsage);
+        return fail(
+            "margin",
+            std::string("--mesh, --out and one of --points or --propose are required\n") + usage,
+            kExitUsage);
     const std::string mesh_file = *parsed->get("--mesh");
-    for (const char* flag : {"--out", "--crown", "--rest"})
-        if (auto o = parsed->get(flag))
-            if (auto ok = check_output(flag, *o, {{"--mesh", mesh_file}}); !ok) return fail("margin", ok.error());
+    if (auto ok = check_outputs({{"--out", *parsed->get("--out")},
+                                 {"--crown", parsed->get("--crown").value_or("")},
+                                 {"--rest", parsed->get("--rest").value_or("")}},
+                                {{"--mesh", mesh_file}});
+        !ok)
+        return fail("margin", ok.error());
     std::optional<Eigen::Vector3d> hint;
     std::vector<app::ScanPoint> picks;
     if (propose) {
@@ -54,8 +62,9 @@ int margin_command(const Args& args) {
         auto pts = parse_points(*parsed->get("--points"), "--points");
         if (!pts) return fail("margin", pts.error().message, kExitUsage);
         if (pts->size() < 3)
-            return fail("margin", "--points gives " + std::to_string(pts->size()) +
-                                      " points; give at least 3 (\"x,y,z;x,y,z;x,y,z\")",
+            return fail("margin",
+                        "--points gives " + std::to_string(pts->size()) +
+                            " points; give at least 3 (\"x,y,z;x,y,z;x,y,z\")",
                         kExitUsage);
         for (const auto& p : *pts) picks.push_back(app::ScanPoint{p});
     }
@@ -76,12 +85,24 @@ int margin_command(const Args& args) {
         if (!c) return fail("margin", c.error());
         cut = std::move(*c);
     }
+    OutputBatch batch;
     if (auto c = parsed->get("--crown"))
-        if (auto w = geo::write_mesh(*c, *cut->crown); !w) return fail("margin", w.error());
+        if (auto w =
+                batch.write(*c, [&](const auto& p) { return geo::write_mesh(p, *cut->crown); });
+            !w)
+            return fail("margin", w.error());
     if (auto r = parsed->get("--rest"))
-        if (auto w = geo::write_mesh(*r, *cut->gingiva); !w) return fail("margin", w.error());
-    const nlohmann::json j = {{"points", app::stages::points_json(line->loop)}, {"length_mm", line->length_mm}};
-    if (auto w = app::stages::write_json_file(*parsed->get("--out"), j); !w) return fail("margin", w.error());
+        if (auto w =
+                batch.write(*r, [&](const auto& p) { return geo::write_mesh(p, *cut->gingiva); });
+            !w)
+            return fail("margin", w.error());
+    const nlohmann::json j = {{"points", app::stages::points_json(line->loop)},
+                              {"length_mm", line->length_mm}};
+    if (auto w = batch.write(*parsed->get("--out"),
+                             [&](const auto& p) { return app::stages::write_json_file(p, j); });
+        !w)
+        return fail("margin", w.error());
+    if (auto w = batch.commit(); !w) return fail("margin", w.error());
     std::printf("{\"points\": %zu, \"length_mm\": %.4f}\n", line->loop.size(), line->length_mm);
     return kExitOk;
 }

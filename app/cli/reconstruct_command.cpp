@@ -10,6 +10,7 @@
 #include "app/case/stage_runs.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/output_batch.h"
 #include "app/cli/stage_flags.h"
 #include "geometry/core/mesh_info.h"
 #include "geometry/io/mesh_io.h"
@@ -20,16 +21,19 @@ namespace crownprep::cli {
 
 int reconstruct_command(const Args& args) {
     const std::string usage =
-        "usage: crownprep reconstruct --dicom DIR|FILE --out TOOTH.stl [--seed X,Y,Z] [--pulp PULP.stl]\n"
+        "usage: crownprep reconstruct --dicom DIR|FILE --out TOOTH.stl [--seed X,Y,Z] [--pulp "
+        "PULP.stl]\n"
         "                             [--series UID] [--iso HU] [--enamel HU] [--smooth N]\n"
         "  Segments one tooth from a CT/CBCT and writes its closed outer surface (patient mm, the\n"
         "  CT frame). The same stage as `crownprep run` and the window's CBCT tool.\n"
-        "  --dicom DIR    a DICOM series folder (the one with most slices), or a NRRD / NIfTI file\n"
+        "  --dicom DIR    a DICOM series folder (the one with most slices), or a NRRD / NIfTI "
+        "file\n"
         "  --out FILE     .stl .ply .obj .off .gltf .glb, written atomically\n"
         "  --seed X,Y,Z   a point inside the tooth (patient mm); default: in the largest enamel\n"
         "                 component\n"
         "  --pulp FILE    also write the pulp cavity (closed) when the segmentation finds one\n"
-        "  --series UID   the SeriesInstanceUID to read when DIR holds several ('crownprep info DIR')\n" +
+        "  --series UID   the SeriesInstanceUID to read when DIR holds several ('crownprep info "
+        "DIR')\n" +
         parameter_flags_help(app::StageId::CtTooth) +
         "  Prints a JSON summary: faces, vertices, volume_mm3, closed, seed, seconds.";
     auto with_value = parameter_flags(app::StageId::CtTooth);
@@ -51,10 +55,10 @@ int reconstruct_command(const Args& args) {
         in.seed = app::CtPoint{Eigen::Vector3d((*xyz)[0], (*xyz)[1], (*xyz)[2])};
     }
     const std::string dicom = *parsed->get("--dicom"), out = *parsed->get("--out");
-    for (const char* flag : {"--out", "--pulp"})
-        if (auto o = parsed->get(flag))
-            if (auto ok = check_output(flag, *o, {{"--dicom", dicom}}); !ok)
-                return fail("reconstruct", ok.error());
+    if (auto ok = check_outputs({{"--out", out}, {"--pulp", parsed->get("--pulp").value_or("")}},
+                                {{"--dicom", dicom}});
+        !ok)
+        return fail("reconstruct", ok.error());
 
     const auto t0 = std::chrono::steady_clock::now();
     geo::Report report;
@@ -76,13 +80,20 @@ int reconstruct_command(const Args& args) {
                      "crownprep reconstruct: no --seed given; seeded in the largest enamel "
                      "component at %.2f,%.2f,%.2f mm\n",
                      tooth->seed.mm.x(), tooth->seed.mm.y(), tooth->seed.mm.z());
+    OutputBatch batch;
     if (auto p = parsed->get("--pulp")) {
         if (!tooth->pulp)
-            report.warn("no pulp cavity found (none enclosed at this threshold): --pulp not written");
-        else if (auto w = geo::write_mesh(*p, *tooth->pulp); !w)
+            report.warn(
+                "no pulp cavity found (none enclosed at this threshold): --pulp not written");
+        else if (auto w = batch.write(
+                     *p, [&](const auto& f) { return geo::write_mesh(f, *tooth->pulp); });
+                 !w)
             return fail("reconstruct", w.error());
     }
-    if (auto w = geo::write_mesh(out, *tooth->tooth); !w) return fail("reconstruct", w.error());
+    if (auto w = batch.write(out, [&](const auto& f) { return geo::write_mesh(f, *tooth->tooth); });
+        !w)
+        return fail("reconstruct", w.error());
+    if (auto w = batch.commit(); !w) return fail("reconstruct", w.error());
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& w : report.warnings)

@@ -10,6 +10,7 @@
 #include "app/case/stage_runs.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/output_batch.h"
 #include "geometry/io/atomic_file.h"
 #include "geometry/io/mesh_io.h"
 
@@ -19,17 +20,22 @@ namespace {
 
 const char* kUsage =
     "usage: crownprep register --moving CT.stl --fixed SCAN.stl\n"
-    "                          (--moving-points \"x,y,z;...\" --fixed-points \"x,y,z;...\" | --auto)\n"
+    "                          (--moving-points \"x,y,z;...\" --fixed-points \"x,y,z;...\" | "
+    "--auto)\n"
     "                          --out T.json [--aligned OUT.stl]\n"
     "  Finds the rigid motion that puts MOVING (the CT tooth, CT frame) onto FIXED (the dental\n"
-    "  model scan, or its cut crown): a least-squares fit of the picked pairs (>= 3, mm, same order\n"
-    "  on both, each within 2 mm of its mesh; inconsistent pairs are named in a warning), then ICP\n"
+    "  model scan, or its cut crown): a least-squares fit of the picked pairs (>= 3, mm, same "
+    "order\n"
+    "  on both, each within 2 mm of its mesh; inconsistent pairs are named in a warning), then "
+    "ICP\n"
     "  of the CT tooth with the scan cropped around it (a crop that shrinks 3 -> 0.15 mm), so the\n"
     "  whole scan works and no margin is needed. --auto: no picks, a global search first (cusp\n"
-    "  tips, the occlusal direction, the tooth's axis; check the result when \"confident\" is false\n"
+    "  tips, the occlusal direction, the tooth's axis; check the result when \"confident\" is "
+    "false\n"
     "  or the score is below 0.5, and correct it with picks).\n"
     "  T.json: {\"matrix\": 4x4 row-major moving->fixed, \"rms_mm\", \"iterations\", \"overlap\",\n"
-    "  \"converged\", \"normal_offset_mm\", \"automatic\", \"score\", \"confident\", \"landmark_rms_mm\",\n"
+    "  \"converged\", \"normal_offset_mm\", \"automatic\", \"score\", \"confident\", "
+    "\"landmark_rms_mm\",\n"
     "  \"landmark_residuals_mm\"}.\n"
     "  --aligned OUT.stl    also write MOVING transformed into the fixed frame\n"
     "  exit codes: 0 ok, 1 usage, 2 bad input (file, picks), 3 registration failed";
@@ -37,8 +43,9 @@ const char* kUsage =
 }  // namespace
 
 int register_command(const Args& args) {
-    auto parsed = parse_args(args, {"--moving", "--fixed", "--moving-points", "--fixed-points", "--out", "--aligned"},
-                             {"--help", "--auto"});
+    auto parsed = parse_args(
+        args, {"--moving", "--fixed", "--moving-points", "--fixed-points", "--out", "--aligned"},
+        {"--help", "--auto"});
     if (!parsed) return fail("register", parsed.error().message + "\n" + kUsage, kExitUsage);
     if (parsed->has("--help")) {
         std::puts(kUsage);
@@ -50,19 +57,24 @@ int register_command(const Args& args) {
             return fail("register", std::string("missing ") + req + "\n" + kUsage, kExitUsage);
     if (automatic == (parsed->get("--moving-points") || parsed->get("--fixed-points")))
         return fail("register",
-                    std::string(automatic ? "--auto takes no points" : "give --moving-points and --fixed-points, or --auto") +
+                    std::string(automatic ? "--auto takes no points"
+                                          : "give --moving-points and --fixed-points, or --auto") +
                         "\n" + kUsage,
                     kExitUsage);
     if (!automatic && !(parsed->get("--moving-points") && parsed->get("--fixed-points")))
-        return fail("register", std::string("give both --moving-points and --fixed-points\n") + kUsage, kExitUsage);
+        return fail("register",
+                    std::string("give both --moving-points and --fixed-points\n") + kUsage,
+                    kExitUsage);
     if (!parsed->positional.empty())
-        return fail("register", "unexpected argument '" + parsed->positional.front() + "'\n" + kUsage,
+        return fail("register",
+                    "unexpected argument '" + parsed->positional.front() + "'\n" + kUsage,
                     kExitUsage);
     const std::string moving_file = *parsed->get("--moving"), fixed_file = *parsed->get("--fixed");
-    for (const char* flag : {"--out", "--aligned"})
-        if (auto o = parsed->get(flag))
-            if (auto ok = check_output(flag, *o, {{"--moving", moving_file}, {"--fixed", fixed_file}}); !ok)
-                return fail("register", ok.error());
+    if (auto ok = check_outputs({{"--out", *parsed->get("--out")},
+                                 {"--aligned", parsed->get("--aligned").value_or("")}},
+                                {{"--moving", moving_file}, {"--fixed", fixed_file}});
+        !ok)
+        return fail("register", ok.error());
 
     app::RegistrationInputs in;
     in.record_history = false;
@@ -100,17 +112,24 @@ int register_command(const Args& args) {
     j["landmark_residuals_mm"] = r->landmark_residuals_mm;
     j["warnings"] = report.warnings;
     const std::string text = j.dump(2) + "\n";
+    OutputBatch batch;
     if (auto out = parsed->get("--aligned")) {
         geo::TriMesh aligned = *in.ct_tooth;
         for (auto v : aligned.vertices())
             aligned.set_point(v, geo::to_point(r->ct_to_scan * geo::to_eigen(aligned.point(v))));
         aligned.update_normals();
-        if (auto w = geo::write_mesh(*out, aligned); !w) return fail("register", w.error());
+        if (auto w = batch.write(*out, [&](const auto& p) { return geo::write_mesh(p, aligned); });
+            !w)
+            return fail("register", w.error());
     }
-    if (auto w = geo::write_text_atomically(*parsed->get("--out"), text); !w)
+    if (auto w = batch.write(*parsed->get("--out"),
+                             [&](const auto& p) { return geo::write_text_atomically(p, text); });
+        !w)
         return fail("register", w.error());
+    if (auto w = batch.commit(); !w) return fail("register", w.error());
     std::fputs(text.c_str(), stdout);
-    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep register: warning: %s\n", w.c_str());
+    for (const auto& w : report.warnings)
+        std::fprintf(stderr, "crownprep register: warning: %s\n", w.c_str());
     return kExitOk;
 }
 

@@ -15,7 +15,8 @@ namespace {
 
 std::string stage_list() {
     std::string s;
-    for (app::StageId id : app::all_stages()) s += std::string(s.empty() ? "" : ", ") + app::stage_key(id);
+    for (app::StageId id : app::all_stages())
+        s += std::string(s.empty() ? "" : ", ") + app::stage_key(id);
     return s;
 }
 
@@ -26,11 +27,14 @@ int run_command(const Args& args) {
         "usage: crownprep run CASE.json --out DIR [--until STAGE] [--set KEY=VALUE,...] [--force]\n"
         "                     [--quiet]\n"
         "  Runs the case's plan headless, stage by stage, and writes every result into DIR:\n"
-        "  ct_tooth.stl (+ ct_pulp.stl), margin.json, scan_crown.stl, gingiva.stl, ct_to_scan.json,\n"
+        "  ct_tooth.stl (+ ct_pulp.stl), margin.json, scan_crown.stl, gingiva.stl, "
+        "ct_to_scan.json,\n"
         "  fused_tooth.stl (+ pulp.stl), axis.json, clinical_crown.stl, root.stl, and run.json\n"
         "  (per stage: status, seconds, figures, files). DIR must be new, empty or an earlier\n"
         "  result folder; it is replaced as a whole.\n"
-        "  --until STAGE   stop after STAGE (" + stage_list() + ");\n"
+        "  --until STAGE   stop after STAGE (" +
+        stage_list() +
+        ");\n"
         "                  every stage up to it must then succeed\n"
         "  --set K=V,...   override parameters for this run (see 'crownprep case params')\n"
         "  --force         recompute stages whose saved results are current\n"
@@ -73,10 +77,13 @@ int run_command(const Args& args) {
     }
     const std::filesystem::path out = *parsed->get("--out");
     const auto& in = plan->doc().inputs;
-    if (auto ok = check_output("--out", out,
-                               {{"CASE.json", parsed->positional[0]}, {"inputs.scan", in.scan},
-                                {"inputs.cbct", in.cbct}, {"inputs.ct_mesh", in.ct_mesh},
-                                {"inputs.tooth", in.tooth}, {"inputs.truth", in.truth}});
+    if (auto ok = check_output_folder("--out", out,
+                                      {{"CASE.json", parsed->positional[0]},
+                                       {"inputs.scan", in.scan},
+                                       {"inputs.cbct", in.cbct},
+                                       {"inputs.ct_mesh", in.ct_mesh},
+                                       {"inputs.tooth", in.tooth},
+                                       {"inputs.truth", in.truth}});
         !ok)
         return fail("run", ok.error());
 

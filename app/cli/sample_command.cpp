@@ -48,7 +48,19 @@ int sample_command(const Args& args) {
         if (!v) return fail("sample", v.error().message, kExitUsage);
         seed = *v;
     }
-    auto summary = app::generate_sample_case(*parsed->get("--out"), seed, parsed->has("--force"));
+    const fs::path out = *parsed->get("--out");
+    std::error_code ec;
+    // --force replaces the folder as a whole: only an earlier sample (or an empty folder), never
+    // a folder of the user's files given by mistake.
+    if (parsed->has("--force") && fs::is_directory(out, ec) && !fs::is_empty(out, ec) &&
+        !(fs::is_regular_file(out / "truth.json", ec) &&
+          fs::is_regular_file(out / "case.json", ec)))
+        return fail("sample",
+                    "--out '" + out.string() +
+                        "' is a folder of other files (no truth.json and case.json of an earlier "
+                        "sample): --force replaces only an earlier sample; choose another folder",
+                    kExitBadInput);
+    auto summary = app::generate_sample_case(out, seed, parsed->has("--force"));
     if (!summary) return fail("sample", summary.error());
     print_summary(*summary);
     return kExitOk;
@@ -56,9 +68,12 @@ int sample_command(const Args& args) {
 
 std::string default_sample_dir() {
     fs::path base;
-    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) base = xdg;
-    else if (const char* home = std::getenv("HOME"); home && *home) base = fs::path(home) / ".cache";
-    else base = fs::temp_directory_path();
+    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+        base = xdg;
+    else if (const char* home = std::getenv("HOME"); home && *home)
+        base = fs::path(home) / ".cache";
+    else
+        base = fs::temp_directory_path();
     return (base / "crownprep" / "sample-seed-1").string();
 }
 
@@ -67,12 +82,15 @@ std::string ensure_default_sample() {
     std::error_code ec;
     if (app::is_current_sample(dir)) return (dir / "case.json").string();
     if (fs::is_regular_file(dir / "case.json", ec))
-        std::fprintf(stderr, "crownprep: the cached sample in %s is from an older version; regenerating\n",
+        std::fprintf(stderr,
+                     "crownprep: the cached sample in %s is from an older version; regenerating\n",
                      dir.string().c_str());
-    std::fprintf(stderr, "crownprep: generating the built-in sample case into %s ...\n", dir.string().c_str());
+    std::fprintf(stderr, "crownprep: generating the built-in sample case into %s ...\n",
+                 dir.string().c_str());
     auto summary = app::generate_sample_case(dir, 1, /*overwrite=*/true);
     if (!summary) {
-        std::fprintf(stderr, "crownprep: cannot generate the sample case: %s\n", summary.error().message.c_str());
+        std::fprintf(stderr, "crownprep: cannot generate the sample case: %s\n",
+                     summary.error().message.c_str());
         return {};
     }
     return summary->case_file.string();

@@ -131,7 +131,7 @@ int study_command(const Args& args) {
     const std::filesystem::path out = *parsed->get("--out");
     const auto real_dir = parsed->get("--real");
     if (real_dir) {
-        if (auto ok = check_output("--out", out, {{"--real", *real_dir}}); !ok)
+        if (auto ok = check_output_folder("--out", out, {{"--real", *real_dir}}); !ok)
             return fail("study", ok.error());
     }
     if (cases == 0 && !real_dir)

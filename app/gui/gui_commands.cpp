@@ -109,6 +109,15 @@ int gui_command(const cli::Args& args) {
         if (!n) return cli::fail("gui", n.error().message, cli::kExitUsage);
         frames = std::to_string(*n);
     }
+    {
+        std::vector<std::pair<std::string, fs::path>> inputs;
+        for (const auto& s : p.positional) inputs.emplace_back("'" + s + "'", s);
+        if (auto s = p.get("--script")) inputs.emplace_back("--script", *s);
+        std::vector<std::pair<std::string, fs::path>> outputs;
+        for (const char* flag : {"--screenshot", "--screenshot-window", "--state-out"})
+            if (auto o = p.get(flag)) outputs.emplace_back(flag, *o);
+        if (auto ok = cli::check_outputs(outputs, inputs); !ok) return cli::fail("gui", ok.error());
+    }
     const bool any_output = p.has("--pick") || p.has("--screenshot") || p.has("--screenshot-window") ||
                             p.has("--state-out") || p.has("--quit");
     if (any_output) add("wait", {frames});
@@ -138,6 +147,11 @@ int render_command(const cli::Args& args) {
     auto out = p.get("--out");
     if (!out || out->empty()) return cli::fail("render", "--out PNG is required (try --help)", cli::kExitUsage);
     if (p.positional.empty()) return cli::fail("render", "give a CASE.json or mesh files (try --help)", cli::kExitUsage);
+    {
+        std::vector<std::pair<std::string, fs::path>> inputs;
+        for (const auto& s : p.positional) inputs.emplace_back("'" + s + "'", s);
+        if (auto ok = cli::check_outputs({{"--out", *out}}, inputs); !ok) return cli::fail("render", ok.error());
+    }
     int w = 1600, h = 1000;
     if (auto s = p.get("--size"); s && !parse_size(*s, w, h))
         return cli::fail("render", "--size expects WxH with 16..16384, e.g. 1600x1000", cli::kExitUsage);
