@@ -1,5 +1,6 @@
 #include "app/cli/args.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -190,6 +191,21 @@ geo::Result<void> check_output_folder(
                                        "another folder");
     }
     return {};
+}
+
+std::string unreadable_hint(const std::filesystem::path& file) {
+    std::string ext = file.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".zip" || ext == ".gz" || ext == ".tgz" || ext == ".7z" || ext == ".rar" ||
+        ext == ".tar")
+        return "; it is an archive: unpack it and give the folder (or the file) inside";
+    if (ext == ".h5" || ext == ".hdf5")
+        return "; it is HDF5 (e.g. tomographic projections): reconstruct the volume first and save "
+               "it as NRRD or NIfTI";
+    if (ext == ".dcm" || ext == ".dicom" || ext == ".ima")
+        return "; named like DICOM, but without the DICOM header ('DICM' at byte 128, file meta) "
+               "or with none that could be read: export it again as standard DICOM (Part 10)";
+    return "";
 }
 
 geo::Result<double> parse_number(const std::string& text, const std::string& what, double lo,

@@ -71,6 +71,10 @@ int fail(const std::string& command, const geo::Error& e);
     const std::string& out_flag, const std::filesystem::path& out,
     const std::vector<std::pair<std::string, std::filesystem::path>>& inputs);
 
+/// What to do with a file crownprep cannot read, by its kind ("; it is a ZIP archive: unpack it
+/// and give the folder"), or "" when there is nothing more to say. Starts with "; ".
+std::string unreadable_hint(const std::filesystem::path& file);
+
 /// Parses a number in [lo, hi]. Errors: InvalidInput naming `what`.
 [[nodiscard]] geo::Result<double> parse_number(const std::string& text, const std::string& what,
                                                double lo, double hi);

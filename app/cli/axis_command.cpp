@@ -63,6 +63,14 @@ int axis_command(const Args& args) {
     in.tooth = std::make_shared<const geo::TriMesh>(std::move(*mesh));
     geo::Report report;
     auto axis = app::run_axis(in, {}, report);
+    if (!axis && !in.origin && axis.error().message.rfind("Long axis: no origin picked", 0) == 0)
+        // The stage speaks to the window ("click the central fossa"); say it in flags.
+        return fail(
+            "axis",
+            geo::make_error(axis.error().code,
+                            "no --origin given, and the line along the occlusal direction "
+                            "(--occlusal, default +z) through the tooth's centre meets no crown: "
+                            "give --origin x,y,z near the central fossa, or the right --occlusal"));
     if (!axis) return fail("axis", axis.error());
     using app::stages::point_json;
     nlohmann::json j;

@@ -182,6 +182,11 @@ int info_command(const Args& args) {
     if (parsed->has("--series"))
         return fail("info", "--series applies to a DICOM folder, not to a file", kExitUsage);
     if (!fs::exists(target, ec)) return fail("info", target + ": no such file", kExitBadInput);
+    // An extension that is not a mesh's: neither a mesh, a volume nor (by content) DICOM. A file
+    // without an extension goes to the mesh reader, which sniffs it.
+    const std::string ext = fs::path(target).extension().string();
+    if (!ext.empty() && !geo::mesh_format_for(target))
+        return fail("info", target + ": not a mesh (.stl .ply .obj .off .gltf .glb), a volume (.nrrd .nhdr .nii .nii.gz) or a DICOM file" + unreadable_hint(target), kExitBadInput);
     return summarise_mesh(target);
 }
 

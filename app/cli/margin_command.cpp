@@ -17,6 +17,17 @@
 
 namespace crownprep::cli {
 
+namespace {
+
+/// `message` without the tracer's closing advice about hand-placed picks ("; place the picks in
+/// order around the tooth"), which misleads when the picks were proposed.
+std::string without_pick_advice(std::string message) {
+    if (auto at = message.find("; place the picks"); at != std::string::npos) message.erase(at);
+    return message;
+}
+
+}  // namespace
+
 int margin_command(const Args& args) {
     const char* usage =
         "usage: crownprep margin --mesh MESH (--points \"x,y,z;x,y,z;...\" | --propose X,Y,Z)\n"
@@ -73,10 +84,32 @@ int margin_command(const Args& args) {
     if (!scan) return fail("margin", scan.error());
     if (propose) {
         auto p = app::propose_margin_picks(*scan, *hint);
-        if (!p) return fail("margin", p.error());
+        // A bad hint is the user's to move; any other failure is the proposal's, and the tracer's
+        // advice about hand-placed picks does not apply to it.
+        if (!p && p.error().message.find("the hint") != std::string::npos)
+            return fail("margin",
+                        geo::make_error(p.error().code, "--propose " + *parsed->get("--propose") +
+                                                            ": " + p.error().message));
+        if (!p) {
+            const std::string why = without_pick_advice(p.error().message);
+            return fail("margin",
+                        geo::make_error(p.error().code,
+                                        "--propose " + *parsed->get("--propose") +
+                                            ": no usable margin proposed from curvature (" + why +
+                                            "); trace it by hand: --points in order "
+                                            "around the tooth"));
+        }
         picks = std::move(*p);
     }
     auto line = app::run_margin(*scan->tracer, picks);
+    if (!line && propose)
+        // The tracer's advice is about hand-placed picks; here the picks were proposed.
+        return fail("margin",
+                    geo::make_error(line.error().code,
+                                    "--propose " + *parsed->get("--propose") +
+                                        ": the margin proposed from curvature is not usable (" +
+                                        without_pick_advice(line.error().message) +
+                                        "); trace it by hand: --points in order around the tooth"));
     if (!line) return fail("margin", line.error());
     // Cut before writing anything, so that a failed cut leaves no margin file behind either.
     std::optional<app::ScanCrownOutput> cut;

@@ -19,6 +19,11 @@
 
 namespace crownprep::cli {
 
+namespace {
+/// Coarser than this (mm) and a tooth is under ~20 voxels across: the surface loses its shape.
+constexpr double kToothVoxelMm = 0.5;
+}  // namespace
+
 int reconstruct_command(const Args& args) {
     const std::string usage =
         "usage: crownprep reconstruct --dicom DIR|FILE --out TOOTH.stl [--seed X,Y,Z] [--pulp "
@@ -70,7 +75,26 @@ int reconstruct_command(const Args& args) {
     } else {
         volume = geo::read_volume(dicom, &report);
     }
-    if (!volume) return fail("reconstruct", volume.error());
+    if (!volume) {
+        geo::Error e = volume.error();
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(dicom, ec) && !geo::is_volume_file(dicom) &&
+            !geo::looks_like_dicom(dicom))
+            e.message += unreadable_hint(dicom);
+        return fail("reconstruct", e);
+    }
+    // A medical CT of the head reads and segments, but at its 1 mm x 3 mm voxels a tooth is a
+    // few voxels across: say so, since the surface will look plausible and be coarse.
+    if (const double coarsest = volume->spacing_mm.maxCoeff(); coarsest > kToothVoxelMm) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "the voxels are %.2f x %.2f x %.2f mm: a molar (about 10 mm) spans only "
+                      "about %.0f of them; dental CBCT has 0.1-0.4 mm voxels, so this surface is "
+                      "coarse (a medical CT rather than a dental CBCT?)",
+                      volume->spacing_mm.x(), volume->spacing_mm.y(), volume->spacing_mm.z(),
+                      10.0 / coarsest);
+        report.warn(buf);
+    }
     const std::array<int, 3> dims = volume->dims;
     in.volume = std::make_shared<const geo::Volume>(std::move(*volume));
     auto tooth = app::run_ct_tooth(in, {}, report);

@@ -684,7 +684,9 @@ std::vector<PathPolyline> to_polylines(const std::vector<Mark>& marks, const Bea
         pl.contour = m.contour;
         pl.first_pass = m.first;
         pl.last_pass = m.last;
-        pl.pass_step = m.step;
+        // A range of one pass has no stride: an interlaced set cut down to one pass kept step 2
+        // in layers of one pass, which validate_path (and so `crownprep ablate`) refused.
+        pl.pass_step = m.last > m.first ? m.step : 1;
         pl.points.reserve(m.points.size());
         for (const auto& p : m.points) pl.points.push_back(frame.to_world(p.x(), p.y(), h));
         out.push_back(std::move(pl));

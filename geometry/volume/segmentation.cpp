@@ -449,7 +449,8 @@ Result<TriMesh> segment_tooth(const Volume& vol, const Eigen::Vector3d& seed,
                     ErrorCode::InvalidInput,
                     "nothing of the structure at the seed survives an opening of radius " +
                         std::to_string(opt.opening_radius_vox) +
-                        " voxels (it is thinner than the opening); lower the opening radius"};
+                        " voxels: it is only a voxel or two thick (noise or a thin shell, not a "
+                        "tooth); place the seed inside a tooth or lower the iso-value"};
             start = std::size_t(near);
             rep.warn(
                 "the seed voxel was removed by the opening; using the nearest remaining voxel, " +
