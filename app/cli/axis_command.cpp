@@ -16,7 +16,8 @@ namespace crownprep::cli {
 
 int axis_command(const Args& args) {
     const std::string usage =
-        "usage: crownprep axis --mesh MESH [--origin x,y,z] [--occlusal x,y,z] --out AXIS.json [--layers N]\n"
+        "usage: crownprep axis --mesh MESH [--origin x,y,z] [--occlusal x,y,z] --out AXIS.json "
+        "[--layers N]\n"
         "  Long axis of a tooth: geodesic distance (heat method) from an origin on the crown,\n"
         "  stratified into N layers, a line fitted through the centres of the occlusal 65 % of them,\n"
         "  pointing occlusally; the origin moves to where the line through the crown's centre (its\n"
@@ -50,17 +51,26 @@ int axis_command(const Args& args) {
         auto xyz = parse_xyz(*o, "--occlusal");
         if (!xyz) return fail("axis", xyz.error().message, kExitUsage);
         in.occlusal = Eigen::Vector3d((*xyz)[0], (*xyz)[1], (*xyz)[2]);
-        if (!(in.occlusal.norm() > 1e-9)) return fail("axis", "--occlusal must not be zero", kExitUsage);
+        if (!(in.occlusal.norm() > 1e-9))
+            return fail("axis", "--occlusal must not be zero", kExitUsage);
         in.occlusal.normalize();
     }
     const std::string mesh_file = *parsed->get("--mesh");
-    if (auto ok = check_output("--out", *parsed->get("--out"), {{"--mesh", mesh_file}}); !ok)
+    if (auto ok = check_outputs({{"--out", *parsed->get("--out")}}, {{"--mesh", mesh_file}}); !ok)
         return fail("axis", ok.error());
     auto mesh = geo::read_mesh(mesh_file);
     if (!mesh) return fail("axis", mesh.error());
     in.tooth = std::make_shared<const geo::TriMesh>(std::move(*mesh));
     geo::Report report;
     auto axis = app::run_axis(in, {}, report);
+    if (!axis && !in.origin && axis.error().message.rfind("Long axis: no origin picked", 0) == 0)
+        // The stage speaks to the window ("click the central fossa"); say it in flags.
+        return fail(
+            "axis",
+            geo::make_error(axis.error().code,
+                            "no --origin given, and the line along the occlusal direction "
+                            "(--occlusal, default +z) through the tooth's centre meets no crown: "
+                            "give --origin x,y,z near the central fossa, or the right --occlusal"));
     if (!axis) return fail("axis", axis.error());
     using app::stages::point_json;
     nlohmann::json j;
@@ -70,9 +80,11 @@ int axis_command(const Args& args) {
     j["layers"] = in.layers;
     j["iterations"] = axis->iterations;
     j["fit_rms_mm"] = axis->rms_mm;
-    if (auto w = app::stages::write_json_file(*parsed->get("--out"), j); !w) return fail("axis", w.error());
+    if (auto w = app::stages::write_json_file(*parsed->get("--out"), j); !w)
+        return fail("axis", w.error());
     std::printf("%s\n", j.dump().c_str());
-    for (const auto& w : report.warnings) std::fprintf(stderr, "crownprep axis: warning: %s\n", w.c_str());
+    for (const auto& w : report.warnings)
+        std::fprintf(stderr, "crownprep axis: warning: %s\n", w.c_str());
     return kExitOk;
 }
 
