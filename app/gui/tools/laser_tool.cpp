@@ -300,10 +300,13 @@ class LaserTool final : public Tool {
         ui::stage_line(ctx, StageId::LaserPath);
         auto path = ctx.plan().output<app::LaserPathOutput>();
         if (path) {
-            ImGui::Text("Job %.1f min (published system: about 17 min per molar)",
-                        path->time_s / 60.0);
+            ImGui::TextWrapped("Job %.1f min (published system: about 17 min per molar)",
+                               path->time_s / 60.0);
             ImGui::Text("%d layers, %.1f mm3, %.2e pulses", path->layers, path->volume_mm3,
                         static_cast<double>(path->pulses));
+            ImGui::TextDisabled(path->enamel_from_cbct
+                                    ? "Enamel from the CBCT (ablates at half dentine's depth)"
+                                    : "Enamel: a fixed thickness (none found in a CBCT)");
             ImGui::Text("Marked %.0f mm, beam tilt %.1f deg", path->length_mm, path->tilt_deg);
             if (path->unreachable_mm3 > 1e-3)
                 ImGui::TextColored(ImVec4(0.95f, 0.6f, 0.3f, 1), "%.3f mm3 the beam cannot reach",
