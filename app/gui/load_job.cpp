@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "app/case/pipeline.h"
+#include "geometry/volume/dicom_series.h"
 #include "geometry/volume/volume_file.h"
 
 #include <nlohmann/json.hpp>
@@ -49,7 +50,8 @@ bool LoadJob::start(std::string title, LoadWork work) {
         try {
             r.emplace(work(progress));
         } catch (const std::exception& e) {  // a worker must never take the app down
-            r.emplace(geo::make_error(geo::ErrorCode::Internal, std::string("load failed: ") + e.what()));
+            r.emplace(
+                geo::make_error(geo::ErrorCode::Internal, std::string("load failed: ") + e.what()));
         }
         {
             std::lock_guard lock(mutex_);
@@ -84,9 +86,24 @@ std::string LoadJob::phase() const {
 
 // [SECTION] Reading and preparing meshes
 
+bool is_cbct_path(const fs::path& p) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+        // A DICOM folder: any DICOM file among its first entries (a DICOMDIR included).
+        int seen = 0;
+        for (const auto& e : fs::directory_iterator(p, ec)) {
+            if (e.is_regular_file(ec) && geo::looks_like_dicom(e.path())) return true;
+            if (++seen >= 64) break;
+        }
+        return false;
+    }
+    return geo::is_volume_file(p) || (fs::is_regular_file(p, ec) && geo::looks_like_dicom(p));
+}
+
 bool is_case_file(const fs::path& p) {
     std::string ext = p.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     return ext == ".json";
 }
 
@@ -101,14 +118,16 @@ struct Input {
 };
 
 bool looks_like_soft_tissue(std::string name) {
-    std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     for (const char* key : {"scan", "gingiva", "gum", "jaw", "model", "arch"})
         if (name.find(key) != std::string::npos) return true;
     return false;
 }
 
 bool looks_like_model_scan(std::string name) {
-    std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     for (const char* key : {"scan", "model", "arch"})
         if (name.find(key) != std::string::npos) return true;
     return false;
@@ -121,10 +140,25 @@ float linear_to_srgb(float c) {
 
 }  // namespace
 
-geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const geo::Progress& progress) {
-    if (paths.empty()) return geo::make_error(geo::ErrorCode::InvalidInput, "nothing to open: no path given");
+geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths,
+                                    const geo::Progress& progress) {
+    if (paths.empty())
+        return geo::make_error(geo::ErrorCode::InvalidInput, "nothing to open: no path given");
     LoadOutcome out;
     std::vector<Input> inputs;
+    if (paths.size() == 1 && is_cbct_path(paths[0])) {
+        // A CBCT on its own (a DICOM file or folder under any name, NRRD, NIfTI): a new, unsaved
+        // case with it as its CBCT; the CBCT tool reads it and shows its slices.
+        progress.report(0.0, "reading the CBCT's header");
+        std::error_code ec;
+        app::Case c;
+        c.name = "CBCT " + paths[0].filename().string();
+        c.inputs.cbct = fs::absolute(paths[0], ec).lexically_normal();
+        c.view.tool = "cbct";
+        out.plan = app::Plan(std::move(c));
+        out.label = "CBCT '" + paths[0].filename().string() + "' (a new case: Save As to keep it)";
+        return out;
+    }
     if (paths.size() == 1 && is_case_file(paths[0])) {
         progress.report(0.0, "reading case");
         std::vector<std::string> warnings;
@@ -140,8 +174,9 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
     } else {
         for (const auto& p : paths) {
             if (is_case_file(p))
-                return geo::make_error(geo::ErrorCode::InvalidInput,
-                                       p.string() + ": open a case file on its own, not with meshes");
+                return geo::make_error(
+                    geo::ErrorCode::InvalidInput,
+                    p.string() + ": open a case file on its own, not with meshes");
             inputs.push_back({p, Role::Auto, {}});
         }
         out.replace_scene = false;
@@ -153,14 +188,16 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
     for (std::size_t i = 0; i < inputs.size(); ++i) {
         const Input& in = inputs[i];
         const double base = share * static_cast<double>(i);
-        if (progress.cancelled()) return geo::make_error(geo::ErrorCode::Cancelled, "loading cancelled");
+        if (progress.cancelled())
+            return geo::make_error(geo::ErrorCode::Cancelled, "loading cancelled");
         progress.report(base, "reading " + in.path.filename().string());
         auto scene = geo::read_scene(in.path, &out.report);
         if (!scene) return scene.error();
         const std::size_t n_obj = scene->size();
         for (std::size_t k = 0; k < n_obj; ++k) {
             auto& so = (*scene)[k];
-            if (progress.cancelled()) return geo::make_error(geo::ErrorCode::Cancelled, "loading cancelled");
+            if (progress.cancelled())
+                return geo::make_error(geo::ErrorCode::Cancelled, "loading cancelled");
             LoadedObject obj;
             obj.source = in.path;
             obj.name = in.name.empty() ? so.name : (n_obj > 1 ? in.name + " " + so.name : in.name);
@@ -171,10 +208,13 @@ geo::Result<LoadOutcome> load_paths(const std::vector<fs::path>& paths, const ge
                                       std::abs(so.rgba[1] - 0.85f) < 1e-3f &&
                                       std::abs(so.rgba[2] - 0.85f) < 1e-3f;
             if (obj.is_soft_tissue)
-                obj.color = looks_like_model_scan(obj.name) ? render::kModelStone : render::kGumPink;
+                obj.color =
+                    looks_like_model_scan(obj.name) ? render::kModelStone : render::kGumPink;
             else if (in.role == Role::Auto && !default_grey)
-                obj.color = {linear_to_srgb(so.rgba[0]), linear_to_srgb(so.rgba[1]), linear_to_srgb(so.rgba[2])};
-            else obj.color = render::kEnamelIvory;
+                obj.color = {linear_to_srgb(so.rgba[0]), linear_to_srgb(so.rgba[1]),
+                             linear_to_srgb(so.rgba[2])};
+            else
+                obj.color = render::kEnamelIvory;
 
             const double sub = share / static_cast<double>(n_obj);
             const double at = base + sub * static_cast<double>(k);

@@ -35,7 +35,7 @@ struct LoadedObject {
     std::shared_ptr<const geo::TriMesh> mesh;
     std::shared_ptr<const DisplayMesh> display;
     glm::vec3 color{0.929f, 0.902f, 0.839f};  ///< sRGB
-    bool is_soft_tissue = false;               ///< scan / gingiva: pink, less glossy
+    bool is_soft_tissue = false;              ///< scan / gingiva: pink, less glossy
 };
 
 struct LoadOutcome {
@@ -51,7 +51,7 @@ struct LoadOutcome {
 using LoadWork = std::function<geo::Result<LoadOutcome>(const geo::Progress&)>;
 
 class LoadJob {
-public:
+  public:
     LoadJob() = default;
     ~LoadJob() { cancel_and_join(); }
     LoadJob(const LoadJob&) = delete;
@@ -71,7 +71,7 @@ public:
     std::string phase() const;
     const std::string& title() const { return title_; }
 
-private:
+  private:
     std::jthread thread_;
     std::atomic<bool> running_{false};
     std::atomic<bool> cancel_{false};
@@ -82,14 +82,18 @@ private:
     std::optional<geo::Result<LoadOutcome>> result_;
 };
 
-/// Reads `paths` (one case.json, or mesh files of any supported format) and prepares every mesh
-/// for display. A case: its plan with the saved results, and a tooth_truth.stl next to the case
-/// file as a loose object (sample cases).
+/// Reads `paths` (one case.json, one CBCT, or mesh files of any supported format) and prepares
+/// every mesh for display. A case: its plan with the saved results, and a tooth_truth.stl next to
+/// the case file as a loose object (sample cases). A CBCT (is_cbct_path): a new unsaved case with
+/// it as its CBCT, opened in the CBCT tool.
 /// Errors: Io, InvalidInput, Unsupported (from the readers or the case), Cancelled.
 [[nodiscard]] geo::Result<LoadOutcome> load_paths(const std::vector<std::filesystem::path>& paths,
                                                   const geo::Progress& progress = {});
 
 /// Whether a path names a case file rather than a mesh (".json").
 bool is_case_file(const std::filesystem::path& p);
+/// Whether `p` is a CBCT by its content or name: a DICOM file under any name (or none), a folder
+/// holding DICOM files, a NRRD or NIfTI volume.
+bool is_cbct_path(const std::filesystem::path& p);
 
 }  // namespace crownprep::gui

@@ -394,7 +394,8 @@ void Viewer::adopt_load_result() {
         state_.loaded_label = state_.objects.empty() ? out.label : state_.loaded_label + " + " + out.label;
     }
     if (out.plan) {
-        adopt_plan(state_, std::move(*out.plan), fs::absolute(out.case_file));
+        adopt_plan(state_, std::move(*out.plan),
+                   out.case_file.empty() ? fs::path() : fs::absolute(out.case_file));
         activated_tool_.clear();
         check_recovery();
     }

@@ -34,7 +34,7 @@ void section_title(const char* text) {
 void open_section(AppState& state) {
     section_title("OPEN");
     ImGui::SetNextItemWidth(-1);
-    bool enter = ImGui::InputTextWithHint("##open_path", "case.json or mesh file (STL, PLY, OBJ, glTF)",
+    bool enter = ImGui::InputTextWithHint("##open_path", "case.json, mesh (STL, PLY, OBJ, glTF) or CBCT (DICOM, NRRD, NIfTI)",
                                           g_fields.open.data(), g_fields.open.size(),
                                           ImGuiInputTextFlags_EnterReturnsTrue);
     state.open_path = g_fields.open.data();
