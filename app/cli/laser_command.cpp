@@ -31,14 +31,16 @@ int laser_command(const Args& args) {
     const std::string usage =
         "usage: crownprep laser --before ORIGINAL.stl --after PREP.stl --axis AXIS.json --out "
         "PATH.json\n"
-        "                       [--preset NAME] [--spot-um 38 --overlap 0.5 --speed-mm-s 1900\n"
-        "                       --rate-khz 100 --layer-mm 0.1]\n"
+        "                       [--enamel ENAMEL.stl] [--preset NAME] [--spot-um 38 --overlap 0.5\n"
+        "                       --speed-mm-s 1900 --rate-khz 100 --layer-mm 0.1]\n"
         "  Plans the ultra-short-pulse laser job that removes what lies inside ORIGINAL and "
         "outside\n"
         "  PREP: focal layers along one beam direction (within 20 deg of the axis, checked to "
         "reach\n"
         "  every removed point without crossing tooth that stays), each a clearance contour and a\n"
         "  hatch rotated between layers, laser off during jumps; prints the time estimate.\n"
+        "  --enamel: a closed mesh whose inside is enamel (e.g. run's enamel.stl, from the CBCT);\n"
+        "  without it the enamel is a fixed thickness under the original's surface.\n"
         "  Presets: " +
         preset_names(app::PresetKind::Laser) +
         ". PATH.json: parameters, time_s, length_mm,\n"
@@ -47,7 +49,7 @@ int laser_command(const Args& args) {
         parameter_flags_help(app::StageId::LaserPath) +
         "  exit codes: 0 ok, 1 usage, 2 bad input (file, parameters), 3 failure";
     auto with_value = parameter_flags(app::StageId::LaserPath);
-    with_value.insert({"--before", "--after", "--axis", "--out", "--preset"});
+    with_value.insert({"--before", "--after", "--axis", "--out", "--preset", "--enamel"});
     auto parsed = parse_args(args, with_value, {"--help"});
     if (!parsed) return fail("laser", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
@@ -64,9 +66,11 @@ int laser_command(const Args& args) {
     if (auto ok = read_parameter_flags(*parsed, app::StageId::LaserPath, values); !ok)
         return fail("laser", ok.error().message, kExitUsage);
     const std::string out = *parsed->get("--out");
-    if (auto ok = check_outputs({{"--out", out}}, {{"--before", *parsed->get("--before")},
-                                                   {"--after", *parsed->get("--after")},
-                                                   {"--axis", *parsed->get("--axis")}});
+    if (auto ok =
+            check_outputs({{"--out", out}}, {{"--before", *parsed->get("--before")},
+                                             {"--after", *parsed->get("--after")},
+                                             {"--axis", *parsed->get("--axis")},
+                                             {"--enamel", parsed->get("--enamel").value_or("")}});
         !ok)
         return fail("laser", ok.error());
     app::LaserPathInputs in;
@@ -76,6 +80,11 @@ int laser_command(const Args& args) {
     auto after = read_mesh_ptr(*parsed->get("--after"));
     if (!after) return fail("laser", after.error());
     in.prepared = *after;
+    if (auto e = parsed->get("--enamel")) {
+        auto enamel = read_mesh_ptr(*e);
+        if (!enamel) return fail("laser", enamel.error());
+        in.enamel = *enamel;
+    }
     auto axis = app::stages::read_axis_file(*parsed->get("--axis"));
     if (!axis) return fail("laser", axis.error());
     in.axis = *axis;
@@ -87,10 +96,11 @@ int laser_command(const Args& args) {
         return fail("laser", w.error());
     std::printf(
         "{\"time_s\": %.1f, \"time_min\": %.2f, \"length_mm\": %.1f, \"volume_mm3\": %.3f, "
-        "\"pulses\": %llu, \"layers\": %d, \"beam_tilt_deg\": %.2f, \"unreachable_mm3\": %.4f}\n",
+        "\"pulses\": %llu, \"layers\": %d, \"beam_tilt_deg\": %.2f, \"unreachable_mm3\": %.4f, "
+        "\"enamel\": \"%s\"}\n",
         path->time_s, path->time_s / 60.0, path->length_mm, path->volume_mm3,
         static_cast<unsigned long long>(path->pulses), path->layers, path->tilt_deg,
-        path->unreachable_mm3);
+        path->unreachable_mm3, in.enamel ? "mesh" : "fixed thickness");
     for (const auto& w : report.warnings)
         std::fprintf(stderr, "crownprep laser: warning: %s\n", w.c_str());
     return kExitOk;
@@ -99,8 +109,8 @@ int laser_command(const Args& args) {
 int ablate_command(const Args& args) {
     const std::string usage =
         "usage: crownprep ablate --tooth ORIGINAL.stl --path PATH.json --out RESULT.stl\n"
-        "                        [--design PREP.stl] [--report REPORT.json] [--voxel-mm 0.02] "
-        "[--noise-mm 0]\n"
+        "                        [--design PREP.stl] [--enamel ENAMEL.stl] [--report REPORT.json]\n"
+        "                        [--voxel-mm 0.02] [--noise-mm 0]\n"
         "  Simulates the laser job pass by pass (dexels along the beam; each pass removes a\n"
         "  Gaussian track of the material model's depth) and writes the resulting tooth. With\n"
         "  --design: residual (left that should go) and over-ablation (removed that should stay),\n"
@@ -111,7 +121,7 @@ int ablate_command(const Args& args) {
         parameter_flags_help(app::StageId::Ablation) +
         "  exit codes: 0 ok, 1 usage, 2 bad input, 3 failure";
     auto with_value = parameter_flags(app::StageId::Ablation);
-    with_value.insert({"--tooth", "--path", "--out", "--design", "--report"});
+    with_value.insert({"--tooth", "--path", "--out", "--design", "--report", "--enamel"});
     auto parsed = parse_args(args, with_value, {"--help"});
     if (!parsed) return fail("ablate", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
@@ -127,6 +137,7 @@ int ablate_command(const Args& args) {
     std::vector<std::pair<std::string, std::filesystem::path>> inputs = {
         {"--tooth", *parsed->get("--tooth")}, {"--path", *parsed->get("--path")}};
     if (auto d = parsed->get("--design")) inputs.emplace_back("--design", *d);
+    if (auto e = parsed->get("--enamel")) inputs.emplace_back("--enamel", *e);
     const std::string out = *parsed->get("--out");
     if (auto ok = check_outputs(
             {{"--out", out}, {"--report", parsed->get("--report").value_or("")}}, inputs);
@@ -148,6 +159,11 @@ int ablate_command(const Args& args) {
         auto design = read_mesh_ptr(*d);
         if (!design) return fail("ablate", design.error());
         in.design = *design;
+    }
+    if (auto e = parsed->get("--enamel")) {
+        auto enamel = read_mesh_ptr(*e);
+        if (!enamel) return fail("ablate", enamel.error());
+        in.enamel = *enamel;
     }
     in.voxel_mm = values.get(app::ParamId::AblationVoxelMm);
     in.noise_mm = values.get(app::ParamId::RobotNoiseMm);

@@ -133,8 +133,9 @@ TEST(PreparationStage, ASliderStalesTheDesignAndLaterButNotTheAxis) {
     const auto t0 = std::chrono::steady_clock::now();
     ASSERT_TRUE(app::run_and_store(plan, std::move(*run)));
     // What a slider step costs in the window (design, half-edge mesh, maps); a figure, not a bound.
-    std::printf("[design] slider step (designer reused): %.0f ms\n",
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    std::printf(
+        "[design] slider step (designer reused): %.0f ms\n",
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     auto after = plan.output<app::PreparationOutput>();
     ASSERT_TRUE(after && after != before);
     EXPECT_LT(after->design->figures.removed_volume_mm3,
@@ -240,6 +241,19 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
     ASSERT_TRUE(pj.is_object());
     EXPECT_GT(pj.at("time_s").get<double>(), 0.0);
     EXPECT_FALSE(pj.at("layers").empty());
+    // With the enamel run segmented from the CBCT (enamel.stl): the enamel thins towards the
+    // cervix instead of the fixed 1.5 mm shell, so fewer slow enamel passes: a shorter job.
+    const fs::path path_enamel = dir / "path_enamel.json";
+    ASSERT_EQ(
+        0, exit_of("laser --before " + fused + " --after " + sh_quote(prep.string()) + " --axis " +
+                       axis + " --enamel " + sh_quote((out / "enamel.stl").string()) + " --out " +
+                       sh_quote(path_enamel.string()),
+                   0));
+    const auto pe = read_json(path_enamel);
+    ASSERT_TRUE(pe.is_object());
+    std::printf("[ laser CLI ] job %.1f min with the CBCT's enamel, %.1f min with a fixed 1.5 mm\n",
+                pe.at("time_s").get<double>() / 60.0, pj.at("time_s").get<double>() / 60.0);
+    EXPECT_LT(pe.at("time_s").get<double>(), 0.98 * pj.at("time_s").get<double>());
     const fs::path result = dir / "ablated.stl", report = dir / "report.json";
     ASSERT_EQ(0, exit_of("ablate --tooth " + fused + " --path " + sh_quote(path.string()) +
                              " --design " + sh_quote(prep.string()) + " --voxel-mm 0.05 --out " +
@@ -247,8 +261,11 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
                          0));
     const auto rj = read_json(report);
     ASSERT_TRUE(rj.is_object());
-    EXPECT_GT(rj.at("removed_mm3").get<double>(), 1.0);
-    EXPECT_TRUE(rj.at("residual").contains("max_mm"));
+    const double to_remove = pj.at("volume_mm3").get<double>();
+    EXPECT_NEAR(rj.at("removed_mm3").get<double>(), to_remove, 0.15 * to_remove);
+    EXPECT_LT(rj.at("residual").at("volume_mm3").get<double>(), 0.03 * to_remove);
+    EXPECT_LT(rj.at("over_ablation").at("volume_mm3").get<double>(), 0.01 * to_remove);
+    EXPECT_LT(rj.at("residual").at("max_mm").get<double>(), 0.6);
 
     // Bad input: out of range, unknown preset, the output on an input, a missing file, a path
     // that is not a path.
