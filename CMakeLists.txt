@@ -14,6 +14,7 @@ option(CROWNPREP_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL
 option(CROWNPREP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ${PROJECT_IS_TOP_LEVEL})
 option(CROWNPREP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CROWNPREP_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(CROWNPREP_BUILD_FUZZ "Build the fuzz harnesses of the readers (fuzz/README.md)" ${PROJECT_IS_TOP_LEVEL})
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Warnings)
@@ -48,4 +49,8 @@ if(CROWNPREP_BUILD_TESTS)
     enable_testing()
     find_package(GTest REQUIRED)
     add_subdirectory(tests)
+endif()
+
+if(CROWNPREP_BUILD_FUZZ)
+    add_subdirectory(fuzz)
 endif()

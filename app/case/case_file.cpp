@@ -199,7 +199,8 @@ Result<Case> parse_case(const std::string& text, const fs::path& base_dir) {
     json root;
     try {
         root = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // Not only parse_error: a number too large for a double ("1e400") is out_of_range.406.
         return Error{ErrorCode::InvalidInput, std::string("not valid JSON: ") + e.what()};
     }
     if (!root.is_object()) return field_error("(top level)", "expected a JSON object");

@@ -46,10 +46,7 @@ int fuse_command(const Args& args) {
         if (auto o = parsed->get(flag))
             if (auto ok = check_output(flag, *o, inputs); !ok) return fail("fuse", ok.error());
 
-    auto tj = app::stages::read_json_file(*parsed->get("--transform"));
-    if (!tj) return fail("fuse", tj.error());
-    auto T = app::stages::isometry_from_json(tj->value("matrix", nlohmann::json()),
-                                             *parsed->get("--transform") + ": \"matrix\"");
+    auto T = app::stages::read_transform_file(*parsed->get("--transform"));
     if (!T) return fail("fuse", T.error());
     auto ct = geo::read_mesh(*parsed->get("--ct"));
     if (!ct) return fail("fuse", ct.error());

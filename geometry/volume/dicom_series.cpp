@@ -1,5 +1,7 @@
 #include "geometry/volume/dicom_series.h"
 
+#include "geometry/volume/dicom_element_lengths.h"
+
 // [SECTION] small helpers (strings, numbers, UIDs)
 // [SECTION] writing
 // [SECTION] header scan
@@ -455,6 +457,9 @@ std::optional<Eigen::Vector3d> vec3(const std::string& s) {
 /// Sets `is_image` when it has Rows and Columns.
 std::optional<FileHeader> read_header(const fs::path& path, bool& is_image) {
     is_image = false;
+    // GDCM would allocate whatever an element claims before noticing the file is shorter.
+    if (!detail::check_dicom_element_lengths(path, /*through_pixel_data=*/false))
+        return std::nullopt;
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
     // Up to the pixel data, without reading its value (GDCM otherwise reads it whole: the scan
@@ -927,6 +932,8 @@ void convert_to_hu(const char* src, std::int16_t* dst, std::size_t n, const Pixe
 /// reused from file to file (8- and 32-bit pixels, or frames that are not consecutive slices).
 Result<void> decode_file(const FileHeader& h, const std::vector<int>& k_of_frame, Volume& v,
                          std::size_t& clamped, std::vector<char>& scratch) {
+    if (auto ok = detail::check_dicom_element_lengths(h.path, /*through_pixel_data=*/true); !ok)
+        return Error{ErrorCode::InvalidInput, name_of(h.path) + ": " + ok.error().message};
     gdcm::ImageReader reader;
     reader.SetFileName(h.path.c_str());
     if (!reader.Read())

@@ -27,6 +27,22 @@ namespace {
 
 /// Refuse headers that promise more than this before reading (4 GiB of samples).
 constexpr std::uint64_t kMaxDataBytes = std::uint64_t{4} << 30;
+/// And more voxels than this (DicomReadOptions::max_voxels' default): each voxel is decoded to a
+/// double before it becomes int16 HU, so 2^30 voxels already need 10 GiB.
+constexpr std::uint64_t kMaxVoxels = std::uint64_t{1} << 30;
+
+/// The size check both formats share: "sizes ask for 8 GiB of samples (limit 4 GiB)".
+Result<void> check_size(const std::string& field, std::uint64_t voxels, int sample_bytes) {
+    const std::uint64_t bytes = voxels * static_cast<std::uint64_t>(sample_bytes);
+    if (voxels > kMaxVoxels)
+        return make_error(ErrorCode::InvalidInput, field + " ask for " + std::to_string(voxels) +
+                                                       " voxels (limit 2^30 = 1073741824 voxels)");
+    if (bytes > kMaxDataBytes)
+        return make_error(
+            ErrorCode::InvalidInput,
+            field + " ask for " + std::to_string(bytes >> 20) + " MiB of samples (limit 4 GiB)");
+    return {};
+}
 
 std::string lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -109,8 +125,16 @@ double read_sample(const unsigned char* p, SampleType t, bool swap) {
     return 0;
 }
 
+/// Deflate expands at most 1032:1 (zlib's technical details); a gzip stream of `n` bytes cannot
+/// decode to more than this many bytes, so a header promising more is refused before allocating.
+std::uint64_t max_inflated_bytes(std::uint64_t compressed) {
+    return compressed * 1032 + 1024;
+}
+
 /// Reads `bytes` bytes at `offset` of `file`, gunzipping when `gzip` (the offset then counts in
-/// the compressed file: NRRD's attached data starts right after the header).
+/// the compressed file: NRRD's attached data starts right after the header), after skipping
+/// `skip_after_decode` decoded bytes. The compressed file is streamed, never held whole; nothing
+/// is allocated before the size the header promises is checked against what the file can hold.
 Result<std::vector<unsigned char>> read_payload(const fs::path& file, std::uint64_t offset,
                                                 std::uint64_t bytes, bool gzip,
                                                 std::uint64_t skip_after_decode = 0) {
@@ -124,7 +148,7 @@ Result<std::vector<unsigned char>> read_payload(const fs::path& file, std::uint6
     in.seekg(static_cast<std::streamoff>(offset));
     std::vector<unsigned char> out;
     if (!gzip) {
-        if (size - offset < skip_after_decode + bytes)
+        if (size - offset < skip_after_decode || size - offset - skip_after_decode < bytes)
             return make_error(ErrorCode::Io, file.string() + ": header promises " +
                                                  std::to_string(bytes) +
                                                  " bytes of data, file holds " +
@@ -135,34 +159,53 @@ Result<std::vector<unsigned char>> read_payload(const fs::path& file, std::uint6
         if (!in) return make_error(ErrorCode::Io, file.string() + ": read failed");
         return out;
     }
-    std::vector<unsigned char> compressed(size - offset);
-    in.read(reinterpret_cast<char*>(compressed.data()),
-            static_cast<std::streamsize>(compressed.size()));
+    const std::uint64_t limit = max_inflated_bytes(size - offset);
+    if (skip_after_decode > limit || bytes > limit - skip_after_decode)
+        return make_error(ErrorCode::Io,
+                          file.string() + ": header promises " + std::to_string(bytes) +
+                              " bytes of data after skipping " + std::to_string(skip_after_decode) +
+                              ", but " + std::to_string(size - offset) +
+                              " bytes of gzip data decode to at most " + std::to_string(limit) +
+                              " (deflate's 1032:1 limit; truncated?)");
     z_stream z{};
     if (inflateInit2(&z, 15 + 32) != Z_OK)
         return make_error(ErrorCode::Internal, "zlib: inflateInit2 failed");
-    out.resize(skip_after_decode + bytes);
-    z.next_in = compressed.data();
-    z.avail_in = static_cast<uInt>(std::min<std::uint64_t>(compressed.size(), UINT32_MAX));
-    std::uint64_t produced = 0;
+    out.resize(bytes);
+    std::vector<unsigned char> chunk(std::size_t{1} << 16), discard(std::size_t{1} << 16);
+    std::uint64_t skipped = 0, produced = 0;
     int rc = Z_OK;
-    while (produced < out.size()) {
-        z.next_out = out.data() + produced;
-        z.avail_out = static_cast<uInt>(std::min<std::uint64_t>(out.size() - produced, 1u << 30));
+    while (produced < bytes && rc == Z_OK) {
+        if (z.avail_in == 0) {
+            in.read(reinterpret_cast<char*>(chunk.data()),
+                    static_cast<std::streamsize>(chunk.size()));
+            const auto got = static_cast<uInt>(in.gcount());
+            if (got == 0) break;  // the file ended before the stream did
+            z.next_in = chunk.data();
+            z.avail_in = got;
+        }
+        // The skipped part of the decoded stream goes to a scratch buffer, the rest to `out`.
+        const bool skipping = skipped < skip_after_decode;
+        unsigned char* dst = skipping ? discard.data() : out.data() + produced;
+        const std::uint64_t room =
+            skipping ? std::min<std::uint64_t>(discard.size(), skip_after_decode - skipped)
+                     : std::min<std::uint64_t>(bytes - produced, 1u << 30);
+        z.next_out = dst;
+        z.avail_out = static_cast<uInt>(room);
         rc = inflate(&z, Z_NO_FLUSH);
-        produced = static_cast<std::uint64_t>(z.next_out - out.data());
+        const auto n = static_cast<std::uint64_t>(z.next_out - dst);
+        (skipping ? skipped : produced) += n;
         if (rc == Z_STREAM_END) break;
-        if (rc != Z_OK) break;
+        if (rc == Z_BUF_ERROR && z.avail_in == 0) rc = Z_OK;  // needs more input
     }
     inflateEnd(&z);
     if (rc != Z_OK && rc != Z_STREAM_END)
         return make_error(ErrorCode::Io, file.string() + ": gzip data is corrupt (zlib error " +
                                              std::to_string(rc) + ")");
-    if (produced < out.size())
-        return make_error(ErrorCode::Io, file.string() + ": compressed data holds " +
-                                             std::to_string(produced) + " bytes, header promises " +
-                                             std::to_string(out.size()) + " (truncated?)");
-    out.erase(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(skip_after_decode));
+    if (skipped < skip_after_decode || produced < bytes)
+        return make_error(ErrorCode::Io,
+                          file.string() + ": compressed data holds " +
+                              std::to_string(skipped + produced) + " bytes, header promises " +
+                              std::to_string(skip_after_decode + bytes) + " (truncated?)");
     return out;
 }
 
@@ -180,6 +223,9 @@ Result<Volume> to_volume(const fs::path& file, VoxelGrid grid, const std::vector
         sorted.reserve(values.size() / 16 + 1);
         for (std::size_t i = 0; i < values.size(); i += 16)
             if (std::isfinite(values[i])) sorted.push_back(std::abs(values[i]));
+        if (sorted.empty())  // every 16th value is NaN/Inf; max_abs > 0 says some other is not
+            for (double x : values)
+                if (std::isfinite(x)) sorted.push_back(std::abs(x));
         const std::size_t k =
             std::min(sorted.size() - 1, static_cast<std::size_t>(0.999 * sorted.size()));
         std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k),
@@ -380,9 +426,8 @@ Result<Volume> read_nrrd(const fs::path& file, Report* report) {
     if (auto v = validate_grid(grid); !v) return bad(file, v.error().message);
     const std::size_t count = grid.num_voxels();
     const std::uint64_t bytes = static_cast<std::uint64_t>(count) * bytes_of(*type);
-    if (bytes > kMaxDataBytes)
-        return bad(
-            file, "sizes ask for " + std::to_string(bytes >> 20) + " MiB of samples (limit 4 GiB)");
+    if (auto ok = check_size("sizes", count, bytes_of(*type)); !ok)
+        return bad(file, ok.error().message);
 
     fs::path data_file = file;
     std::uint64_t offset = data_offset;
@@ -404,6 +449,16 @@ Result<Volume> read_nrrd(const fs::path& file, Report* report) {
     if (ascii) {
         std::ifstream din(data_file);
         if (!din) return make_error(ErrorCode::Io, data_file.string() + ": cannot open");
+        din.seekg(0, std::ios::end);
+        const auto size = static_cast<std::uint64_t>(din.tellg());
+        // Each value takes at least one digit and one separator (the last one no separator).
+        const std::uint64_t room = size > offset ? size - offset : 0;
+        if (count > room / 2 + 1)
+            return make_error(ErrorCode::Io, data_file.string() + ": sizes ask for " +
+                                                 std::to_string(count) + " ASCII values, but " +
+                                                 std::to_string(room) +
+                                                 " bytes of text hold at most " +
+                                                 std::to_string(room / 2 + 1) + " (truncated?)");
         din.seekg(static_cast<std::streamoff>(offset));
         values.resize(count);
         for (std::size_t i = 0; i < count; ++i)
@@ -560,9 +615,8 @@ Result<Volume> read_nifti(const fs::path& file, Report* report) {
     if (auto v = validate_grid(grid); !v) return bad(file, v.error().message);
     const std::size_t count = grid.num_voxels();
     const std::uint64_t bytes = static_cast<std::uint64_t>(count) * bytes_of(type);
-    if (bytes > kMaxDataBytes)
-        return bad(file,
-                   "dims ask for " + std::to_string(bytes >> 20) + " MiB of samples (limit 4 GiB)");
+    if (auto ok = check_size("dims", count, bytes_of(type)); !ok)
+        return bad(file, ok.error().message);
     if (!(vox_offset >= 348.0f) || vox_offset > 1e9f)
         return bad(file,
                    "vox_offset " + std::to_string(vox_offset) + " is before the end of the header");

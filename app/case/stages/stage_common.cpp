@@ -134,6 +134,16 @@ geo::Result<geo::Axis> read_axis_file(const fs::path& file) {
     return geo::Axis{*o, d->normalized()};
 }
 
+geo::Result<Eigen::Isometry3d> read_transform_file(const fs::path& file) {
+    auto j = read_json_file(file);
+    if (!j) return j.error();
+    // json::value() throws on anything but an object: check first (a list is a common mistake).
+    if (!j->is_object())
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               file.string() + ": not a JSON object with a \"matrix\"");
+    return isometry_from_json(j->value("matrix", json()), file.string() + ": \"matrix\"");
+}
+
 geo::Result<void> write_mesh_result(const fs::path& dir, const std::string& name,
                                     const geo::TriMesh& mesh, std::vector<std::string>& files) {
     if (auto w = geo::write_mesh(dir / name, mesh); !w) return w;

@@ -54,6 +54,9 @@ geo::Result<std::vector<Eigen::Vector3d>> read_margin_file(const fs::path& file)
 /// An AXIS.json file ({"origin": [..], "direction": [..]}; the direction normalised).
 /// Errors: Io, InvalidInput (missing, non-finite or zero direction).
 geo::Result<geo::Axis> read_axis_file(const fs::path& file);
+/// A TRANSFORM.json file ({"matrix": 4x4 rigid, row-major}, as `register` writes it).
+/// Errors: Io, InvalidInput (not an object, see isometry_from_json).
+geo::Result<Eigen::Isometry3d> read_transform_file(const fs::path& file);
 
 /// Writes a mesh result (binary STL) as dir/name and lists it. Errors: Io.
 geo::Result<void> write_mesh_result(const fs::path& dir, const std::string& name,
