@@ -48,7 +48,17 @@ for h in $HARNESSES; do
     findings=$BUILD/findings/$h
     mkdir -p "$corpus" "$findings"
     seeds=()
-    while IFS= read -r s; do [[ -n $s && -e $s ]] && seeds+=("$s"); done <"$BUILD/fuzz/$h.seeds"
+    # libFuzzer takes folders only: single seed files are linked into one under build-fuzz/.
+    single=$BUILD/seed_files/$h
+    rm -rf "$single"
+    while IFS= read -r s; do
+        if [[ -d $s ]]; then
+            seeds+=("$s")
+        elif [[ -f $s ]]; then
+            mkdir -p "$single" && ln -sf "$s" "$single/"
+        fi
+    done <"$BUILD/fuzz/$h.seeds"
+    [[ -d $single ]] && seeds+=("$single")
     max_len=$(cat "$BUILD/fuzz/$h.max_len")
     log=$BUILD/findings/$h.log
     # The first folder receives the new inputs; the seed folders are only read.
@@ -56,15 +66,15 @@ for h in $HARNESSES; do
         -max_total_time="$SECONDS_EACH" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
         -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$findings/" \
         -close_fd_mask=1 >"$log" 2>&1 || status=1
-    execs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')
-    last=$(grep -E '#[0-9]+.*cov:' "$log" | tail -1)
+    execs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}' || true)
+    last=$(grep -E '#[0-9]+.*cov:' "$log" | tail -1 || true)
     cov=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<<"$last")
     ft=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<<"$last")
     n=$(find "$corpus" -type f | wc -l)
     found=$(find "$findings" -type f | wc -l)
     printf '%-10s %10s %8s %8s %8s %s\n' "$h" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$n" "$found"
     if ((found)); then
-        grep -m3 -E 'ERROR|SUMMARY|Test unit written' "$log" | sed 's/^/    /'
+        grep -m3 -E 'ERROR|SUMMARY|Test unit written' "$log" | sed 's/^/    /' || true
     fi
 done
 exit $status
