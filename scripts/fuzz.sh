@@ -40,6 +40,7 @@ nice -n "$NICE" cmake --build "$BUILD" -j "$JOBS" --target $targets
 ((SECONDS_EACH > 0)) || exit 0  # 0: build only
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/fuzz/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 printf '%-10s %10s %8s %8s %8s %s\n' harness execs cov ft corpus findings
 status=0

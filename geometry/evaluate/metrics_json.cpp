@@ -227,6 +227,16 @@ Result<DesignValues> parse_design_json(std::string_view text, Report* report,
 }
 
 Result<DesignValues> read_design_json(const std::filesystem::path& path, Report* report) {
+    // A design file is a few hundred bytes: refuse devices and absurd sizes before reading.
+    constexpr std::uintmax_t kMaxBytes = std::uintmax_t{256} << 20;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        return make_error(ErrorCode::Io, "cannot open design file '" + path.string() +
+                                             "': not a regular file");
+    if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxBytes)
+        return make_error(ErrorCode::InvalidInput,
+                          "design file '" + path.string() + "' is " + std::to_string(size) +
+                              " bytes, over the limit of 256 MiB: not a DESIGN.json");
     std::ifstream in(path, std::ios::binary);
     if (!in) return make_error(ErrorCode::Io, "cannot open design file '" + path.string() + "'");
     std::ostringstream ss;

@@ -251,6 +251,11 @@ Result<void> check_dicom_element_lengths(const std::filesystem::path& file,
             }
             continue;
         }
+        // Zero bytes are no element: a file of zeros would otherwise walk as billions of empty
+        // (0000,0000) elements.
+        if (group == 0 && element == 0 && u32(h + 4, false) == 0)
+            return corrupt("zero bytes at byte " + std::to_string(pos) +
+                           " where an element should be");
         if (inside && *inside != Kind::Item)
             return corrupt("element " + tag_name(group, element) + " at byte " +
                            std::to_string(pos) + " stands in a sequence, where only items may");

@@ -329,15 +329,33 @@ std::optional<std::vector<Eigen::Vector3d>> nrrd_vectors(const std::string& text
     return out;
 }
 
+/// std::getline with a bound: a header line longer than `max` bytes ends the read (false, with
+/// `too_long` set) instead of growing the string through a multi-gigabyte file without newlines.
+bool bounded_getline(std::istream& in, std::string& line, std::size_t max, bool& too_long) {
+    line.clear();
+    too_long = false;
+    for (int c = in.get(); c != EOF; c = in.get()) {
+        if (c == '\n') return true;
+        if (line.size() >= max) {
+            too_long = true;
+            return false;
+        }
+        line.push_back(static_cast<char>(c));
+    }
+    return !line.empty();
+}
+
 Result<Volume> read_nrrd(const fs::path& file, Report* report) {
     std::ifstream in(file, std::ios::binary);
     if (!in) return make_error(ErrorCode::Io, file.string() + ": cannot open");
+    constexpr std::size_t kMaxLine = 1 << 16;
     std::string line;
-    if (!std::getline(in, line) || line.rfind("NRRD", 0) != 0)
+    bool too_long = false;
+    if (!bounded_getline(in, line, kMaxLine, too_long) || line.rfind("NRRD", 0) != 0)
         return bad(file, "not a NRRD file (no 'NRRD000x' magic on line 1)");
     std::map<std::string, std::string> fields;
     int lines = 0;
-    while (std::getline(in, line)) {
+    while (bounded_getline(in, line, kMaxLine, too_long)) {
         if (++lines > 4096) return bad(file, "header has no end (no blank line in 4096 lines)");
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty()) break;
@@ -347,6 +365,7 @@ Result<Volume> read_nrrd(const fs::path& file, Report* report) {
         if (colon + 1 < line.size() && line[colon + 1] == '=') continue;
         fields[lower(trim(line.substr(0, colon)))] = trim(line.substr(colon + 1));
     }
+    if (too_long) return bad(file, "a header line is longer than 64 KiB (limit)");
     const auto data_offset = static_cast<std::uint64_t>(in.tellg());
     auto need = [&](const char* key) -> Result<std::string> {
         auto it = fields.find(key);
