@@ -219,6 +219,10 @@ Result<void> check_dicom_element_lengths(const std::filesystem::path& file,
             pos += 8;
             const std::uint64_t left = size - pos;
             const bool open_ended = !open.empty() && open.back().end == kOpenEnded;
+            // Delimiters carry no value; GDCM allocates whatever length one claims.
+            if ((element == 0xE00D || element == 0xE0DD) && len != 0)
+                return corrupt("a delimiter at byte " + std::to_string(at) + " claims " +
+                               std::to_string(len) + " bytes (it has none)");
             if (element == 0xE000) {
                 if (!inside || *inside == Kind::Item)
                     return corrupt("an item at byte " + std::to_string(at) +

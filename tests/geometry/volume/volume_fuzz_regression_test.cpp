@@ -277,6 +277,20 @@ TEST_F(DicomFuzzRegression, ItemTagsOutsideSequencesAreRefused) {
         << check.error().message;
 }
 
+// Found by fuzz_dicom (libFuzzer, an out-of-memory at malloc(4278254592)): a sequence delimiter
+// closing encapsulated pixel data claimed 0xFF00FC00 bytes; GDCM allocated them.
+TEST_F(DicomFuzzRegression, ADelimiterWithALengthIsRefused) {
+    std::string b = slice;
+    const std::size_t at = b.find(std::string("\x08\x00\x60\x00", 4));
+    ASSERT_NE(at, std::string::npos);
+    b.replace(at, 8, std::string("\xFE\xFF\xDD\xE0\x00\xFC\x00\xFF", 8));
+    write_file(dir / "delim_length.dcm", b);
+    auto check = detail::check_dicom_element_lengths(dir / "delim_length.dcm", true);
+    ASSERT_FALSE(check);
+    EXPECT_TRUE(contains(check.error().message, "claims 4278254592 bytes (it has none)"))
+        << check.error().message;
+}
+
 // A file meta group length that disagrees with the meta elements: GDCM's recovery asserted.
 TEST_F(DicomFuzzRegression, AWrongFileMetaGroupLengthIsRefused) {
     std::string b = slice;
