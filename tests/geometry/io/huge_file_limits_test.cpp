@@ -63,6 +63,25 @@ TEST_F(HugeFile, MeshFilesNameTheSizeLimit) {
     }
 }
 
+// A binary STL header claiming 2^31 triangles (100 GB of facets) over two real ones: refused by the
+// count the file can hold, before anything is allocated for them.
+TEST_F(HugeFile, BinaryStlClaiming2To31TrianglesIsRefusedBeforeAllocating) {
+    std::string b(80, ' ');
+    const std::uint32_t n = 1u << 31;
+    b.append(reinterpret_cast<const char*>(&n), 4);
+    b.append(100, '\0');  // two zero facets
+    {
+        std::ofstream out(dir / "claims.stl", std::ios::binary);
+        out << b;
+    }
+    auto m = read_mesh(dir / "claims.stl");
+    ASSERT_FALSE(m);
+    EXPECT_EQ(m.error().code, ErrorCode::InvalidInput);
+    EXPECT_NE(m.error().message.find("header says 2147483648 triangles, file holds 2"),
+              std::string::npos)
+        << m.error().message;
+}
+
 TEST_F(HugeFile, VolumeFilesAreRefusedWithoutReadingThem) {
     if (!make_sparse(dir / "probe", ""))
         GTEST_SKIP() << "the temp file system makes no sparse files";

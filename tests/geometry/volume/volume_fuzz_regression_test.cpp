@@ -291,6 +291,22 @@ TEST_F(DicomFuzzRegression, ADelimiterWithALengthIsRefused) {
         << check.error().message;
 }
 
+// A slice claiming 65535 x 65535 pixels (4.3e9 voxels, 8.6 GB of HU): refused from the header,
+// with the limit, before any pixel is decoded or allocated.
+TEST_F(DicomFuzzRegression, AbsurdRowsAndColumnsAreRefusedWithTheVoxelLimit) {
+    std::string b = slice;
+    for (const char* tag : {"\x28\x00\x10\x00US\x02\x00", "\x28\x00\x11\x00US\x02\x00"}) {
+        const std::size_t at = b.find(std::string(tag, 8));
+        ASSERT_NE(at, std::string::npos);
+        b[at + 8] = '\xFF';
+        b[at + 9] = '\xFF';
+    }
+    auto v = read_one("huge.dcm", b);
+    ASSERT_FALSE(v);
+    EXPECT_TRUE(contains(v.error().message, "exceeds the limit of 1073741824"))
+        << v.error().message;
+}
+
 // A file meta group length that disagrees with the meta elements: GDCM's recovery asserted.
 TEST_F(DicomFuzzRegression, AWrongFileMetaGroupLengthIsRefused) {
     std::string b = slice;
