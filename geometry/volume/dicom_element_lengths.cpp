@@ -302,6 +302,18 @@ Result<void> check_dicom_element_lengths(const std::filesystem::path& file,
                                   " bytes; " + std::to_string(left) +
                                   " are left (corrupt or truncated file)");
         }
+        // GDCM's pixmap reader asserts that a Recognition Code (0008,0010), retired since
+        // ACR-NEMA, names ACR-NEMA or MIPS.
+        if (open.empty() && group == 0x0008 && element == 0x0010) {
+            std::string code(std::min<std::size_t>(len, 16), '\0');
+            if (!read_at(pos, reinterpret_cast<unsigned char*>(code.data()), code.size()))
+                return lost(pos);
+            if (code.rfind("ACR-NEMA", 0) != 0 && code.rfind("ACRNEMA", 0) != 0 &&
+                code.rfind("MIPS 2.0", 0) != 0)
+                return corrupt("Recognition Code (0008,0010) at byte " +
+                               std::to_string(pos - header) +
+                               " is not 'ACR-NEMA' (GDCM cannot read the file)");
+        }
         if (in_meta && element == 0x0000 && len == 4) {
             unsigned char v[4];
             if (!read_at(pos, v, 4)) return lost(pos);

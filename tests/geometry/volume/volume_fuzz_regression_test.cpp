@@ -307,6 +307,21 @@ TEST_F(DicomFuzzRegression, AbsurdRowsAndColumnsAreRefusedWithTheVoxelLimit) {
         << v.error().message;
 }
 
+// Found by the replay driver: a bit flip turned (0008,0018) into (0008,0010), the retired
+// Recognition Code, whose value GDCM's pixmap reader asserts is "ACR-NEMA" (abort).
+TEST_F(DicomFuzzRegression, ARecognitionCodeThatIsNotAcrNemaIsRefused) {
+    std::string b = slice;
+    const std::size_t at = b.find(std::string("\x08\x00\x18\x00UI", 6));  // SOP Instance UID
+    ASSERT_NE(at, std::string::npos);
+    b[at + 2] = '\x10';
+    auto v = read_one("recognition.dcm", b);
+    ASSERT_FALSE(v);
+    write_file(dir / "recognition.dcm", b);
+    auto check = detail::check_dicom_element_lengths(dir / "recognition.dcm", false);
+    ASSERT_FALSE(check);
+    EXPECT_TRUE(contains(check.error().message, "Recognition Code")) << check.error().message;
+}
+
 // A file meta group length that disagrees with the meta elements: GDCM's recovery asserted.
 TEST_F(DicomFuzzRegression, AWrongFileMetaGroupLengthIsRefused) {
     std::string b = slice;
