@@ -27,6 +27,10 @@ set(FUZZ_mesh_file_SEEDS ${C}/mesh_file ${D}/mesh_badinput)
 set(FUZZ_nrrd_SEEDS ${C}/nrrd)
 set(FUZZ_nifti_SEEDS ${C}/nifti)
 set(FUZZ_dicom_SEEDS ${C}/dicom ${D}/pydicom_testfiles ${D}/dicom2nifti_series/failing)
+# CTest leaves out pydicom's compressed files: mutated JPEG 2000 codestreams corrupt the heap
+# inside OpenJPEG (GDCM's codec; README "Known third-party findings"), which no fix of ours
+# reaches, and a time-bounded run would then fail or pass with the machine's speed.
+set(FUZZ_dicom_CTEST_SEEDS ${C}/dicom ${D}/dicom2nifti_series/failing)
 set(FUZZ_case_SEEDS ${C}/case)
 set(FUZZ_cli_json_SEEDS ${C}/cli_json)
 set(FUZZ_script_SEEDS ${C}/script)
@@ -117,10 +121,14 @@ foreach(h ${FUZZ_HARNESSES})
     file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${h}.max_len "${FUZZ_${h}_MAX_LEN}\n")
     if(CROWNPREP_BUILD_TESTS AND CROWNPREP_FUZZ_ENGINE STREQUAL "replay")
         # A short, reproducible run (fixed seed; the time decides only how many inputs run).
+        set(ctest_seeds ${FUZZ_${h}_SEEDS})
+        if(DEFINED FUZZ_${h}_CTEST_SEEDS)
+            set(ctest_seeds ${FUZZ_${h}_CTEST_SEEDS})
+        endif()
         add_test(NAME fuzz_${h}
                  COMMAND ${target} --seconds ${CROWNPREP_FUZZ_SECONDS} --seed 1
                          --max-len ${FUZZ_${h}_MAX_LEN} --max-seeds 60 --timeout 30
-                         ${FUZZ_${h}_SEEDS}
+                         ${ctest_seeds}
                  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
         set_tests_properties(fuzz_${h} PROPERTIES LABELS fuzz TIMEOUT 120)
     endif()

@@ -9,6 +9,12 @@
 #include <string>
 #include <vector>
 
+#include <gdcmDict.h>
+#include <gdcmDictEntry.h>
+#include <gdcmDicts.h>
+#include <gdcmGlobal.h>
+#include <gdcmTag.h>
+#include <gdcmVR.h>
 #include <zlib.h>
 
 namespace crownprep::geo::detail {
@@ -301,6 +307,38 @@ Result<void> check_dicom_element_lengths(const std::filesystem::path& file,
                                   std::to_string(pos - header) + " claims " + std::to_string(len) +
                                   " bytes; " + std::to_string(left) +
                                   " are left (corrupt or truncated file)");
+        }
+        // GDCM's readers take the geometry and pixel attributes (groups 0018, 0020, 0028) with
+        // gdcm::Attribute, which asserts that the file's VR is compatible with the standard's.
+        if (open.empty() && s != Syntax::ImplicitLittle &&
+            (group == 0x0018 || group == 0x0020 || group == 0x0028)) {
+            const char vr_text[3] = {char(h[4]), char(h[5]), '\0'};
+            const gdcm::VR file_vr(gdcm::VR::GetVRTypeFromFile(vr_text));
+            const gdcm::VR dict_vr = gdcm::Global::GetInstance()
+                                         .GetDicts()
+                                         .GetPublicDict()
+                                         .GetDictEntry(gdcm::Tag(group, element))
+                                         .GetVR();
+            if (dict_vr != gdcm::VR::INVALID && dict_vr != gdcm::VR::UN &&
+                file_vr != gdcm::VR::UN && !dict_vr.Compatible(file_vr))
+                return corrupt("element " + tag_name(group, element) + " at byte " +
+                               std::to_string(pos - header) + " has VR " + vr_text +
+                               ", the standard says " + gdcm::VR::GetVRString(dict_vr));
+        }
+        // GDCM's pixmap reader asserts that the image pixel module's counts are US values (2
+        // bytes) and that there are at most 4 samples per pixel.
+        if (open.empty() && group == 0x0028 &&
+            (element == 0x0002 || element == 0x0010 || element == 0x0011 ||
+             (element >= 0x0100 && element <= 0x0103))) {
+            const bool us_vr = s == Syntax::ImplicitLittle || (h[4] == 'U' && h[5] == 'S') ||
+                               (h[4] == 'S' && h[5] == 'S');
+            unsigned char v[2] = {0, 0};
+            if (!us_vr || len != 2 || !read_at(pos, v, 2))
+                return corrupt("element " + tag_name(group, element) + " at byte " +
+                               std::to_string(pos - header) + " is not one US value");
+            if (element == 0x0002 && (u16(v, big) == 0 || u16(v, big) > 4))
+                return corrupt("Samples per Pixel (0028,0002) is " + std::to_string(u16(v, big)) +
+                               " (1 to 4)");
         }
         // GDCM's pixmap reader asserts that a Recognition Code (0008,0010), retired since
         // ACR-NEMA, names ACR-NEMA or MIPS.

@@ -322,6 +322,26 @@ TEST_F(DicomFuzzRegression, ARecognitionCodeThatIsNotAcrNemaIsRefused) {
     EXPECT_TRUE(contains(check.error().message, "Recognition Code")) << check.error().message;
 }
 
+// Found by the replay driver: Samples per Pixel 0xFFFF, or with another VR than US, made GDCM's
+// pixmap reader assert (abort).
+TEST_F(DicomFuzzRegression, ImagePixelCountsThatAreNotOneUsValueAreRefused) {
+    const std::string tag("\x28\x00\x02\x00US\x02\x00", 8);  // (0028,0002) Samples per Pixel
+    const std::size_t at = slice.find(tag);
+    ASSERT_NE(at, std::string::npos);
+    std::string b = slice;
+    b[at + 8] = '\xFF';
+    b[at + 9] = '\xFF';
+    EXPECT_FALSE(read_one("spp.dcm", b));
+    write_file(dir / "spp.dcm", b);
+    auto check = detail::check_dicom_element_lengths(dir / "spp.dcm", false);
+    ASSERT_FALSE(check);
+    EXPECT_TRUE(contains(check.error().message, "Samples per Pixel")) << check.error().message;
+    b = slice;
+    b[at + 4] = 'C';
+    b[at + 5] = 'S';
+    EXPECT_FALSE(read_one("spp_vr.dcm", b));
+}
+
 // A file meta group length that disagrees with the meta elements: GDCM's recovery asserted.
 TEST_F(DicomFuzzRegression, AWrongFileMetaGroupLengthIsRefused) {
     std::string b = slice;
