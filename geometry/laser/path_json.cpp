@@ -215,7 +215,7 @@ Result<LaserPath> path_from_json(std::string_view text) {
     json doc;
     try {
         doc = json::parse(text.begin(), text.end());
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too big
         return Error{ErrorCode::InvalidInput,
                      std::string("PATH.json: not valid JSON (") + e.what() + ")"};
     }

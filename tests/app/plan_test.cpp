@@ -326,3 +326,30 @@ TEST(PlanRun, ThreeSeedsGiveTheStageCommandsFiguresAndTheirTimes) {
         EXPECT_LT(std::acos(std::min(1.0, d1.dot(d2))) * 180 / M_PI, 0.01) << "seed " << seed;
     }
 }
+
+// Found by review of the fuzz harnesses: a saved ct_to_scan.json with a field of the wrong type
+// threw out of open_plan (nlohmann's value()); it is a warning and the registration is redone.
+TEST(PlanPersistence, ADamagedResultFileIsAWarningNotACrash) {
+    const fs::path dir = crownprep::fixtures::copy_of_sample_case("plan_damaged");
+    app::Plan plan = computed_plan();
+    auto doc = app::load_case(dir / "case.json");
+    ASSERT_TRUE(doc) << doc.error().message;
+    app::Plan copy(*doc);
+    for (StageId s : app::all_stages())
+        if (plan.has(s)) copy.store(s, plan.slot(s).value, plan.slot(s).input_id, plan.slot(s).seconds);
+    ASSERT_TRUE(app::save_plan(copy, dir / "case.json"));
+    const fs::path file = dir / "out" / "ct_to_scan.json";
+    ASSERT_TRUE(fs::exists(file));
+    std::ifstream in(file);
+    nlohmann::json j = nlohmann::json::parse(in);
+    in.close();
+    j["rms_mm"] = "not a number";
+    std::ofstream(file) << j.dump();
+    std::vector<std::string> warnings;
+    auto reopened = app::open_plan(dir / "case.json", &warnings);
+    ASSERT_TRUE(reopened) << reopened.error().message;
+    EXPECT_FALSE(reopened->has(StageId::Registration));
+    bool named = false;
+    for (const auto& w : warnings) named = named || w.find("ct_to_scan.json") != std::string::npos;
+    EXPECT_TRUE(named) << (warnings.empty() ? std::string("no warning") : warnings.front());
+}

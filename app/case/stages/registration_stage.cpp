@@ -169,9 +169,26 @@ geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::
     return {};
 }
 
+geo::Result<StageValue> read_registration(const json& j);
+
 geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
     auto j = read_json_file(dir / "ct_to_scan.json");
     if (!j) return j.error();
+    if (!j->is_object())
+        return geo::make_error(geo::ErrorCode::InvalidInput,
+                               (dir / "ct_to_scan.json").string() + ": not a JSON object");
+    // A field of the wrong type (a hand-edited or damaged results folder) makes value() throw.
+    try {
+        return read_registration(*j);
+    } catch (const json::exception& e) {
+        return geo::make_error(
+            geo::ErrorCode::InvalidInput,
+            (dir / "ct_to_scan.json").string() + ": a field has the wrong type (" + e.what() + ")");
+    }
+}
+
+geo::Result<StageValue> read_registration(const json& jj) {
+    const json* j = &jj;
     auto T = isometry_from_json(j->value("matrix", json()), "ct_to_scan.json: matrix");
     if (!T) return T.error();
     RegistrationOutput out;
@@ -185,8 +202,8 @@ geo::Result<StageValue> read(const Plan&, const fs::path& dir) {
     out.score = j->value("score", 1.0);
     out.confident = j->value("confident", true);
     out.landmark_rms_mm = j->value("landmark_rms_mm", 0.0);
-    if (j->contains("landmark_residuals_mm") && (*j)["landmark_residuals_mm"].is_array())
-        for (const auto& v : (*j)["landmark_residuals_mm"])
+    if (j->contains("landmark_residuals_mm") && j->at("landmark_residuals_mm").is_array())
+        for (const auto& v : j->at("landmark_residuals_mm"))
             if (v.is_number()) out.landmark_residuals_mm.push_back(v.get<double>());
     out.history = {out.ct_to_scan};
     return StageValue(std::make_shared<const RegistrationOutput>(std::move(out)));

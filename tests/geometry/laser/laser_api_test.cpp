@@ -288,3 +288,13 @@ TEST(LaserApi, SimulatorBadInputIsAnError) {
 
 }  // namespace
 }  // namespace crownprep
+
+// Found by the cli_json fuzz harness: a number beyond double's range made nlohmann throw
+// out_of_range, which path_from_json did not catch (only parse_error).
+TEST(LaserApiFuzzRegression, ANumberTooLargeIsInvalidInputNotAThrow) {
+    auto r = crownprep::geo::path_from_json(
+        R"({"occlusal_reduction_mm": 1.5, "convergnce_deg": 42949671e308}})");
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, crownprep::geo::ErrorCode::InvalidInput);
+    EXPECT_NE(r.error().message.find("PATH.json"), std::string::npos) << r.error().message;
+}
