@@ -161,15 +161,21 @@ TEST(EditHistory, UndoOfEachKindOfEditReturnsTheExactEarlierState) {
     EXPECT_EQ(history.redo_label(), "cut");
 }
 
-TEST(PlanPersistence, SavedReopenedAndReplayedGiveIdenticalResults) {
-    const fs::path dir = crownprep::fixtures::copy_of_sample_case("plan_save");
+/// The computed sample plan moved to `dir`, a copy of its case folder (the computed plan points at
+/// the fixture's files; the copy is the same content elsewhere), every stage output stored.
+static app::Plan computed_plan_in_copy(const fs::path& dir) {
     app::Plan plan = computed_plan();
-    // The computed plan points at the fixture's files; the copy is the same content elsewhere.
     auto doc = app::load_case(dir / "case.json");
-    ASSERT_TRUE(doc) << doc.error().message;
-    app::Plan copy(*doc);
+    EXPECT_TRUE(doc) << doc.error().message;
+    app::Plan copy(doc ? *doc : app::Case{});
     for (StageId s : app::all_stages())
         if (plan.has(s)) copy.store(s, plan.slot(s).value, plan.slot(s).input_id, plan.slot(s).seconds);
+    return copy;
+}
+
+TEST(PlanPersistence, SavedReopenedAndReplayedGiveIdenticalResults) {
+    const fs::path dir = crownprep::fixtures::copy_of_sample_case("plan_save");
+    app::Plan copy = computed_plan_in_copy(dir);
     for (StageId s : app::all_stages()) {
         if (copy.has(s)) {
             EXPECT_FALSE(copy.stale(s)) << app::stage_key(s) << ": content ids survive moving the case folder";
@@ -331,13 +337,7 @@ TEST(PlanRun, ThreeSeedsGiveTheStageCommandsFiguresAndTheirTimes) {
 // threw out of open_plan (nlohmann's value()); it is a warning and the registration is redone.
 TEST(PlanPersistence, ADamagedResultFileIsAWarningNotACrash) {
     const fs::path dir = crownprep::fixtures::copy_of_sample_case("plan_damaged");
-    app::Plan plan = computed_plan();
-    auto doc = app::load_case(dir / "case.json");
-    ASSERT_TRUE(doc) << doc.error().message;
-    app::Plan copy(*doc);
-    for (StageId s : app::all_stages())
-        if (plan.has(s)) copy.store(s, plan.slot(s).value, plan.slot(s).input_id, plan.slot(s).seconds);
-    ASSERT_TRUE(app::save_plan(copy, dir / "case.json"));
+    ASSERT_TRUE(app::save_plan(computed_plan_in_copy(dir), dir / "case.json"));
     const fs::path file = dir / "out" / "ct_to_scan.json";
     ASSERT_TRUE(fs::exists(file));
     std::ifstream in(file);
