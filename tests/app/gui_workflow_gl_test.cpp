@@ -217,10 +217,12 @@ TEST_F(GuiWorkflowTest, RegistrationFusionAndAxisAgainstTheTruth) {
 
     ASSERT_TRUE(axis["axis"]["has_axis"].get<bool>());
     EXPECT_EQ(axis["axis"]["object"], "fused tooth");
-    EXPECT_EQ(axis["axis"]["centres"].get<int>(), 10);
+    // One centre per geodesic layer (the axis_layers parameter).
+    EXPECT_EQ(axis["axis"]["centres"].get<int>(), axis["axis"]["layers"].get<int>());
     std::printf("[gui] axis vs truth: %.2f deg\n",
                 axis["axis"]["angle_to_truth_deg"].get<double>());
     EXPECT_GE(axis["axis"]["angle_to_truth_deg"].get<double>(), 0.0);
+    EXPECT_LT(axis["axis"]["angle_to_truth_deg"].get<double>(), 1.0);
     EXPECT_TRUE(axis["errors"].empty()) << axis["errors"].dump();
 }
 
