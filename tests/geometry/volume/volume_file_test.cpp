@@ -1,7 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <zlib.h>
-
 #include <cstring>
 #include <fstream>
 
@@ -31,18 +29,7 @@ void write_bytes(const fs::path& p, const std::string& header, const void* data,
 }
 
 std::string gzip(const void* data, std::size_t bytes) {
-    uLongf size = compressBound(bytes) + 64;
-    std::string out(size, '\0');
-    z_stream z{};
-    deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY);  // +16: gzip wrapper
-    z.next_in = static_cast<Bytef*>(const_cast<void*>(data));
-    z.avail_in = static_cast<uInt>(bytes);
-    z.next_out = reinterpret_cast<Bytef*>(out.data());
-    z.avail_out = static_cast<uInt>(out.size());
-    deflate(&z, Z_FINISH);
-    out.resize(z.total_out);
-    deflateEnd(&z);
-    return out;
+    return crownprep::fixtures::gzip(std::string_view(static_cast<const char*>(data), bytes));
 }
 
 const std::string kNrrdHeader =

@@ -5,8 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <zlib.h>
-
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -20,6 +18,7 @@ namespace crownprep::geo {
 namespace {
 
 namespace fs = std::filesystem;
+using fixtures::gzip;
 
 void write_file(const fs::path& p, const std::string& bytes) {
     std::ofstream out(p, std::ios::binary);
@@ -29,20 +28,6 @@ void write_file(const fs::path& p, const std::string& bytes) {
 std::string read_file(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::string gzip(const std::string& data) {
-    std::string out(compressBound(static_cast<uLong>(data.size())) + 64, '\0');
-    z_stream z{};
-    deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY);
-    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-    z.avail_in = static_cast<uInt>(data.size());
-    z.next_out = reinterpret_cast<Bytef*>(out.data());
-    z.avail_out = static_cast<uInt>(out.size());
-    deflate(&z, Z_FINISH);
-    out.resize(z.total_out);
-    deflateEnd(&z);
-    return out;
 }
 
 bool contains(const std::string& s, const std::string& part) {
