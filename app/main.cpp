@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/time_limit.h"
 #ifdef CROWNPREP_HAVE_GUI
 #include "app/gui/gui_commands.h"
 #endif
@@ -52,7 +54,10 @@ void print_usage() {
         "                               the whole plan of a case, headless; every result into DIR\n"
         "\n"
         "Run 'crownprep SUBCOMMAND --help' for the options of one subcommand.\n"
-        "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure.");
+        "Every subcommand but gui stops after its time limit: 600 s (study: 3600 s), or\n"
+        "--time-limit SECONDS (or CROWNPREP_TIME_LIMIT; 0 = none); it then removes what it was\n"
+        "writing and leaves the files that were there unchanged.\n"
+        "Exit codes: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure, 4 time limit.");
 }
 
 int dispatch(const std::string& command, const crownprep::cli::Args& args) {
@@ -105,8 +110,16 @@ int main(int argc, char** argv) {
             return crownprep::cli::kExitUsage;
 #endif
         }
+        const std::string command = argv[1];
         crownprep::cli::Args args(argv + 2, argv + argc);
-        return dispatch(argv[1], args);
+        // Every headless command runs under a time limit (time_limit.h); the window has none
+        // unless one is asked for.
+        auto limit = crownprep::cli::take_time_limit(args, command);
+        if (!limit)
+            return crownprep::cli::fail(command, limit.error().message,
+                                        crownprep::cli::kExitUsage);
+        const crownprep::cli::TimeLimit watchdog(*limit, command);
+        return dispatch(command, args);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "crownprep: internal error: %s\n", e.what());
         return crownprep::cli::kExitFailure;

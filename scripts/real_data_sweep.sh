@@ -9,7 +9,7 @@
 # outcome: ok (exit 0), refused (1 usage / 2 bad input), failed (3 algorithm failure), skipped
 # (a step whose input an earlier failed step should have made), and the
 # ones that are bugs: CRASH (killed by a signal or another exit code), TIMEOUT (over -t seconds,
-# default 300), UNCLEAR (non-zero exit without a "crownprep CMD: ..." message). The summary line
+# default 300: the command's --time-limit, exit 4), UNCLEAR (non-zero exit without a "crownprep CMD: ..." message). The summary line
 # counts them; the script exits 1 when there is any bug. Outputs go to WORK_DIR (a new temporary
 # folder by default), the full stdout/stderr of each run in WORK_DIR/log. The data folder is only
 # read. Needs jq.
@@ -46,7 +46,9 @@ sweep() {
     local log=$work/log/$(printf '%03d' $n)-$cmd
     local t0 t1 rc
     t0=$(date +%s.%N)
-    timeout -k 10 "$limit" "$bin" "$cmd" "$@" >"$log.out" 2>"$log.err" </dev/null
+    # The command's own time limit first (it stops with exit 4 and a message); timeout(1) only
+    # as a backstop for a watchdog that failed.
+    timeout -k 10 "$((limit + 30))" "$bin" "$cmd" "$@" --time-limit "$limit" >"$log.out" 2>"$log.err" </dev/null
     rc=$?
     t1=$(date +%s.%N)
     local outcome msg
@@ -54,7 +56,7 @@ sweep() {
         0) outcome=ok ;;
         1 | 2) outcome=refused ;;
         3) outcome=failed ;;
-        124 | 137) outcome=TIMEOUT ;;
+        4 | 124 | 137) outcome=TIMEOUT ;;
         *) outcome=CRASH ;;
     esac
     if [[ $cmd == run && -f ${run_json:-} ]]; then

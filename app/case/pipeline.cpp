@@ -8,6 +8,7 @@
 
 #include "app/case/stages.h"
 #include "app/case/stages/stage_common.h"
+#include "geometry/io/in_flight_writes.h"
 
 namespace crownprep::app {
 
@@ -136,6 +137,7 @@ geo::Result<void> write_results(const Plan& plan, const fs::path& dir_in,
     }
     fs::path tmp = dir;
     tmp += ".partial-" + std::to_string(::getpid());
+    const geo::InFlightPath in_flight(tmp);
     fs::remove_all(tmp, ec);
     fs::create_directories(tmp, ec);
     if (ec)
@@ -156,6 +158,7 @@ geo::Result<void> write_results(const Plan& plan, const fs::path& dir_in,
     // Swap: the old results move aside, the new ones into place, the old ones go.
     fs::path old = dir;
     old += ".old-" + std::to_string(::getpid());
+    const auto placing = geo::lock_placement();  // no stop between the renames
     const bool had = fs::exists(dir, ec);
     if (had) {
         fs::rename(dir, old, ec);

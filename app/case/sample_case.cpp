@@ -9,6 +9,7 @@
 
 #include "app/case/case_file.h"
 #include "geometry/io/atomic_file.h"
+#include "geometry/io/in_flight_writes.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/sample/cbct_phantom.h"
 #include "geometry/sample/molar.h"
@@ -57,6 +58,7 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
 
     fs::path tmp = abs_dir;
     tmp += ".partial";
+    const geo::InFlightPath in_flight(tmp);
     fs::remove_all(tmp, ec);
     fs::create_directories(tmp, ec);
     if (ec) return Error{ErrorCode::Io, "cannot create '" + tmp.string() + "': " + ec.message()};
@@ -150,7 +152,8 @@ Result<SampleCaseSummary> generate_sample_case(const fs::path& dir, std::uint64_
         CtPoint{scan_to_ct * (anatomy->axis_origin + 3.0 * anatomy->axis_direction)};
     if (auto r = save_case(c, tmp / "case.json"); !r) return cleanup_on_error(r.error());
 
-    // Swap the finished folder into place.
+    // Swap the finished folder into place (no stop between the renames).
+    const auto placing = geo::lock_placement();
     if (fs::exists(abs_dir, ec)) {
         fs::path old = abs_dir;
         old += ".old";

@@ -1,6 +1,7 @@
 #pragma once
 // The CLI subcommands. Each takes its arguments (after the subcommand name) and returns the exit
-// code: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure. None opens a window.
+// code: 0 ok, 1 usage error, 2 bad input, 3 algorithm failure (4: stopped by the time limit,
+// app/cli/time_limit.h). None opens a window.
 
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitUsage = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitFailure = 3;
+inline constexpr int kExitTimeLimit = 4;
 
 int info_command(const Args& args);    ///< crownprep info FILE|DIR
 int sample_command(const Args& args);  ///< crownprep sample --out DIR [--seed N]

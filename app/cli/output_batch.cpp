@@ -18,6 +18,7 @@ void OutputBatch::discard() {
     std::error_code ec;
     for (const auto& d : staging_dirs_) fs::remove_all(d, ec);
     staging_dirs_.clear();
+    in_flight_.clear();
     entries_.clear();
 }
 
@@ -37,6 +38,7 @@ geo::Result<fs::path> OutputBatch::stage(const fs::path& target) {
     if (staging.empty()) {
         staging = dir / (".crownprep-partial-" + std::to_string(::getpid()) + "-" +
                          std::to_string(counter++));
+        in_flight_.push_back(std::make_unique<geo::InFlightPath>(staging));
         fs::remove_all(staging, ec);
         if (!fs::create_directory(staging, ec) || ec)
             return geo::make_error(geo::ErrorCode::Io, "cannot create the staging folder '" +
@@ -64,6 +66,8 @@ geo::Result<void> OutputBatch::write(
 }
 
 geo::Result<void> OutputBatch::commit() {
+    // All the renames or none: a stop waits for the whole set.
+    const auto placing = geo::lock_placement();
     std::error_code ec;
     for (const auto& e : entries_) {
         if (!fs::exists(e.staged, ec)) continue;  // an optional output that was not written

@@ -6,9 +6,11 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "geometry/core/result.h"
+#include "geometry/io/in_flight_writes.h"
 
 namespace crownprep::cli {
 
@@ -43,6 +45,8 @@ class OutputBatch {
     };
     std::vector<Entry> entries_;
     std::vector<std::filesystem::path> staging_dirs_;
+    /// The staging folders, for a stop by the time limit (which removes them).
+    std::vector<std::unique_ptr<geo::InFlightPath>> in_flight_;
     void discard();
 };
 

@@ -1,5 +1,7 @@
 #include "geometry/io/atomic_file.h"
 
+#include "geometry/io/in_flight_writes.h"
+
 #include <atomic>
 #include <fstream>
 #include <random>
@@ -28,12 +30,16 @@ Result<void> write_atomically(const fs::path& target,
         return Error{ErrorCode::Io, "cannot write '" + target.string() + "': folder '" +
                                         dir.string() + "' does not exist"};
     const fs::path tmp = temporary_sibling(target);
+    const InFlightPath in_flight(tmp);
     Result<void> written = write(tmp);
     if (!written) {
         fs::remove_all(tmp, ec);
         return written;
     }
-    fs::rename(tmp, target, ec);
+    {
+        const auto placing = lock_placement();
+        fs::rename(tmp, target, ec);
+    }
     if (ec) {
         fs::remove_all(tmp, ec);
         return Error{ErrorCode::Io, "cannot rename temporary file onto '" + target.string() +
@@ -48,7 +54,8 @@ Result<void> write_text_atomically(const fs::path& target, std::string_view cont
         if (!out) return Error{ErrorCode::Io, "cannot create '" + tmp.string() + "'"};
         out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
         out.flush();
-        if (!out) return Error{ErrorCode::Io, "write failed for '" + target.string() + "' (disk full?)"};
+        if (!out)
+            return Error{ErrorCode::Io, "write failed for '" + target.string() + "' (disk full?)"};
         return {};
     });
 }

@@ -1,5 +1,6 @@
 #include "geometry/volume/dicom_series.h"
 
+#include "geometry/io/in_flight_writes.h"
 #include "geometry/volume/dicom_element_lengths.h"
 
 // [SECTION] small helpers (strings, numbers, UIDs)
@@ -303,6 +304,7 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume,
         return Error{ErrorCode::Internal, "GDCM could not generate a UID"};
 
     const fs::path tmp = sibling(dir, "tmp");
+    const InFlightPath in_flight(tmp);
     fs::create_directory(tmp, ec);
     if (ec)
         return Error{ErrorCode::Io,
@@ -334,6 +336,7 @@ Result<void> write_dicom_series(const fs::path& dir_in, const Volume& volume,
     }
     if (progress.cancelled()) return fail(Error{ErrorCode::Cancelled, "DICOM export cancelled"});
 
+    const auto placing = lock_placement();  // no stop between the renames
     if (!exists) {
         fs::rename(tmp, dir, ec);
         if (ec)
