@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <string>
 
-#include <OpenMesh/Core/System/omstream.hh>
 #include <nlohmann/json.hpp>
 
 #include "app/cli/args.h"
@@ -79,11 +78,9 @@ int summarise_mesh(const std::string& file) {
     auto format = geo::mesh_format_for(file);
     if (!format) return fail("info", with_file(file, format.error().message), kExitBadInput);
     geo::Report report;
-    // OpenMesh prints "complex edge" per refused face; the counts are in the report already,
-    // and stderr must stay one line on failure.
-    omerr().disable();
+    // OpenMesh's "complex edge" per refused face is silenced (geometry/core/mesh.cpp): the
+    // counts are in the report, and stderr stays one line on failure.
     auto mesh = geo::read_mesh(file, &report);
-    omerr().enable();
     if (!mesh) return fail("info", with_file(file, mesh.error().message), kExitBadInput);
     const geo::MeshInfo info = geo::analyze_mesh(*mesh);
     std::puts(mesh_json(file, *format, info, report).dump(2).c_str());
@@ -176,7 +173,8 @@ int info_command(const Args& args) {
     // stands for its folder.
     if (fs::is_regular_file(target, ec) && geo::looks_like_dicom(target)) {
         if (fs::path(target).filename() == "DICOMDIR")
-            return summarise_folder(fs::path(target).parent_path().string(), parsed->get("--series").value_or(""));
+            return summarise_folder(fs::path(target).parent_path().string(),
+                                    parsed->get("--series").value_or(""));
         return summarise_folder(target, parsed->get("--series").value_or(""));
     }
     if (parsed->has("--series"))
@@ -186,7 +184,12 @@ int info_command(const Args& args) {
     // without an extension goes to the mesh reader, which sniffs it.
     const std::string ext = fs::path(target).extension().string();
     if (!ext.empty() && !geo::mesh_format_for(target))
-        return fail("info", target + ": not a mesh (.stl .ply .obj .off .gltf .glb), a volume (.nrrd .nhdr .nii .nii.gz) or a DICOM file" + unreadable_hint(target), kExitBadInput);
+        return fail("info",
+                    target +
+                        ": not a mesh (.stl .ply .obj .off .gltf .glb), a volume (.nrrd .nhdr .nii "
+                        ".nii.gz) or a DICOM file" +
+                        unreadable_hint(target),
+                    kExitBadInput);
     return summarise_mesh(target);
 }
 

@@ -7,6 +7,18 @@
 
 namespace crownprep::geo {
 
+namespace {
+// OpenMesh's error stream, silenced once for the process before main() runs: build_trimesh counts
+// and reports the faces OpenMesh refuses (its own line per face would flood stderr), and the
+// library makes that stream lazily without a lock, so two threads building meshes at once (the
+// study reads its real crowns in parallel) crashed creating it. Never re-enabled: toggling it
+// per call from several threads was a data race too.
+const bool kOpenMeshErrorsSilenced = [] {
+    omerr().disable();
+    return true;
+}();
+}  // namespace
+
 Result<TriMesh> build_trimesh(const MeshArrays& soup, Report* report, MeshBuildStats* stats) {
     TriMesh mesh;
     const std::size_t nv = soup.positions.size();
@@ -14,24 +26,22 @@ Result<TriMesh> build_trimesh(const MeshArrays& soup, Report* report, MeshBuildS
     for (std::size_t i = 0; i < nv; ++i) {
         const Eigen::Vector3d& p = soup.positions[i];
         if (!p.allFinite())
-            return Error{ErrorCode::InvalidInput,
-                         "vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or Inf)"};
+            return Error{ErrorCode::InvalidInput, "vertex " + std::to_string(i) +
+                                                      " has a non-finite coordinate (NaN or Inf)"};
         mesh.add_vertex(to_point(p));
     }
     MeshBuildStats local;
     std::vector<TriMesh::VertexHandle> face(3);
-    // The refusals are counted and reported below; OpenMesh's own line per face would flood stderr.
-    omerr().disable();
-    struct ReenableOmerr {
-        ~ReenableOmerr() { omerr().enable(); }
-    } reenable;
+    // The refusals are counted and reported below (OpenMesh's stream is silenced, see above).
+    (void)kOpenMeshErrorsSilenced;
     for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
         const auto& t = soup.triangles[f];
         for (int k = 0; k < 3; ++k) {
             if (t[k] >= nv)
                 return Error{ErrorCode::InvalidInput,
-                             "face " + std::to_string(f) + " refers to vertex " + std::to_string(t[k]) +
-                                 " but there are only " + std::to_string(nv) + " vertices"};
+                             "face " + std::to_string(f) + " refers to vertex " +
+                                 std::to_string(t[k]) + " but there are only " +
+                                 std::to_string(nv) + " vertices"};
             face[k] = TriMesh::VertexHandle(static_cast<int>(t[k]));
         }
         if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {

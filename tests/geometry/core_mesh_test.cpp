@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <thread>
+#include <vector>
+
 #include "fixtures/fixtures.h"
 #include "geometry/core/mesh.h"
 
@@ -47,6 +50,29 @@ TEST(BuildTriMesh, DegenerateAndNonManifoldFacesAreCountedAndReported) {
     EXPECT_EQ(stats.nonmanifold_faces_dropped, 1u);
     EXPECT_EQ(r->n_faces(), 2u);
     EXPECT_EQ(report.warnings.size(), 2u);
+}
+
+// Several threads refusing faces at once (the study reads its real crowns in parallel): each
+// counts its own, nothing reaches stderr, nothing crashes. The first omerr() call, which OpenMesh
+// makes without a lock, once crashed here; it is made before main() now.
+TEST(BuildTriMesh, ThreadsBuildingNonManifoldMeshesAtOnceCountTheirOwnRefusals) {
+    geo::MeshArrays s;
+    s.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, -1}};
+    s.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+    testing::internal::CaptureStderr();
+    std::vector<std::size_t> dropped(4, 0);
+    std::vector<std::thread> threads;
+    for (std::size_t t = 0; t < dropped.size(); ++t)
+        threads.emplace_back([&, t] {
+            for (int k = 0; k < 200; ++k) {
+                geo::MeshBuildStats stats;
+                if (geo::build_trimesh(s, nullptr, &stats))
+                    dropped[t] += stats.nonmanifold_faces_dropped;
+            }
+        });
+    for (auto& th : threads) th.join();
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+    for (std::size_t d : dropped) EXPECT_EQ(d, 200u);
 }
 
 TEST(ToArrays, RoundTripsIcosphere) {
