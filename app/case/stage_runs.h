@@ -145,12 +145,18 @@ struct EvaluationInputs {
     MeshPtr pulp;                        ///< may be null
     std::optional<geo::Axis> axis;       ///< unset: the evaluator finds it from the inner margin
     std::optional<double> design_occlusal_mm, design_shoulder_mm, design_convergence_deg;
+    /// The prepared surface's positional noise (sd, mm) when it is known from how it was made
+    /// (a lattice surface: pitch / sqrt(12)); the profile fits tolerate 3 sd. 0: estimated.
+    double surface_noise_mm = 0.0;
 };
 /// Measures the preparation independently of how it was made (geometry/evaluate).
 /// Errors: as geo::PreparationEvaluator.
 [[nodiscard]] geo::Result<EvaluationOutput> run_evaluation(const EvaluationInputs& in,
                                                            const geo::Progress& progress,
                                                            geo::Report& report);
+/// The three parameters of an evaluation's metrics (occlusal_reduction_mm, shoulder_width_mm,
+/// convergence_deg), each without its per-sample values: what run.json and ablation.json show.
+nlohmann::json evaluation_summary(const nlohmann::json& metrics);
 
 // [SECTION] 11 laser path
 
@@ -179,8 +185,14 @@ struct AblationInputs {
     MeshPtr enamel;  ///< the enamel from the CBCT (scan frame); null: the fixed enamel thickness
     double voxel_mm = 0.02;
     double noise_mm = 0;  ///< robot position sigma; the focus sigma is twice it (published ratio)
+    /// With a design: the result is also measured by the evaluator (about this axis, against
+    /// these targets), before = the tooth as the simulator holds it before the first pass.
+    std::optional<geo::Axis> axis;
+    std::optional<double> design_occlusal_mm, design_shoulder_mm, design_convergence_deg;
 };
-/// Simulates the whole job (geometry/laser/ablation_simulator.h) and compares it with the design.
+/// Simulates the whole job (geometry/laser/ablation_simulator.h) and compares it with the design:
+/// residual and over-ablation, and the result measured like a preparation ("measured" in the
+/// report: the evaluator's three parameters; {"error": why} where it finds no preparation).
 /// Errors: as geo::AblationSimulator.
 [[nodiscard]] geo::Result<AblationOutput> run_ablation(const AblationInputs& in,
                                                        const geo::Progress& progress,

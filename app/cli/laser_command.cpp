@@ -11,6 +11,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/output_batch.h"
 #include "app/cli/stage_flags.h"
+#include "geometry/evaluate/metrics_json.h"
 #include "geometry/io/atomic_file.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/laser/path_json.h"
@@ -110,18 +111,23 @@ int ablate_command(const Args& args) {
     const std::string usage =
         "usage: crownprep ablate --tooth ORIGINAL.stl --path PATH.json --out RESULT.stl\n"
         "                        [--design PREP.stl] [--enamel ENAMEL.stl] [--report REPORT.json]\n"
-        "                        [--voxel-mm 0.02] [--noise-mm 0]\n"
+        "                        [--voxel-mm 0.02] [--noise-mm 0] [--axis AXIS.json]\n"
+        "                        [--targets DESIGN.json]\n"
         "  Simulates the laser job pass by pass (dexels along the beam; each pass removes a\n"
         "  Gaussian track of the material model's depth) and writes the resulting tooth. With\n"
         "  --design: residual (left that should go) and over-ablation (removed that should stay),\n"
         "  volume and largest thickness. --noise-mm: the robot's position error (sigma; the focus\n"
-        "  error is twice it), 0 = ideal robot.\n"
+        "  error is twice it), 0 = ideal robot. With --design the result is also measured by\n"
+        "  the evaluator like any preparation (\"measured\": occlusal reduction, shoulder width,\n"
+        "  convergence), about --axis (else the one it finds) and against --targets (design's\n"
+        "  design.json) when given.\n"
         "  REPORT.json: removed_mm3, residual {volume_mm3, max_mm}, over_ablation {..}, time_s, "
         "pulses.\n" +
         parameter_flags_help(app::StageId::Ablation) +
         "  exit codes: 0 ok, 1 usage, 2 bad input, 3 failure";
     auto with_value = parameter_flags(app::StageId::Ablation);
-    with_value.insert({"--tooth", "--path", "--out", "--design", "--report", "--enamel"});
+    with_value.insert(
+        {"--tooth", "--path", "--out", "--design", "--report", "--enamel", "--axis", "--targets"});
     auto parsed = parse_args(args, with_value, {"--help"});
     if (!parsed) return fail("ablate", parsed.error().message + "\n" + usage, kExitUsage);
     if (parsed->has("--help")) {
@@ -138,6 +144,8 @@ int ablate_command(const Args& args) {
         {"--tooth", *parsed->get("--tooth")}, {"--path", *parsed->get("--path")}};
     if (auto d = parsed->get("--design")) inputs.emplace_back("--design", *d);
     if (auto e = parsed->get("--enamel")) inputs.emplace_back("--enamel", *e);
+    if (auto a = parsed->get("--axis")) inputs.emplace_back("--axis", *a);
+    if (auto t = parsed->get("--targets")) inputs.emplace_back("--targets", *t);
     const std::string out = *parsed->get("--out");
     if (auto ok = check_outputs(
             {{"--out", out}, {"--report", parsed->get("--report").value_or("")}}, inputs);
@@ -148,12 +156,8 @@ int ablate_command(const Args& args) {
     auto tooth = read_mesh_ptr(*parsed->get("--tooth"));
     if (!tooth) return fail("ablate", tooth.error());
     in.original = *tooth;
-    auto text = app::stages::read_json_file(*parsed->get("--path"));
-    if (!text) return fail("ablate", text.error());
-    auto path = geo::path_from_json(text->dump());
-    if (!path)
-        return fail("ablate", geo::make_error(path.error().code, *parsed->get("--path") + ": " +
-                                                                     path.error().message));
+    auto path = geo::read_path_file(*parsed->get("--path"));
+    if (!path) return fail("ablate", path.error());
     in.path = std::make_shared<const geo::LaserPath>(std::move(*path));
     if (auto d = parsed->get("--design")) {
         auto design = read_mesh_ptr(*d);
@@ -168,6 +172,19 @@ int ablate_command(const Args& args) {
     in.voxel_mm = values.get(app::ParamId::AblationVoxelMm);
     in.noise_mm = values.get(app::ParamId::RobotNoiseMm);
     geo::Report report;
+    if (auto a = parsed->get("--axis")) {
+        auto axis = app::stages::read_axis_file(*a);
+        if (!axis) return fail("ablate", axis.error());
+        in.axis = *axis;
+    }
+    if (auto t = parsed->get("--targets")) {
+        auto design = geo::read_design_json(*t, &report);
+        if (!design) return fail("ablate", design.error());
+        in.design_occlusal_mm = design->occlusal_reduction_mm;
+        in.design_shoulder_mm = design->shoulder_width_mm;
+        if (design->convergence_rad)
+            in.design_convergence_deg = *design->convergence_rad * 180.0 / M_PI;
+    }
     auto result = app::run_ablation(in, {}, report);
     if (!result) return fail("ablate", result.error());
     OutputBatch batch;

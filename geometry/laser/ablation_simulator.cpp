@@ -19,6 +19,7 @@
 
 #include "geometry/laser/detail/columns.h"
 #include "geometry/spatial/bvh.h"
+#include "geometry/mesh_ops/manifold_repair.h"
 #include "geometry/volume/iso_surface.h"
 
 namespace crownprep::geo {
@@ -465,12 +466,18 @@ MeshArrays AblationSimulator::Impl::brick_mesh(const BrickKey& b) const {
     if (nI < 2 || nJ < 2 || nK < 2) return none;
     std::vector<float> values(std::size_t(nI) * std::size_t(nJ) * std::size_t(nK));
     Intervals iv;
+    const float min_abs = float(1e-3 * G);
     bool pos = false, neg = false;
     for (int J = 0; J < nJ; ++J)
         for (int I = 0; I < nI; ++I) {
             live_intervals(cols, cols.grid.index((I0 + I) * m, (J0 + J) * m), iv);
             for (int K = 0; K < nK; ++K) {
-                const float v = vertical_distance(iv, z0 + double(K0 + K) * G, 2 * G);
+                float v = vertical_distance(iv, z0 + double(K0 + K) * G, 2 * G);
+                // Never (nearly) zero at a lattice point: a crossing then lies at least ~1e-4
+                // of an edge from its ends, so surface() names its lattice edge without doubt
+                // (a vertex on a lattice point welded to the wrong edge opened the mesh).
+                // Moves the surface by at most a thousandth of a voxel.
+                if (std::abs(v) < min_abs) v = v < 0 ? -min_abs : min_abs;
                 values[std::size_t(I) +
                        std::size_t(nI) * (std::size_t(J) + std::size_t(nJ) * std::size_t(K))] = v;
                 (v >= 0 ? pos : neg) = true;
@@ -524,7 +531,8 @@ std::optional<Eigen::Vector3d> AblationSimulator::surface_along_beam(
     return im.frame.to_world(g.a(i), g.b(j), im.cols.top(c));
 }
 
-Result<MeshArrays> AblationSimulator::surface(const Progress& progress) const {
+Result<MeshArrays> AblationSimulator::surface(const Progress& progress,
+                                              ComponentDrop* specks) const {
     const Impl& im = *impl_;
     std::vector<BrickKey> bricks;
     for (int k = 0; k < im.nbk; ++k)
@@ -575,6 +583,12 @@ Result<MeshArrays> AblationSimulator::surface(const Progress& progress) const {
             out.triangles.push_back(tri);
         }
     }
+    // Two sheets that touch at one lattice vertex get a vertex each (else OpenMesh drops faces
+    // there and the mesh opens), and specks cut loose from the tooth go: slivers a column keeps
+    // between grooves, floating in the dexel model, which in the mouth the plume carries away.
+    split_nonmanifold_vertices(out, /*separation_mm=*/1e-4);  // 0.1 um: 1/200 of a voxel
+    const ComponentDrop drop = keep_large_components(out, kSpeckVolumeFraction);
+    if (specks) *specks = drop;
     return out;
 }
 
@@ -754,11 +768,19 @@ Result<AblationResult> simulate_ablation(const TriMesh& tooth, const LaserPath& 
     auto sim = AblationSimulator::create(tooth, std::make_shared<const LaserPath>(path), options,
                                          enamel, report, progress);
     if (!sim) return sim.error();
-    if (auto ok = sim->run(progress); !ok) return ok.error();
     AblationResult out;
-    auto surface = sim->surface(progress);
+    if (options.initial_surface) {
+        auto initial = sim->surface(progress);
+        if (!initial) return initial.error();
+        out.initial_surface = std::move(*initial);
+    }
+    if (auto ok = sim->run(progress); !ok) return ok.error();
+    ComponentDrop specks;
+    auto surface = sim->surface(progress, &specks);
     if (!surface) return surface.error();
     out.surface = std::move(*surface);
+    out.specks_removed = specks.dropped;
+    out.specks_mm3 = specks.dropped_volume_mm3;
     if (design) {
         auto metrics = sim->compare(*design);
         if (!metrics) return metrics.error();
@@ -769,6 +791,7 @@ Result<AblationResult> simulate_ablation(const TriMesh& tooth, const LaserPath& 
     out.time_s = totals.time_s;
     out.pulses = totals.pulses;
     out.voxel_mm = sim->voxel_mm();
+    out.mesh_voxel_mm = sim->mesh_voxel_mm();
     out.noise = options.noise;
     return out;
 }
@@ -796,6 +819,7 @@ std::string ablation_report_to_json(const AblationResult& r) {
     } else {
         o << "\"residual\":null,\"over_ablation\":null,";
     }
+    o << "\"specks_removed\":" << r.specks_removed << ",\"specks_mm3\":" << r.specks_mm3 << ",";
     o << "\"time_s\":" << r.time_s << ",\"pulses\":" << r.pulses << ",\"voxel_mm\":" << r.voxel_mm
       << ",\"noise\":";
     if (r.noise)

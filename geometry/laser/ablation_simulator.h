@@ -34,8 +34,14 @@
 #include "geometry/core/result.h"
 #include "geometry/laser/laser_path.h"
 #include "geometry/laser/path_schedule.h"
+#include "geometry/mesh_ops/manifold_repair.h"
 
 namespace crownprep::geo {
+
+/// A component of the result under this fraction of the largest one's volume is a speck: the
+/// tooth is hundreds of mm³, a speck a few thousandths; a pulp chamber's wall (a few percent)
+/// stays.
+inline constexpr double kSpeckVolumeFraction = 1e-3;
 
 /// A robot that does not hold its position exactly: per layer, the focal plane is shifted
 /// laterally (each axis Gaussian, position_sigma_mm) and along the beam (focus_sigma_mm).
@@ -56,6 +62,10 @@ struct AblationOptions {
     int brick_cells = 16;             ///< mesh cells per brick side (changed-region granularity)
     std::optional<RobotNoise> noise;  ///< none: the ideal robot
     int threads = 0;                  ///< 0: all cores
+    /// simulate_ablation also returns the tooth as the simulator holds it before the first pass
+    /// (AblationResult::initial_surface): the evaluator's "before" for the result, the same
+    /// lattice, so the untouched root of the two meshes is the same surface.
+    bool initial_surface = false;
 };
 
 /// A brick of the result's surface (indices into the brick grid).
@@ -136,8 +146,12 @@ class AblationSimulator {
     /// (surface() merges the vertices bricks share and drops slivers that collapse on a lattice
     /// point; area within 0.1 %).
     MeshArrays brick_surface(const BrickKey& brick) const;
-    /// The whole current surface as one closed, welded mesh.
-    [[nodiscard]] Result<MeshArrays> surface(const Progress& progress = {}) const;
+    /// The whole current surface as one closed, welded, manifold mesh: vertices where two sheets
+    /// touch are split, and specks (components under kSpeckVolumeFraction of the largest one's
+    /// volume: slivers cut loose from the tooth) are left out; `specks` says how many and how
+    /// much.
+    [[nodiscard]] Result<MeshArrays> surface(const Progress& progress = {},
+                                             ComponentDrop* specks = nullptr) const;
 
     /// Where the beam line through `point` (its nearest column) meets the current surface: the
     /// first material seen from the source; nullopt when the column is empty or off the grid.
@@ -165,11 +179,15 @@ class AblationSimulator {
 /// What the CLI's `ablate` writes.
 struct AblationResult {
     MeshArrays surface;                      ///< closed result mesh
+    MeshArrays initial_surface;              ///< with AblationOptions::initial_surface; else empty
+    std::size_t specks_removed = 0;          ///< detached specks left out of `surface`
+    double specks_mm3 = 0.0;                 ///< their volume together
     std::optional<AblationMetrics> metrics;  ///< with a design
     double removed_mm3 = 0.0;
     double time_s = 0.0;  ///< the job's time (s)
     std::uint64_t pulses = 0;
     double voxel_mm = 0.0;
+    double mesh_voxel_mm = 0.0;  ///< pitch of `surface`'s lattice
     std::optional<RobotNoise> noise;
 };
 

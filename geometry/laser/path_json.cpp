@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include <charconv>
+#include <fstream>
+#include <system_error>
 #include <cmath>
 #include <string>
 
@@ -21,7 +23,12 @@ class Writer {
     void raw(std::string_view s) { out.append(s); }
     void number(double v, double quantum = 0.0) {
         if (!std::isfinite(v)) v = 0.0;  // validate_path rejects these; never write NaN
-        if (quantum > 0) v = std::round(v / quantum) * quantum;
+        // Divided by the integer 1/quantum (exact), so the result is the double nearest the
+        // rounded decimal and prints as it ("2.481939", not "2.4819389999999997").
+        if (quantum > 0) {
+            const double per_unit = std::round(1.0 / quantum);
+            v = std::round(v * per_unit) / per_unit;
+        }
         if (v == 0.0) v = 0.0;  // no "-0"
         char buf[32];
         const auto r = std::to_chars(buf, buf + sizeof buf, v);
@@ -371,6 +378,25 @@ Result<LaserPath> path_from_json(std::string_view text) {
     if (const double n = path.direction.norm(); n > 1e-9) path.direction /= n;
     if (auto ok = validate_path(path); !ok) return ok.error();
     path.totals = summarize_path(path);
+    return path;
+}
+
+Result<LaserPath> read_path_file(const std::filesystem::path& file) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec))
+        return Error{ErrorCode::Io, "cannot open '" + file.string() + "': no such file"};
+    const auto size = std::filesystem::file_size(file, ec);
+    if (ec) return Error{ErrorCode::Io, "cannot read '" + file.string() + "': " + ec.message()};
+    if (size > kMaxPathFileBytes)
+        return Error{ErrorCode::InvalidInput, "'" + file.string() + "' is " +
+                                                  std::to_string(size >> 20) +
+                                                  " MiB, over the 1024 MiB limit of a PATH.json"};
+    std::ifstream in(file, std::ios::binary);
+    std::string text(size, '\0');
+    if (!in || !in.read(text.data(), std::streamsize(size)))
+        return Error{ErrorCode::Io, "cannot read '" + file.string() + "'"};
+    auto path = path_from_json(text);
+    if (!path) return Error{path.error().code, file.string() + ": " + path.error().message};
     return path;
 }
 

@@ -14,6 +14,8 @@
 // last, step]; a polyline without "passes" runs in every pass of its layer; parameters missing
 // from the file take their defaults. Coordinates are written to 1 nm.
 
+#include <cstdint>
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -29,5 +31,13 @@ std::string path_to_json(const LaserPath& path);
 /// Errors: InvalidInput (not JSON, wrong format tag or version, a field of the wrong type or out
 /// of range, naming its place as "layers[3].polylines[5].points[2]"; see validate_path).
 [[nodiscard]] Result<LaserPath> path_from_json(std::string_view text);
+
+/// The largest PATH.json read_path_file accepts: a whole molar's job is ~100 MB (a few million
+/// points); the limit refuses a file that is not one before reading it.
+inline constexpr std::uintmax_t kMaxPathFileBytes = std::uintmax_t(1) << 30;
+
+/// Reads and parses a PATH.json file. Errors: Io (missing, unreadable), InvalidInput (over
+/// kMaxPathFileBytes, or path_from_json's, prefixed with the file's name).
+[[nodiscard]] Result<LaserPath> read_path_file(const std::filesystem::path& file);
 
 }  // namespace crownprep::geo

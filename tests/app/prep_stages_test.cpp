@@ -189,11 +189,29 @@ TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
     EXPECT_LT(path->time_s, 3600.0);
     auto ab = plan.output<app::AblationOutput>();
     ASSERT_TRUE(ab);
-    // The simulated surface is welded from marching cubes: nearly closed (a few non-manifold
-    // corners of floating residual specks are dropped when it becomes a half-edge mesh).
+    // The simulated surface is welded from marching cubes, its touching sheets split and its
+    // detached specks left out: one closed manifold, nothing dropped.
     const geo::MeshInfo ab_info = geo::analyze_mesh(*ab->surface);
-    EXPECT_LT(ab_info.boundary_edges, ab_info.edges / 200);
+    EXPECT_EQ(ab_info.boundary_edges, 0u);
+    EXPECT_EQ(ab_info.nonmanifold_vertices, 0u);
+    EXPECT_EQ(ab_info.components, 1u);
     const auto& r = ab->report;
+    // The result measured like any preparation (the evaluator, about the plan's axis): each
+    // parameter's mean within 0.05 mm / 1 degree of the design.
+    ASSERT_TRUE(r.contains("measured")) << r.dump();
+    const auto& measured = r.at("measured");
+    ASSERT_FALSE(measured.contains("error")) << measured.dump();
+    const auto mean_of = [&](const char* key) { return measured.at(key).at("mean").get<double>(); };
+    std::printf(
+        "[ laser stage ] the result measured: occlusal %.3f mm, shoulder %.3f mm, "
+        "convergence %.2f deg (design 2 / 1 / 6)\n",
+        mean_of("occlusal_reduction_mm"), mean_of("shoulder_width_mm"), mean_of("convergence_deg"));
+    EXPECT_NEAR(mean_of("occlusal_reduction_mm"),
+                plan.doc().parameters.get(app::ParamId::OcclusalReductionMm), 0.05);
+    EXPECT_NEAR(mean_of("shoulder_width_mm"),
+                plan.doc().parameters.get(app::ParamId::ShoulderWidthMm), 0.05);
+    EXPECT_NEAR(mean_of("convergence_deg"), plan.doc().parameters.get(app::ParamId::ConvergenceDeg),
+                1.0);
     EXPECT_NEAR(r.at("removed_mm3").get<double>(), path->volume_mm3, 0.15 * path->volume_mm3);
     // What the design removes is nearly all gone, and almost nothing of what stays: the volumes
     // (the single-column maxima on walls are the simulator tests' business, geometry/laser).

@@ -2,6 +2,8 @@
 // ablation_simulator.h: dexels along the beam, Gaussian tracks of the material model's depth),
 // compared with the design: residual and over-ablation, with or without robot noise.
 
+#include <cmath>
+
 #include "app/case/stage_runs.h"
 #include "app/case/stages/stage_common.h"
 #include "geometry/laser/ablation_simulator.h"
@@ -25,6 +27,7 @@ geo::Result<AblationOutput> run_ablation(const AblationInputs& in, const geo::Pr
     opt.voxel_mm = in.voxel_mm;
     opt.noise = robot_noise(in.noise_mm);
     opt.threads = 2;
+    opt.initial_surface = in.design != nullptr;
     auto result = geo::simulate_ablation(*in.original, *in.path, opt, in.design.get(),
                                          in.enamel.get(), &report, progress);
     if (!result) return result.error();
@@ -33,6 +36,34 @@ geo::Result<AblationOutput> run_ablation(const AblationInputs& in, const geo::Pr
     AblationOutput out;
     out.surface = std::make_shared<const geo::TriMesh>(std::move(*surface));
     out.report = nlohmann::json::parse(geo::ablation_report_to_json(*result));
+    if (in.design) {
+        // The result measured like any preparation. Its "before" is the tooth on the
+        // simulator's own lattice: against the original mesh, the dexel surface's half-voxel
+        // steps would read as cut root and blur the margin.
+        geo::Report quiet;
+        auto before = geo::build_trimesh(result->initial_surface, &quiet);
+        EvaluationInputs ev;
+        ev.original = before ? std::make_shared<const geo::TriMesh>(std::move(*before)) : nullptr;
+        ev.prepared = out.surface;
+        ev.axis = in.axis;
+        ev.design_occlusal_mm = in.design_occlusal_mm;
+        ev.design_shoulder_mm = in.design_shoulder_mm;
+        ev.design_convergence_deg = in.design_convergence_deg;
+        // A wall on the result's lattice is a staircase of the mesh pitch (a 3° taper steps one
+        // pitch sideways every 0.8 mm): positional noise of pitch / sqrt(12), so the wall fits
+        // run over the steps instead of stopping at the first.
+        ev.surface_noise_mm = result->mesh_voxel_mm / std::sqrt(12.0);
+        geo::Report ev_report;
+        auto measured = ev.original ? run_evaluation(ev, progress, ev_report)
+                                    : geo::Result<EvaluationOutput>(before.error());
+        if (measured) {
+            out.report["measured"] = evaluation_summary(measured->metrics);
+        } else {
+            out.report["measured"] = {{"error", measured.error().message}};
+            report.warn("the simulated result could not be measured as a preparation: " +
+                        measured.error().message);
+        }
+    }
     return out;
 }
 
@@ -41,7 +72,7 @@ namespace {
 using namespace stages;
 
 StageDeps deps(const Case&) {
-    return {{StageId::Fusion, StageId::Preparation, StageId::LaserPath}, {}};
+    return {{StageId::Fusion, StageId::Axis, StageId::Preparation, StageId::LaserPath}, {}};
 }
 
 geo::Result<StageRun> prepare(const Plan& plan) {
@@ -58,6 +89,10 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     in.path = (*path)->path;
     in.voxel_mm = param(plan, ParamId::AblationVoxelMm);
     in.noise_mm = param(plan, ParamId::RobotNoiseMm);
+    if (auto axis = plan.output<AxisOutput>()) in.axis = axis->axis;
+    in.design_occlusal_mm = param(plan, ParamId::OcclusalReductionMm);
+    in.design_shoulder_mm = param(plan, ParamId::ShoulderWidthMm);
+    in.design_convergence_deg = param(plan, ParamId::ConvergenceDeg);
     return StageRun{StageId::Ablation, plan.expected_input_id(StageId::Ablation),
                     [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
                         auto out = run_ablation(in, p, r);

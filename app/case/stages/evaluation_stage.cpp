@@ -21,6 +21,7 @@ geo::Result<EvaluationOutput> run_evaluation(const EvaluationInputs& in,
     geo::EvaluateOptions opt;
     opt.axis = in.axis;
     opt.threads = 2;
+    opt.profile.noise_sigma_mm = in.surface_noise_mm;
     if (in.design_occlusal_mm || in.design_shoulder_mm || in.design_convergence_deg) {
         geo::DesignValues d;
         d.occlusal_reduction_mm = in.design_occlusal_mm;
@@ -37,6 +38,18 @@ geo::Result<EvaluationOutput> run_evaluation(const EvaluationInputs& in,
     out.metrics = nlohmann::json::parse(geo::metrics_json(*ev));
     out.evaluation = std::make_shared<const geo::Evaluation>(std::move(*ev));
     return out;
+}
+
+nlohmann::json evaluation_summary(const nlohmann::json& metrics) {
+    // The summary of each parameter; the per-sample values and sections stay in evaluation.json.
+    nlohmann::json j = nlohmann::json::object();
+    for (const char* key : {"occlusal_reduction_mm", "shoulder_width_mm", "convergence_deg"}) {
+        if (!metrics.contains(key)) continue;
+        nlohmann::json p = metrics[key];
+        p.erase("values");
+        j[key] = p;
+    }
+    return j;
 }
 
 namespace {
@@ -74,15 +87,7 @@ geo::Result<StageRun> prepare(const Plan& plan) {
 json figures(const Plan& plan) {
     auto e = plan.output<EvaluationOutput>();
     if (!e) return nullptr;
-    // The summary of each parameter; the per-sample values and sections stay in evaluation.json.
-    json j;
-    for (const char* key : {"occlusal_reduction_mm", "shoulder_width_mm", "convergence_deg"}) {
-        if (!e->metrics.contains(key)) continue;
-        json p = e->metrics[key];
-        p.erase("values");
-        j[key] = p;
-    }
-    return j;
+    return evaluation_summary(e->metrics);
 }
 
 geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::string>& files) {

@@ -9,6 +9,7 @@
 
 #include "app/case/stage_runs.h"
 #include "app/case/stages/stage_common.h"
+#include "geometry/io/atomic_file.h"
 #include "geometry/laser/path_json.h"
 #include "geometry/laser/plan_laser_path.h"
 
@@ -120,17 +121,16 @@ json figures(const Plan& plan) {
 geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::string>& files) {
     auto l = plan.output<LaserPathOutput>();
     if (!l) return {};
-    auto j = json::parse(geo::path_to_json(*l->path), nullptr, false);
-    if (j.is_discarded()) return geo::make_error(geo::ErrorCode::Internal, "laser path: bad JSON");
-    if (auto w = write_json_file(dir / "laser_path.json", j); !w) return w;
+    // Compact, as `crownprep laser` writes it: a molar's path is millions of points.
+    if (auto w = geo::write_text_atomically(dir / "laser_path.json", geo::path_to_json(*l->path));
+        !w)
+        return w;
     files.push_back("laser_path.json");
     return {};
 }
 
 geo::Result<StageValue> read(const Plan& plan, const fs::path& dir) {
-    auto j = read_json_file(dir / "laser_path.json");
-    if (!j) return j.error();
-    auto path = geo::path_from_json(j->dump());
+    auto path = geo::read_path_file(dir / "laser_path.json");
     if (!path) return path.error();
     // The beam's tilt is not in PATH.json: the angle between the beam and the plan's axis.
     double tilt_deg = 0;

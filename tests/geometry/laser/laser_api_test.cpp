@@ -8,11 +8,15 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <regex>
 #include <memory>
 #include <string>
 #include <tuple>
 
+#include "fixtures/fixtures.h"
 #include "geometry/core/mesh_info.h"
 #include "geometry/laser/ablation_simulator.h"
 #include "geometry/laser/laser_fixture.h"
@@ -69,6 +73,47 @@ TEST(LaserApi, PathJsonRoundTrip) {
     EXPECT_DOUBLE_EQ(b->laser.scan_speed_mm_s, a.laser.scan_speed_mm_s);
     EXPECT_DOUBLE_EQ(b->material.dentine.penetration_depth_mm,
                      a.material.dentine.penetration_depth_mm);
+}
+
+// A molar's job is millions of points: PATH.json is compact, every coordinate (in a [x,y,z] array)
+// the shortest decimal of its 1 nm rounding ("2.481939", not "2.4819389999999997", which made the
+// file 2.5x larger), and read_path_file reads a file of any size up to its limit (the run's own
+// laser_path.json of the sample, 111 MB, was refused at 256 MiB before).
+TEST(LaserApi, PathJsonIsCompactAndReadBackFromAFile) {
+    const LaserPath& a = *small_path();
+    const std::string text = path_to_json(a);
+    const auto layers_at = text.find("\"layers\"");
+    ASSERT_NE(layers_at, std::string::npos);
+    const std::string layers = text.substr(layers_at);
+    EXPECT_FALSE(std::regex_search(layers, std::regex(R"([\[,]-?\d+\.\d{7,}[,\]])")))
+        << "a long decimal";
+    EXPECT_EQ(layers.find("  "), std::string::npos) << "indentation in the layers";
+    std::size_t points = 0;
+    for (const auto& l : a.layers)
+        for (const auto& p : l.polylines) points += p.points.size();
+    EXPECT_LT(double(layers.size()) / double(points), 60.0);  // bytes per point, all included
+
+    const std::filesystem::path dir = fixtures::temp_dir("path_file");
+    std::ofstream(dir / "PATH.json", std::ios::binary) << text;
+    auto b = read_path_file(dir / "PATH.json");
+    ASSERT_TRUE(b) << b.error().message;
+    EXPECT_EQ(b->layers.size(), a.layers.size());
+    // Too big: refused from its size alone (a sparse file, nothing is read).
+    std::ofstream(dir / "huge.json") << "{";
+    std::filesystem::resize_file(dir / "huge.json", kMaxPathFileBytes + 1);
+    auto huge = read_path_file(dir / "huge.json");
+    ASSERT_FALSE(huge);
+    EXPECT_EQ(huge.error().code, ErrorCode::InvalidInput);
+    EXPECT_NE(huge.error().message.find("1024 MiB limit"), std::string::npos)
+        << huge.error().message;
+    auto missing = read_path_file(dir / "none.json");
+    ASSERT_FALSE(missing);
+    EXPECT_EQ(missing.error().code, ErrorCode::Io);
+    // A damaged file names itself.
+    std::ofstream(dir / "cut.json", std::ios::binary) << text.substr(0, text.size() / 2);
+    auto cut = read_path_file(dir / "cut.json");
+    ASSERT_FALSE(cut);
+    EXPECT_NE(cut.error().message.find("cut.json"), std::string::npos) << cut.error().message;
 }
 
 TEST(LaserApi, PathJsonBadInputNamesThePlace) {
