@@ -371,11 +371,33 @@ class LaserTool final : public Tool {
         ui::stage_line(ctx, StageId::Ablation);
         if (auto a = ctx.plan().output<app::AblationOutput>()) {
             const auto& j = a->report;
-            if (j.contains("residual") && j["residual"].is_object())
-                ImGui::Text(
-                    "Residual max %.3f mm, over-ablation max %.3f mm",
-                    j["residual"].value("max_mm", 0.0),
-                    j.contains("over_ablation") ? j["over_ablation"].value("max_mm", 0.0) : 0.0);
+            if (j.contains("residual") && j["residual"].is_object()) {
+                ImGui::Text("Residual max %.3f mm", j["residual"].value("max_mm", 0.0));
+                if (j.contains("over_ablation") && j["over_ablation"].is_object())
+                    ImGui::Text("Over-ablation max %.3f mm",
+                                j["over_ablation"].value("max_mm", 0.0));
+            }
+            // The result measured like any preparation (the evaluator), against the design.
+            if (j.contains("measured") && j["measured"].is_object()) {
+                const auto& m = j["measured"];
+                if (m.contains("error")) {
+                    ImGui::TextWrapped("The result could not be measured: %s",
+                                       m["error"].get<std::string>().c_str());
+                } else {
+                    const auto value = [&](const char* key, const char* what) {
+                        return m.contains(key) && m[key].contains(what) && m[key][what].is_number()
+                                   ? m[key][what].get<double>()
+                                   : std::nan("");
+                    };
+                    ImGui::TextUnformatted("The result, measured (design):");
+                    ImGui::Text("  occlusal %.2f mm (%.2f)", value("occlusal_reduction_mm", "mean"),
+                                value("occlusal_reduction_mm", "design"));
+                    ImGui::Text("  shoulder %.2f mm (%.2f)", value("shoulder_width_mm", "mean"),
+                                value("shoulder_width_mm", "design"));
+                    ImGui::Text("  convergence %.1f deg (%.1f)", value("convergence_deg", "mean"),
+                                value("convergence_deg", "design"));
+                }
+            }
         }
     }
 
@@ -398,6 +420,8 @@ class LaserTool final : public Tool {
             j["residual_max_mm"] = metrics_->residual.max_mm;
             j["over_ablation_max_mm"] = metrics_->over_ablation.max_mm;
         }
+        if (auto a = ctx.plan().output<app::AblationOutput>(); a && a->report.contains("measured"))
+            j["measured"] = a->report["measured"];
         return j;
     }
 
