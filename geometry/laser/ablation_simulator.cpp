@@ -571,7 +571,10 @@ Result<MeshArrays> AblationSimulator::surface(const Progress& progress,
             for (int a = 0; a < 3; ++a) {
                 const std::int64_t cell =
                     a == axis ? std::int64_t(std::floor(q[a])) : std::int64_t(std::llround(q[a]));
-                key = key * 2097152u + std::uint64_t(cell + 1048576) % 2097152u;
+                // 2 bits of axis, then 20 bits per coordinate (a million cells a side): 62
+                // bits. (21 bits each overflowed, and a z-edge's vertex welded onto the x-edge
+                // vertex of the same cell: edges of four faces where the surface is rough.)
+                key = (key << 20) | (std::uint64_t(cell + 524288) & 0xFFFFFu);
             }
             const auto [it, fresh] = index.try_emplace(key, std::uint32_t(out.positions.size()));
             if (fresh) out.positions.push_back(p.positions[v]);

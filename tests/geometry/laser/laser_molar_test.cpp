@@ -17,6 +17,7 @@
 #include <numbers>
 
 #include "fixtures/fixtures.h"
+#include "geometry/evaluate/preparation_evaluator.h"
 #include "geometry/io/mesh_io.h"
 #include "geometry/laser/ablation_simulator.h"
 #include "geometry/laser/plan_laser_path.h"
@@ -105,10 +106,36 @@ FloorShares floor_shares(const AblationSimulator& sim, const PreparedTooth& c, d
     return out;
 }
 
+/// The three parameters' means as the evaluator measures them (mm, mm, degrees).
+struct Measured {
+    double occlusal_mm = 0, shoulder_mm = 0, convergence_deg = 0;
+    bool ok = false;
+    std::string error;  ///< why not, when not ok
+};
+
+/// Measures `prepared` against `before` about `axis` like any preparation. `noise_mm`: the
+/// prepared surface's positional noise (a lattice's pitch / sqrt(12)).
+Measured measure(const TriMesh& before, const TriMesh& prepared, const Axis& axis,
+                 double noise_mm) {
+    EvaluateOptions o;
+    o.axis = axis;
+    o.threads = 2;
+    o.compute_maps = false;
+    o.profile.noise_sigma_mm = noise_mm;
+    auto ev = evaluate_preparation(before, prepared, o);
+    if (!ev) return {0, 0, 0, false, ev.error().message};
+    return {ev->occlusal_reduction.summary.mean,
+            ev->shoulder_width.summary.mean,
+            ev->convergence.summary.mean * 180.0 / std::numbers::pi,
+            true,
+            {}};
+}
+
 struct JobFigures {
     LaserPath path;
     AblationMetrics ideal, noisy;
     FloorShares ideal_floor, noisy_floor;
+    Measured design, ideal_measured, noisy_measured;  ///< the design's and the results'
 };
 
 /// Plans and simulates (ideal and perturbed robot) a prepared tooth; prints the figures.
@@ -155,6 +182,7 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
     // The marking is not wasteful: its rate lies between the enamel's and the dentine's.
     EXPECT_GT(effective, 0.9 * rate_e);
     EXPECT_LT(effective, rate_d);
+    out.design = measure(c.original, c.prepared, c.axis, 0.0);
     for (int noisy = 0; noisy < 2; ++noisy) {
         AblationOptions o;
         o.voxel_mm = voxel_mm;
@@ -162,8 +190,27 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
         const auto t1 = std::chrono::steady_clock::now();
         auto sim = AblationSimulator::create(c.original, shared, o);
         EXPECT_TRUE(sim) << sim.error().message;
+        auto before = sim->surface();  // the tooth on the simulator's lattice, before any pass
         EXPECT_TRUE(sim->run());
         const double sim_s = seconds_since(t1);
+        {
+            auto after = sim->surface();
+            auto before_mesh = build_trimesh(*before), after_mesh = build_trimesh(*after);
+            EXPECT_TRUE(before_mesh && after_mesh);
+            const Measured r =
+                measure(*before_mesh, *after_mesh, c.axis, sim->mesh_voxel_mm() / std::sqrt(12.0));
+            (noisy ? out.noisy_measured : out.ideal_measured) = r;
+            if (!r.ok)
+                std::printf("  %s robot, the result not measured: %s\n",
+                            noisy ? "perturbed" : "ideal", r.error.c_str());
+            else
+                std::printf(
+                    "  %s robot, the result measured: occlusal %.3f mm, shoulder %.3f mm, "
+                    "convergence "
+                    "%.2f deg; the design measured: %.3f / %.3f / %.2f\n",
+                    noisy ? "perturbed" : "ideal", r.occlusal_mm, r.shoulder_mm, r.convergence_deg,
+                    out.design.occlusal_mm, out.design.shoulder_mm, out.design.convergence_deg);
+        }
         auto m = sim->compare(c.prepared);
         EXPECT_TRUE(m) << m.error().message;
         (noisy ? out.noisy : out.ideal) = *m;
@@ -228,6 +275,18 @@ void expect_within_tolerances(const JobFigures& r) {
     EXPECT_LE(r.ideal_floor.over_p99_mm, pd.pass_depth_mm);
     EXPECT_GT(r.noisy_floor.over_beyond, 10 * r.ideal_floor.over_beyond);
     EXPECT_GT(r.noisy_floor.residual_beyond, 5 * r.ideal_floor.residual_beyond);
+    // The ideal robot's result, measured like any preparation by the evaluator, is the design:
+    // each parameter's mean within 0.05 mm / 1 degree of the design's own measurement. (Where
+    // the evaluator cannot measure the design itself, a crown without its root, nor the result.)
+    if (!r.design.ok) {
+        std::printf("  the design is not measurable here: %s\n", r.design.error.c_str());
+        return;
+    }
+    ASSERT_TRUE(r.ideal_measured.ok) << r.ideal_measured.error;
+    ASSERT_TRUE(r.noisy_measured.ok) << r.noisy_measured.error;
+    EXPECT_NEAR(r.ideal_measured.occlusal_mm, r.design.occlusal_mm, 0.05);
+    EXPECT_NEAR(r.ideal_measured.shoulder_mm, r.design.shoulder_mm, 0.05);
+    EXPECT_NEAR(r.ideal_measured.convergence_deg, r.design.convergence_deg, 1.0);
 }
 
 TEST(LaserMolar, SampleMolarJobBesideThePublished17Minutes) {
@@ -242,6 +301,7 @@ TEST(LaserMolar, SampleMolarJobBesideThePublished17Minutes) {
     // published volume is not known (their preparation may remove less).
     EXPECT_GT(r.path.totals.time_s, 8 * 60.0);
     EXPECT_LT(r.path.totals.time_s, 40 * 60.0);
+    EXPECT_TRUE(r.design.ok) << r.design.error;  // the sample has its roots: measurable
     expect_within_tolerances(r);
 }
 
