@@ -8,6 +8,7 @@
 #include "app/case/stages/stage_common.h"
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/stage_flags.h"
 #include "geometry/evaluate/metrics_json.h"
 #include "geometry/io/mesh_io.h"
 
@@ -69,10 +70,7 @@ int evaluate_command(const Args& args) {
     if (auto d = parsed->get("--design")) {
         auto design = geo::read_design_json(*d, &report);
         if (!design) return fail("evaluate", design.error());
-        in.design_occlusal_mm = design->occlusal_reduction_mm;
-        in.design_shoulder_mm = design->shoulder_width_mm;
-        if (design->convergence_rad)
-            in.design_convergence_deg = *design->convergence_rad * 180.0 / M_PI;
+        set_design_targets(in, *design);
     }
     auto ev = app::run_evaluation(in, {}, report);
     if (!ev) return fail("evaluate", ev.error());

@@ -180,10 +180,7 @@ int ablate_command(const Args& args) {
     if (auto t = parsed->get("--targets")) {
         auto design = geo::read_design_json(*t, &report);
         if (!design) return fail("ablate", design.error());
-        in.design_occlusal_mm = design->occlusal_reduction_mm;
-        in.design_shoulder_mm = design->shoulder_width_mm;
-        if (design->convergence_rad)
-            in.design_convergence_deg = *design->convergence_rad * 180.0 / M_PI;
+        set_design_targets(in, *design);
     }
     auto result = app::run_ablation(in, {}, report);
     if (!result) return fail("ablate", result.error());

@@ -19,17 +19,14 @@
 #include "geometry/io/atomic_file.h"
 
 namespace fs = std::filesystem;
+using crownprep::fixtures::read_bytes;
+using crownprep::fixtures::listing;
 namespace geo = crownprep::geo;
 using crownprep::clitest::run_crownprep;
 using crownprep::clitest::sh_quote;
 using crownprep::fixtures::temp_dir;
 
 namespace {
-
-std::string read_bytes(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
 
 void write_bytes(const fs::path& p, const std::string& text) {
     std::ofstream(p, std::ios::binary) << text;
@@ -50,12 +47,6 @@ std::string tetrahedron_stl() {
            "endsolid tet\n";
 }
 
-/// The names in `dir` (not recursive).
-std::set<std::string> listing(const fs::path& dir) {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
-    return names;
-}
 
 /// A folder of inputs for every command: meshes, JSON files, a volume folder and file, a case.
 class CliSafety : public ::testing::Test {

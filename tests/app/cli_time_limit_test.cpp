@@ -18,26 +18,13 @@
 #include "geometry/io/atomic_file.h"
 
 namespace fs = std::filesystem;
+using crownprep::fixtures::read_bytes;
+using crownprep::fixtures::listing;
 namespace geo = crownprep::geo;
 namespace cli = crownprep::cli;
 using crownprep::clitest::run_crownprep;
 using crownprep::clitest::sh_quote;
 using crownprep::fixtures::temp_dir;
-
-namespace {
-
-std::string read_bytes(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
-std::set<std::string> listing(const fs::path& dir) {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
-    return names;
-}
-
-}  // namespace
 
 TEST(TimeLimit, DefaultsAndTheOptionLeavesTheCommandsArguments) {
     EXPECT_EQ(cli::default_time_limit_s("laser"), 600.0);

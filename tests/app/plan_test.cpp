@@ -21,16 +21,12 @@
 namespace app = crownprep::app;
 namespace geo = crownprep::geo;
 namespace fs = std::filesystem;
+using crownprep::fixtures::read_bytes;
 using app::StageId;
 using crownprep::clitest::run_crownprep;
 using crownprep::clitest::sh_quote;
 
 namespace {
-
-std::string read_bytes(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
 
 /// A plan of the sample case with every stage up to `until` computed (shared per process: the
 /// pipeline takes ~8 s).

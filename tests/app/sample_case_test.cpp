@@ -17,6 +17,7 @@
 namespace app = crownprep::app;
 namespace geo = crownprep::geo;
 namespace fs = std::filesystem;
+using crownprep::fixtures::read_bytes;
 
 namespace {
 
@@ -29,11 +30,6 @@ Eigen::Matrix4d mat(const nlohmann::json& j) {
     for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c) m(r, c) = j[r][c].get<double>();
     return m;
-}
-
-std::string read_bytes(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 // One generated case shared by the tests of this file (generation takes seconds).

@@ -30,6 +30,17 @@ void add_tetrahedron(MeshArrays& m, const Eigen::Vector3d& offset, double size,
     m.triangles.push_back({v[1], v[2], v[3]});
 }
 
+/// `m` becomes a half-edge mesh with no face dropped: `pieces` closed components.
+void expect_closed_pieces(const MeshArrays& m, std::size_t pieces) {
+    MeshBuildStats stats;
+    auto mesh = build_trimesh(m, nullptr, &stats);
+    ASSERT_TRUE(mesh);
+    EXPECT_EQ(stats.nonmanifold_faces_dropped, 0u);
+    const MeshInfo info = analyze_mesh(*mesh);
+    EXPECT_EQ(info.boundary_edges, 0u);
+    EXPECT_EQ(info.components, pieces);
+}
+
 }  // namespace
 
 // Two tetrahedra touching at one vertex (a bow tie): OpenMesh would drop faces there; split,
@@ -47,13 +58,7 @@ TEST(ManifoldRepair, TwoSheetsTouchingAtAVertexComeApart) {
     EXPECT_GT(before.nonmanifold_faces_dropped, 0u);  // the problem this solves
     EXPECT_EQ(split_nonmanifold_vertices(m, 1e-4), 1u);
     EXPECT_EQ(m.positions.size(), 8u);
-    MeshBuildStats after;
-    auto mesh = build_trimesh(m, nullptr, &after);
-    ASSERT_TRUE(mesh);
-    EXPECT_EQ(after.nonmanifold_faces_dropped, 0u);
-    const MeshInfo info = analyze_mesh(*mesh);
-    EXPECT_EQ(info.boundary_edges, 0u);
-    EXPECT_EQ(info.components, 2u);
+    expect_closed_pieces(m, 2);
     // The two copies of the shared corner are 0.1 um apart at most 2e-4 from where it was.
     EXPECT_GT((m.positions[3] - m.positions[7]).norm(), 1e-4);
     EXPECT_LT((m.positions[3] - Eigen::Vector3d(0, 0, 1)).norm(), 1.01e-4);
@@ -90,13 +95,7 @@ TEST(ManifoldRepair, AnEdgeOfFourFacesIsSplitIntoTwoEdges) {
     ASSERT_TRUE(build_trimesh(m, nullptr, &before));
     EXPECT_GT(before.nonmanifold_faces_dropped, 0u);
     EXPECT_EQ(split_nonmanifold_vertices(m, 1e-4), 2u);
-    MeshBuildStats after;
-    auto mesh = build_trimesh(m, nullptr, &after);
-    ASSERT_TRUE(mesh);
-    EXPECT_EQ(after.nonmanifold_faces_dropped, 0u);
-    const MeshInfo info = analyze_mesh(*mesh);
-    EXPECT_EQ(info.boundary_edges, 0u);
-    EXPECT_EQ(info.components, 2u);
+    expect_closed_pieces(m, 2);
 }
 
 TEST(ManifoldRepair, SpecksUnderTheFractionGoAndTheirVolumeIsReported) {
