@@ -8,9 +8,12 @@ void log_panel(AppState& state, const PanelLayout& layout) {
     const ImGuiViewport* vp = ImGui::GetMainViewport();
     const float margin = 12.0f * layout.scale;
     const ImVec2 size(460.0f * layout.scale, 190.0f * layout.scale);
-    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x - size.x - margin,
-                                   vp->WorkPos.y + vp->WorkSize.y - layout.status_height - size.y - margin),
-                            ImGuiCond_Always);
+    // Bottom-right of the 3-D view, left of the PLAN panel, anchored by its bottom-right corner
+    // (pivot 1, 1): collapsed, its title bar sits at the bottom instead of across the panel.
+    ImGui::SetNextWindowPos(
+        ImVec2(vp->WorkPos.x + vp->WorkSize.x - (layout.plan_width * layout.scale + 2 * margin),
+               vp->WorkPos.y + vp->WorkSize.y - layout.status_height - margin),
+        ImGuiCond_Always, ImVec2(1.0f, 1.0f));
     ImGui::SetNextWindowSize(size, ImGuiCond_Always);
     ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
     if (!ImGui::Begin("Log", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoSavedSettings)) {

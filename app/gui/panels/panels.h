@@ -10,6 +10,7 @@ namespace crownprep::gui {
 struct PanelLayout {
     float scale = 1.0f;
     float sidebar_width = 360.0f;
+    float plan_width = 400.0f;  ///< the PLAN panel (right column), unscaled
     float status_height = 32.0f;
 };
 

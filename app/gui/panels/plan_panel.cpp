@@ -11,12 +11,8 @@
 
 namespace crownprep::gui {
 
-namespace {
-constexpr float kRightWidth = 400.0f;
-}
-
 void plan_panel(AppState& state, ToolSet& tools, ToolContext& ctx, const PanelLayout& layout) {
-    const float margin = 12.0f * layout.scale, width = kRightWidth * layout.scale;
+    const float margin = 12.0f * layout.scale, width = layout.plan_width * layout.scale;
     const ImGuiViewport* vp = ImGui::GetMainViewport();
     ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x - width - margin, vp->WorkPos.y + margin),
                             ImGuiCond_Always);
