@@ -168,11 +168,13 @@ Result<IterativeAxisResult> IterativeLongAxis::solve(const Eigen::Vector3d& pick
             t0 = exit->t + 1e-6 * im.size;
             if (t0 > 3.0 * im.size) break;
         }
-        if (!exit || (exit->point - through).dot(out.axis.direction) <= 0.0)
-            return make_error(
-                ErrorCode::NotFound,
-                "iterative long axis: the fitted axis does not leave the surface on the "
-                "occlusal side (is the mesh closed?)");
+        if (!exit || (exit->point - through).dot(out.axis.direction) <= 0.0) {
+            // No occlusal exit (an open or holed mesh, a crown scan without its root): the
+            // first fit is the paper's axis from the pick, and a later one improved on it from
+            // the last exit; either way the origin stays where it was and the iteration stops.
+            out.origin = origin;
+            break;
+        }
         const double moved = (exit->point - origin).norm();
         origin = exit->point;
         out.origin = origin;

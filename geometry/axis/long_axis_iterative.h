@@ -73,9 +73,10 @@ class IterativeLongAxis {
 
     /// The axis from a pick anywhere on the occlusal half of the crown (within 2 mm of the
     /// surface). Directed occlusally (towards the pick's side).
-    /// Errors: InvalidInput (pick farther than 2 mm from the surface, not finite), NotFound (the
-    /// fitted axis does not leave the surface on the occlusal side: an open or broken mesh),
-    /// SolverFailed.
+    /// Where the fitted axis does not leave the surface on the occlusal side (an open or holed
+    /// mesh, a crown scan without its root) the origin stays where it was (the pick, or the last
+    /// exit) and the iteration stops there, not converged.
+    /// Errors: InvalidInput (pick farther than 2 mm from the surface, not finite), SolverFailed.
     [[nodiscard]] Result<IterativeAxisResult> solve(const Eigen::Vector3d& pick) const;
 
     /// The factorised heat operator of the tooth (e.g. the geodesic field from the final origin

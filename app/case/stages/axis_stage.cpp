@@ -67,8 +67,10 @@ geo::Result<AxisOutput> run_axis(const AxisInputs& in, const geo::Progress& prog
     out.rms_mm = axis->axis.rms_mm;
     out.iterations = axis->iterations + 1;
     if (!axis->converged)
-        report.warn("the axis origin did not settle in " + std::to_string(axis->iterations) +
-                    " steps");
+        report.warn("the axis origin did not settle after " +
+                    std::to_string(axis->iterations + 1) +
+                    " fits (or the axis does not leave the surface occlusally: an open mesh); "
+                    "the last fit is used");
     origin = axis->origin;
     const geo::HeatGeodesics* heat = &solver->heat();  // the factorisation the solve used
     auto distance = heat->distance_from_point(origin);

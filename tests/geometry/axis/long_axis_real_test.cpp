@@ -14,6 +14,7 @@
 
 #include "geometry/axis/long_axis_iterative.h"
 #include "geometry/io/mesh_io.h"
+#include "geometry/spatial/bvh.h"
 #include "tests/fixtures/fixtures.h"
 
 namespace crownprep::geo {
@@ -92,6 +93,32 @@ TEST(LongAxisReal, IncisorAxisFollowsTheCanalFromAnyIncisalClick) {
         "[ axis, real incisor ] 5 incisal clicks: iterated up to %.2f deg from the canal, "
         "spread %.3f deg; the paper's single fit up to %.2f deg\n",
         worst, spread, paper_worst);
+}
+
+// A crown scan without its root (molaR's lower molar: open at the cervix): the line along the
+// fitted axis does not leave the surface occlusally, so the origin stays at the last exit; the
+// axis is still given (it was refused with "is the mesh closed?"), near the scan's +z. (From a
+// cusp tip of this open scan the fits wander across the crown: closed teeth only, see above.)
+TEST(LongAxisReal, AnOpenCrownScanStillGetsItsAxis) {
+    const auto path = fixtures::shared_data("molaR/molaR_Tooth.ply");
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "../shared/data/molaR absent";
+    auto crown = read_mesh(path);
+    ASSERT_TRUE(crown) << crown.error().message;
+    // A pick in the central fossa, as `crownprep axis` makes without --origin: the surface
+    // point nearest the top of the vertical line through the crown's middle.
+    const BoundingBox box = bounding_box(*crown);
+    const Eigen::Vector3d above(box.center().x(), box.center().y(), box.max.z() + 1.0);
+    const auto hit = TriangleBvh(*crown).intersect(above, -Eigen::Vector3d::UnitZ());
+    ASSERT_TRUE(hit);
+    const Eigen::Vector3d pick = hit->point;
+    auto axis = long_axis_iterative(*crown, pick);
+    ASSERT_TRUE(axis) << axis.error().message;
+    Eigen::Vector3d d = axis->axis.direction.normalized();
+    if (d.z() < 0) d = -d;
+    const double off_z_deg = std::acos(std::clamp(d.z(), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+    std::printf("[ molaR ] axis %.1f deg off +z, %d further fits\n", off_z_deg, axis->iterations);
+    EXPECT_LT(off_z_deg, 20.0);  // measured 13.6 (the CLI's own pick: 2.6); a crown without root
+    EXPECT_TRUE(axis->origin.allFinite());
 }
 
 }  // namespace
