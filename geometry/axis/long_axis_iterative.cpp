@@ -112,6 +112,15 @@ Result<IterativeLongAxis> IterativeLongAxis::create(const TriMesh& tooth,
     im.mesh = to_arrays(tooth);
     if (im.mesh.num_triangles() == 0)
         return make_error(ErrorCode::InvalidInput, "iterative long axis: the mesh is empty");
+    // Each geodesic layer needs a ring of faces; a handful of triangles (a test file, a single
+    // facet) would give a "line" through two or three centroids and look like an answer.
+    if (im.mesh.num_triangles() < 10 * std::size_t(layers))
+        return make_error(ErrorCode::InvalidInput,
+                          "iterative long axis: the mesh has " +
+                              std::to_string(im.mesh.num_triangles()) + " triangles, too few for " +
+                              std::to_string(layers) +
+                              " geodesic layers (at least 10 per layer; a tooth surface has "
+                              "thousands)");
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
     for (std::size_t i = 0; i < im.mesh.num_vertices(); ++i) {
         if (!im.mesh.positions[i].allFinite())

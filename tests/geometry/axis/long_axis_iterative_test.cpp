@@ -12,6 +12,7 @@
 #include <random>
 
 #include "geometry/axis/long_axis_iterative.h"
+#include "fixtures/fixtures.h"
 #include "geometry/sample/molar.h"
 #include "geometry/spatial/bvh.h"
 
@@ -98,6 +99,11 @@ TEST(LongAxisIterative, BadInput) {
     auto e = IterativeLongAxis::create(empty);
     ASSERT_FALSE(e);
     EXPECT_EQ(e.error().code, ErrorCode::InvalidInput);
+    // A single facet or a 12-triangle cube is not a tooth: refused, not a meaningless line.
+    auto cube = IterativeLongAxis::create(fixtures::cube(2.0));
+    ASSERT_FALSE(cube);
+    EXPECT_EQ(cube.error().code, ErrorCode::InvalidInput);
+    EXPECT_NE(cube.error().message.find("too few"), std::string::npos) << cube.error().message;
     auto a = make_molar(molar_params_from_seed(1));
     ASSERT_TRUE(a);
     auto s = IterativeLongAxis::create(a->tooth);
