@@ -474,9 +474,10 @@ MeshArrays AblationSimulator::Impl::brick_mesh(const BrickKey& b) const {
             for (int K = 0; K < nK; ++K) {
                 float v = vertical_distance(iv, z0 + double(K0 + K) * G, 2 * G);
                 // Never (nearly) zero at a lattice point: a crossing then lies at least ~1e-4
-                // of an edge from its ends, so surface() names its lattice edge without doubt
-                // (a vertex on a lattice point welded to the wrong edge opened the mesh).
-                // Moves the surface by at most a thousandth of a voxel.
+                // of an edge from its ends, so surface() can name its lattice edge from the
+                // position (a vertex exactly on a lattice point has no largest fraction, and
+                // crossings of different edges would share a key). A guard, not an observed
+                // failure; it moves the surface by at most a thousandth of a voxel.
                 if (std::abs(v) < min_abs) v = v < 0 ? -min_abs : min_abs;
                 values[std::size_t(I) +
                        std::size_t(nI) * (std::size_t(J) + std::size_t(nJ) * std::size_t(K))] = v;
