@@ -48,19 +48,34 @@ t1=$(date +%s)
 status=0
 if [[ $test == 1 ]]; then
     # halt_on_error: the first finding stops the test (and fails it) with its stack.
-    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:strict_string_checks=1:check_initialization_order=1"
+    asan_options="detect_leaks=1:abort_on_error=1:halt_on_error=1:strict_string_checks=1:check_initialization_order=1"
+    export ASAN_OPTIONS=$asan_options
     export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/tests/ubsan.supp"
     export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
-    if [[ $gui == ON ]]; then
-        # The window's tests draw with Mesa's llvmpipe in a virtual X server.
-        export LIBGL_ALWAYS_SOFTWARE=1
-        wrapper=(xvfb-run -a -s "-screen 0 1920x1080x24")
-    else
-        wrapper=()
-    fi
     # The sanitizers make everything 2-5x slower: a generous per-test timeout.
-    (cd "$dir" && nice -n 10 "${wrapper[@]}" ctest -j "$jobs" --timeout 3000 --output-on-failure \
-        "${ctest_extra[@]}") || status=$?
+    run_ctest() { (cd "$dir" && nice -n 10 "$@" --timeout 3000 --output-on-failure "${ctest_extra[@]}"); }
+    if [[ $gui == ON ]]; then
+        run_ctest ctest -j "$jobs" -LE '^gl$' || status=$?
+        # The window's tests draw with Mesa's llvmpipe in a virtual X server. Mesa's driver is
+        # dlopen()ed by libGLX and dlclose()d at exit, after which LeakSanitizer no longer sees
+        # the driver's globals and reports the blocks they hold (2 x 56 bytes, frames in an
+        # unmapped "<unknown module>", so no suppression can name them). Preloading the driver
+        # keeps it mapped to the end: its blocks stay reachable and nothing is suppressed. The
+        # preload is set inside xvfb-run (the X server is not instrumented), and then libasan is
+        # not first in the initial library list, hence verify_asan_link_order=0.
+        export LIBGL_ALWAYS_SOFTWARE=1
+        driver=/usr/lib/$(gcc -print-multiarch)/dri/swrast_dri.so
+        preload=()
+        if [[ -f $driver ]]; then
+            preload=(env "LD_PRELOAD=$driver" "ASAN_OPTIONS=$asan_options:verify_asan_link_order=0")
+        else
+            echo "sanitize.sh: $driver not found: Mesa's driver leaks may be reported" >&2
+        fi
+        run_ctest xvfb-run -a -s "-screen 0 1920x1080x24" "${preload[@]}" ctest -j "$jobs" -L '^gl$' \
+            || status=$?
+    else
+        run_ctest ctest -j "$jobs" || status=$?
+    fi
 fi
 t2=$(date +%s)
 

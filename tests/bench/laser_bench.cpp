@@ -10,9 +10,13 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <set>
+#include <tuple>
+#include <vector>
 #include <string>
 
 #include "geometry/laser/ablation_simulator.h"
@@ -119,9 +123,14 @@ void BM_LaserSimulateSampleMolar(benchmark::State& state) {
     state.counters["rss_peak_MB"] = peak_rss_mb();
 }
 
-/// One display-rate step of the Laser panel: advance 1/600 of the job (a 10 s animation at
-/// 60 Hz) and re-extract the dirty bricks' surface.
+/// One display-rate frame of the Laser panel's animation, as laser_tool.cpp does it: advance the
+/// simulation by 1/range(0) of the job (3600: the job in a minute at 60 Hz, the fastest speed
+/// issue 12 asks for; 600: the job in 10 s), then re-extract at most kBricksPerFrame of the
+/// changed bricks, the rest waiting for the next frames. Counters: bricks changed per frame and
+/// the largest backlog (bricks still waiting; it stays bounded when the frame keeps up), and the
+/// frame times' median, 95th percentile and maximum (ms): the mean hides the slow frames.
 void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
+    constexpr int kBricksPerFrame = 48;  // app/gui/tools/laser_tool.cpp
     const auto& c = molar();
     const auto& path = molar_path();
     AblationOptions o;
@@ -131,14 +140,20 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
         state.SkipWithError(sim.error().message.c_str());
         return;
     }
-    (void)sim->take_dirty_bricks();
-    const double dt = sim->job_time_s() / 600.0;
-    double bricks = 0, frames = 0;
+    std::set<std::tuple<int, int, int>> pending;
+    const auto key = [](const BrickKey& b) { return std::make_tuple(b.i, b.j, b.k); };
+    (void)sim->take_dirty_bricks();  // the first frame shows the whole tooth, before timing
+    const double dt = sim->job_time_s() / double(state.range(0));
+    double changed = 0, frames = 0;
+    std::size_t backlog = 0;
+    std::vector<double> frame_ms;
     for (auto _ : state) {
+        const auto t0 = std::chrono::steady_clock::now();
         if (sim->finished()) {
             state.PauseTiming();
             sim = AblationSimulator::create(c.original, path, o);
             (void)sim->take_dirty_bricks();
+            pending.clear();
             state.ResumeTiming();
         }
         if (!sim->advance_to(sim->time_s() + dt)) {
@@ -146,13 +161,32 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
             return;
         }
         const auto dirty = sim->take_dirty_bricks();
+        for (const BrickKey& b : dirty) pending.insert(key(b));
         std::size_t tris = 0;
-        for (const BrickKey& b : dirty) tris += sim->brick_surface(b).triangles.size();
+        for (int budget = kBricksPerFrame; budget > 0 && !pending.empty(); --budget) {
+            const auto [i, j, k] = *pending.begin();
+            pending.erase(pending.begin());
+            tris += sim->brick_surface(BrickKey{i, j, k}).triangles.size();
+        }
         benchmark::DoNotOptimize(tris);
-        bricks += double(dirty.size());
+        frame_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+        changed += double(dirty.size());
+        backlog = std::max(backlog, pending.size());
         frames += 1;
     }
-    state.counters["dirty_bricks"] = frames > 0 ? bricks / frames : 0.0;
+    state.counters["changed_bricks"] = frames > 0 ? changed / frames : 0.0;
+    state.counters["max_backlog"] = double(backlog);
+    if (!frame_ms.empty()) {
+        std::sort(frame_ms.begin(), frame_ms.end());
+        const auto at = [&](double q) {
+            return frame_ms[std::size_t(q * double(frame_ms.size() - 1))];
+        };
+        state.counters["p50_ms"] = at(0.5);
+        state.counters["p95_ms"] = at(0.95);
+        state.counters["max_ms"] = frame_ms.back();
+    }
 }
 
 BENCHMARK(BM_LaserPlanSampleMolar)->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -162,7 +196,12 @@ BENCHMARK(BM_LaserSimulateSampleMolar)
     ->Arg(10)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
-BENCHMARK(BM_LaserSimulateAnimationFrame)->Unit(benchmark::kMillisecond)->Iterations(120);
+// The whole job, frame by frame, at each speed.
+BENCHMARK(BM_LaserSimulateAnimationFrame)
+    ->Arg(3600)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3600);
+BENCHMARK(BM_LaserSimulateAnimationFrame)->Arg(600)->Unit(benchmark::kMillisecond)->Iterations(600);
 
 }  // namespace
 
