@@ -58,8 +58,8 @@ class GuiWorkflowTest : public ::testing::Test {
         ASSERT_NE(case_dir, nullptr);
     }
     /// Runs `body` after opening the case; returns the states written by `state NAME` lines.
-    void run_script(const std::string& name, const std::string& body,
-                              int expected_exit = 0, const fs::path& case_file = {}) {
+    void run_script(const std::string& name, const std::string& body, int expected_exit = 0,
+                    const fs::path& case_file = {}) {
         const fs::path dir = case_dir->parent_path();
         const fs::path script = dir / (name + ".txt"), log = dir / (name + ".log");
         std::ofstream(script) << "size 1600 1000\nopen "
@@ -255,8 +255,10 @@ TEST_F(GuiWorkflowTest, SavedInTheWindowReopensTheSameAndRunReplaysIt) {
     for (const char* st : {"registration", "fusion", "axis", "clinical_crown", "scan_crown"})
         EXPECT_EQ(b["stages"][st]["status"], "current") << st << " after reopening";
     for (int k = 0; k < 3; ++k) {
-        EXPECT_NEAR(b["camera"]["eye_mm"][k].get<double>(), a["camera"]["eye_mm"][k].get<double>(), 1e-3);
-        EXPECT_NEAR(b["camera"]["target_mm"][k].get<double>(), a["camera"]["target_mm"][k].get<double>(), 1e-3);
+        EXPECT_NEAR(b["camera"]["eye_mm"][k].get<double>(), a["camera"]["eye_mm"][k].get<double>(),
+                    1e-3);
+        EXPECT_NEAR(b["camera"]["target_mm"][k].get<double>(),
+                    a["camera"]["target_mm"][k].get<double>(), 1e-3);
     }
     for (const auto& o : b["objects"]) {
         if (o["name"] == "gingiva") {
@@ -265,16 +267,85 @@ TEST_F(GuiWorkflowTest, SavedInTheWindowReopensTheSameAndRunReplaysIt) {
     }
     // `crownprep run` on the case the window saved gives the same results.
     const fs::path replay = copy.parent_path() / "replay";
-    ASSERT_EQ(run("timeout 300 " + std::string(CROWNPREP_BINARY) + " run " + (copy / "case.json").string() +
-                  " --out " + replay.string() + " --force --quiet --until clinical_crown > /dev/null 2>&1"),
+    ASSERT_EQ(run("timeout 300 " + std::string(CROWNPREP_BINARY) + " run " +
+                  (copy / "case.json").string() + " --out " + replay.string() +
+                  " --force --quiet --until clinical_crown > /dev/null 2>&1"),
               0);
     auto bytes = [](const fs::path& p) {
         std::ifstream in(p, std::ios::binary);
         return std::string((std::istreambuf_iterator<char>(in)), {});
     };
-    for (const char* f : {"ct_tooth.stl", "margin.json", "scan_crown.stl", "ct_to_scan.json", "fused_tooth.stl",
-                          "axis.json", "clinical_crown.stl", "root.stl"})
-        EXPECT_TRUE(bytes(copy / "out" / f) == bytes(replay / f)) << f << ": the window and run disagree";
+    for (const char* f : {"ct_tooth.stl", "margin.json", "scan_crown.stl", "ct_to_scan.json",
+                          "fused_tooth.stl", "axis.json", "clinical_crown.stl", "root.stl"})
+        EXPECT_TRUE(bytes(copy / "out" / f) == bytes(replay / f))
+            << f << ": the window and run disagree";
+}
+
+// The Laser panel: plan, then the animated robot. The simulation steps on a worker while the
+// window draws; a jump forward, a scrub back (a fresh simulator) and the end (the result against
+// the design) must each leave the state the job clock says.
+TEST_F(GuiWorkflowTest, LaserPathPlannedAndTheAblationAnimated) {
+    const fs::path dir = case_dir->parent_path();
+    std::ostringstream body;
+    body << "tool cbct\naction segment\ntool margin\nwait 1\naction cut\n"
+         << "tool register\naction register\naction fuse\ntool axis\naction axis\n"
+         << "tool design\naction design\ntool laser\naction laser\n"
+         << "state " << state_path("laser_planned") << "\n"
+         << "animate-to 0.4\nfit\nwait 1\nstate " << state_path("laser_mid") << "\n"
+         << "screenshot-window " << (dir / "laser_mid.png").string() << "\n"
+         << "animate-to 0.2\nstate " << state_path("laser_back") << "\n"
+         << "animate 600\nstate " << state_path("laser_played") << "\n"
+         << "animate-to 1\nwait 1\nstate " << state_path("laser_end") << "\n"
+         << "screenshot-window " << (dir / "laser_end.png").string() << "\n";
+    run_script("laser", body.str());
+    const auto planned = state("laser_planned"), mid = state("laser_mid"),
+               back = state("laser_back"), end = state("laser_end");
+    ASSERT_TRUE(planned["laser"]["has_path"].get<bool>()) << planned["errors"].dump();
+    const double job_s = planned["laser"]["time_s"].get<double>();
+    const int layers = planned["laser"]["layers"].get<int>();
+    std::printf("[gui] laser job %.1f min, %d layers\n", job_s / 60.0, layers);
+    EXPECT_GT(job_s, 60.0);
+    EXPECT_GT(layers, 10);
+
+    ASSERT_TRUE(mid["laser"]["animating"].get<bool>());
+    EXPECT_NEAR(mid["laser"]["job_time_s"].get<double>(), 0.4 * job_s, 1e-6 * job_s)
+        << "the simulation is where the clock is once the script goes on";
+    const double f_mid = mid["laser"]["fraction_removed"].get<double>();
+    EXPECT_GT(f_mid, 0.1);
+    EXPECT_LT(f_mid, 0.9);
+    EXPECT_GT(mid["laser"]["bricks"].get<int>(), 50) << "the tooth drawn as bricks";
+    EXPECT_FALSE(mid["laser"]["finished"].get<bool>());
+    EXPECT_GT(mid["laser"]["layer"].get<int>(), 0);
+
+    EXPECT_NEAR(back["laser"]["job_time_s"].get<double>(), 0.2 * job_s, 1e-6 * job_s);
+    const double f_back = back["laser"]["fraction_removed"].get<double>();
+    EXPECT_LT(f_back, f_mid) << "scrubbing back restores material (a fresh simulation)";
+    EXPECT_GT(f_back, 0.0);
+    EXPECT_LE(back["laser"]["layer"].get<int>(), mid["laser"]["layer"].get<int>());
+
+    // Played at 600x (the job in ~3.4 s) from the start to the end: the window's frames while
+    // the worker simulates.
+    const auto played = state("laser_played");
+    ASSERT_TRUE(played["laser"].contains("frame_update"));
+    const auto& fu = played["laser"]["frame_update"];
+    std::printf(
+        "[gui] playing at 600x: %d frames, %d simulation steps; the animation's share of "
+        "a frame: median %.3f ms, max %.3f ms\n",
+        fu["frames"].get<int>(), fu["steps"].get<int>(), fu["median_ms"].get<double>(),
+        fu["max_ms"].get<double>());
+    EXPECT_GT(fu["steps"].get<int>(), 1) << "the simulation followed the playback in steps";
+    EXPECT_TRUE(played["laser"]["finished"].get<bool>()) << "a script waits for the playback";
+
+    ASSERT_TRUE(end["laser"]["finished"].get<bool>()) << end["errors"].dump();
+    EXPECT_NEAR(end["laser"]["fraction_removed"].get<double>(), 1.0, 0.05);
+    ASSERT_TRUE(end["laser"].contains("residual_max_mm"));
+    std::printf("[gui] animated result: residual max %.3f mm, over-ablation max %.3f mm\n",
+                end["laser"]["residual_max_mm"].get<double>(),
+                end["laser"]["over_ablation_max_mm"].get<double>());
+    EXPECT_LT(end["laser"]["over_ablation_max_mm"].get<double>(), 0.5);
+    EXPECT_TRUE(end["errors"].empty()) << end["errors"].dump();
+    EXPECT_GT(fs::file_size(dir / "laser_mid.png"), 10000u);
+    EXPECT_GT(fs::file_size(dir / "laser_end.png"), 10000u);
 }
 
 TEST_F(GuiWorkflowTest, UndoAndRedoInTheWindow) {
@@ -284,11 +355,12 @@ TEST_F(GuiWorkflowTest, UndoAndRedoInTheWindow) {
     const auto px = s0["margin"]["picks_px"];
     ASSERT_GE(px.size(), 3u);
     std::ostringstream body;
-    body << look << "drag " << px[0][0] << " " << px[0][1] << " " << px[0][0].get<double>() - 12 << " "
-         << px[0][1].get<double>() - 5 << "\n"
+    body << look << "drag " << px[0][0] << " " << px[0][1] << " " << px[0][0].get<double>() - 12
+         << " " << px[0][1].get<double>() - 5 << "\n"
          << "set shoulder_width_mm 0.5\n"
          << "state " << state_path("undo1") << "\nundo\nstate " << state_path("undo2") << "\nundo\n"
-         << "state " << state_path("undo3") << "\nredo\nredo\nstate " << state_path("undo4") << "\n";
+         << "state " << state_path("undo3") << "\nredo\nredo\nstate " << state_path("undo4")
+         << "\n";
     run_script("undo", body.str());
     const auto s1 = state("undo1"), s2 = state("undo2"), s3 = state("undo3"), s4 = state("undo4");
     EXPECT_NE(s1["margin"]["picks"], s0["margin"]["picks"]) << "the drag moved nothing";

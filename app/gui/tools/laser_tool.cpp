@@ -3,13 +3,24 @@
 // tooth loses material as it goes (only the changed bricks of the simulated surface are rebuilt),
 // the path done and still to do drawn differently; at the end the result coloured by residual and
 // over-ablation against the design.
+//
+// The simulation runs on a worker, one step at a time: a step advances it to the playback's time,
+// re-extracts the changed bricks' surface (CPU arrays ready to upload) and returns a snapshot of
+// where the job is. The window draws from the latest snapshot and uploads the finished bricks, so
+// its frame never waits for the simulation: the display stays at its rate at any speed, and at a
+// speed the simulation cannot follow the tooth's surface lags the head by a step (tens of ms).
 
 #include <imgui.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <future>
 #include <map>
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "app/case/stage_runs.h"
 #include "app/gui/tools/tool.h"
@@ -117,7 +128,7 @@ class LaserTool final : public Tool {
             if (end == args[0].c_str() || !(f >= 0 && f <= 1))
                 return geo::make_error(geo::ErrorCode::InvalidInput,
                                        "animate-to: FRACTION in [0, 1]");
-            if (!sim_ && !creating_.valid())
+            if (!schedule_ && !creating_.valid())
                 if (auto ok = start(ctx, 0); !ok) return ok;
             seek_fraction_ = f;  // applied once the simulator is ready
             return {};
@@ -126,9 +137,10 @@ class LaserTool final : public Tool {
     }
 
     bool busy(const ToolContext& ctx) const override {
-        // Scripts wait for the simulator, for a pending jump, for the bricks still to redraw and
-        // while the animation plays.
-        return creating_.valid() || seek_fraction_.has_value() || (sim_ && !pending_.empty()) ||
+        // Scripts wait for the simulator, for a pending jump, for a step in flight, for the bricks
+        // still to redraw, for the result at the end and while the animation plays.
+        return creating_.valid() || seek_fraction_.has_value() || stepping_.valid() ||
+               (schedule_ && (view_.pending_bricks > 0 || (view_.finished && !finalized_))) ||
                (ctx.state().playback.playing() && ctx.state().playback.owned_by(key()));
     }
 
@@ -143,52 +155,55 @@ class LaserTool final : public Tool {
                 ctx.log().error("ablation: " + sim.error().message);
                 stop(ctx);
             } else {
-                sim_ = std::make_unique<geo::AblationSimulator>(std::move(*sim));
+                simulation_.sim = std::make_unique<geo::AblationSimulator>(std::move(*sim));
+                simulation_.pending.clear();
+                schedule_ = std::make_shared<const geo::PathSchedule>(simulation_.sim->schedule());
+                view_ = snapshot(simulation_);
                 bricks_.clear();
                 result_.reset();
-                ctx.state().playback.start(key(), sim_->job_time_s(), speed_);
+                finalized_ = false;
+                ctx.state().playback.start(key(), schedule_->total_s(), speed_);
             }
         }
-        if (seek_fraction_ && sim_ && ctx.state().playback.owned_by(key())) {
+        if (seek_fraction_ && schedule_ && ctx.state().playback.owned_by(key())) {
             ctx.state().playback.seek(*seek_fraction_ * ctx.state().playback.duration());
             ctx.state().playback.pause();
             seek_fraction_.reset();
         }
-        if (!sim_ || !ctx.state().playback.owned_by(key())) return;
-        const double t = ctx.state().playback.time();
-        if (t + 1e-9 < sim_->time_s()) {
-            // Scrubbing back: the removal cannot be undone, so start over and run up to t.
-            auto fresh =
-                geo::AblationSimulator::create(*original_, sim_path_, options(ctx), enamel_.get());
-            if (!fresh) return;
-            sim_ = std::make_unique<geo::AblationSimulator>(std::move(*fresh));
-            bricks_.clear();
-            pending_.clear();
-            result_.reset();
-        }
-        if (t > sim_->time_s()) (void)sim_->advance_to(t);
-        // Re-extract at most a few dozen changed bricks per frame (each is a small marching-cubes
-        // job): the rest wait a frame, so a fast playback stays at display rate.
-        for (const geo::BrickKey& b : sim_->take_dirty_bricks()) pending_.emplace(brick_id(b), b);
-        int budget = kBricksPerFrame;
-        while (!pending_.empty() && budget-- > 0) {
-            const geo::BrickKey b = pending_.begin()->second;
-            pending_.erase(pending_.begin());
-            geo::MeshArrays piece = sim_->brick_surface(b);
-            const std::uint64_t k = brick_id(b);
-            if (piece.triangles.empty()) {
-                bricks_.erase(k);
-                continue;
+        if (!schedule_ || !ctx.state().playback.owned_by(key())) return;
+        // What the animation costs the window's frame (the state reports it): collecting a step,
+        // uploading nothing yet (the draw does), launching the next.
+        const auto frame_start = std::chrono::steady_clock::now();
+        struct Record {
+            LaserTool& tool;
+            std::chrono::steady_clock::time_point start;
+            ~Record() {
+                if (tool.frame_ms_.size() < kMaxFrameRecords)
+                    tool.frame_ms_.push_back(std::chrono::duration<float, std::milli>(
+                                                 std::chrono::steady_clock::now() - start)
+                                                 .count());
             }
-            auto& r = bricks_[k];
-            if (!r) r = std::make_unique<render::MeshRenderable>();
-            r->set_data(render::prepare_mesh_data(piece));
+        } record{*this, frame_start};
+        if (stepping_.valid()) {
+            if (stepping_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+            apply(ctx, stepping_.get());
         }
-        if (sim_->finished() && !result_ && pending_.empty()) finish(ctx);
+        // The next step, if the playback has moved or work is left.
+        const double t = ctx.state().playback.time();
+        const bool back = t + 1e-9 < view_.time_s;
+        const bool forward = !view_.finished && t > view_.time_s + 1e-9;
+        if (!(back || forward || view_.pending_bricks > 0 || (view_.finished && !finalized_)))
+            return;
+        StepInputs in{original_, enamel_, design_, sim_path_, sim_options_};
+        stepping_ =
+            std::async(std::launch::async, [s = std::move(simulation_), t, back, in]() mutable {
+                return step(std::move(s), t, back, in);
+            });
+        simulation_ = {};
     }
 
     void add_to_scene(const ToolContext& ctx, render::RenderScene& scene, float r) const override {
-        const bool animating = sim_ && ctx.state().playback.owned_by(key());
+        const bool animating = schedule_ && ctx.state().playback.owned_by(key());
         if (!animating) return;
         render::Material mat;
         mat.color = {0.91f, 0.78f, 0.55f};
@@ -210,10 +225,10 @@ class LaserTool final : public Tool {
             }
         }
         if (result_) return;
-        const geo::PathSchedule& schedule = sim_->schedule();
-        const geo::PathSchedule::Position pos = sim_->position();
+        const geo::PathSchedule& schedule = *schedule_;
+        const geo::PathSchedule::Position pos = view_.position;
         const geo::LaserPath& path = schedule.path();
-        const double t = sim_->time_s();
+        const double t = view_.time_s;
         // The current layer's path: done, still to do, and the line under the spot.
         if (pos.layer >= 0 && pos.layer < static_cast<int>(path.layers.size())) {
             const geo::PathLayer& layer = path.layers[static_cast<std::size_t>(pos.layer)];
@@ -317,7 +332,7 @@ class LaserTool final : public Tool {
         for (ParamId id : {ParamId::AblationVoxelMm, ParamId::RobotNoiseMm})
             ui::parameter_slider(ctx, id);
         Playback& pb = ctx.state().playback;
-        const bool mine = pb.owned_by(key()) && sim_;
+        const bool mine = pb.owned_by(key()) && schedule_;
         if (!mine) {
             if (ui::wide_button(
                     creating_.valid() ? "Preparing the simulation..." : "Animate the ablation",
@@ -328,16 +343,15 @@ class LaserTool final : public Tool {
                 pb.playing() ? pb.pause() : pb.resume();
             ImGui::SameLine();
             if (ImGui::Button("Next layer")) {
-                const auto p = sim_->position();
-                const int next = std::min(p.layer + 1, sim_->schedule().num_layers() - 1);
-                pb.seek(p.layer + 1 < sim_->schedule().num_layers()
-                            ? sim_->schedule().layer_start_s(next)
-                            : pb.duration());
+                const auto& p = view_.position;
+                const int next = std::min(p.layer + 1, schedule_->num_layers() - 1);
+                pb.seek(p.layer + 1 < schedule_->num_layers() ? schedule_->layer_start_s(next)
+                                                              : pb.duration());
                 pb.pause();
             }
             ImGui::SameLine();
             if (ImGui::Button("Stop")) stop(ctx);
-            if (!sim_) return;
+            if (!schedule_) return;
             float minutes = static_cast<float>(pb.time() / 60.0);
             if (ImGui::SliderFloat("Job time", &minutes, 0.0f,
                                    static_cast<float>(pb.duration() / 60.0), "%.2f min"))
@@ -349,15 +363,14 @@ class LaserTool final : public Tool {
                 speed_ = speed_for(s, pb.duration());
                 pb.set_speed(speed_);
             }
-            const auto p = sim_->position();
+            const auto& p = view_.position;
             const int secs = static_cast<int>(pb.time());
             const int total = static_cast<int>(pb.duration());
             ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d", secs / 60, secs % 60,
-                        total / 60, total % 60, p.layer + 1, sim_->schedule().num_layers());
-            ImGui::ProgressBar(static_cast<float>(sim_->fraction_removed()), ImVec2(-1, 0),
-                               nullptr);
-            ImGui::Text("%.0f %% removed (%.2f mm3)", 100.0 * sim_->fraction_removed(),
-                        sim_->removed_mm3());
+                        total / 60, total % 60, p.layer + 1, schedule_->num_layers());
+            ImGui::ProgressBar(static_cast<float>(view_.fraction_removed), ImVec2(-1, 0), nullptr);
+            ImGui::Text("%.0f %% removed (%.2f mm3)", 100.0 * view_.fraction_removed,
+                        view_.removed_mm3);
             if (metrics_) {
                 ImGui::Text("Residual %.3f mm3, max %.3f mm", metrics_->residual.volume_mm3,
                             metrics_->residual.max_mm);
@@ -403,18 +416,27 @@ class LaserTool final : public Tool {
 
     nlohmann::json state_json(const ToolContext& ctx) const override {
         auto path = ctx.plan().output<app::LaserPathOutput>();
-        nlohmann::json j = {{"has_path", path != nullptr},
-                            {"animating", sim_ != nullptr && ctx.state().playback.owned_by(key())},
-                            {"bricks", bricks_.size()},
-                            {"finished", result_ != nullptr}};
+        nlohmann::json j = {
+            {"has_path", path != nullptr},
+            {"animating", schedule_ != nullptr && ctx.state().playback.owned_by(key())},
+            {"bricks", bricks_.size()},
+            {"finished", result_ != nullptr}};
         if (path) {
             j["time_s"] = path->time_s;
             j["layers"] = path->layers;
         }
-        if (sim_) {
-            j["job_time_s"] = sim_->time_s();
-            j["fraction_removed"] = sim_->fraction_removed();
-            j["layer"] = sim_->position().layer;
+        if (schedule_) {
+            j["job_time_s"] = view_.time_s;
+            j["fraction_removed"] = view_.fraction_removed;
+            j["layer"] = view_.position.layer;
+        }
+        if (!frame_ms_.empty()) {
+            std::vector<float> ms = frame_ms_;
+            std::sort(ms.begin(), ms.end());
+            j["frame_update"] = {{"frames", ms.size()},
+                                 {"median_ms", ms[ms.size() / 2]},
+                                 {"max_ms", ms.back()},
+                                 {"steps", steps_}};
         }
         if (metrics_) {
             j["residual_max_mm"] = metrics_->residual.max_mm;
@@ -427,7 +449,9 @@ class LaserTool final : public Tool {
 
   private:
     static constexpr double kStandoffMm = 9.0;  ///< nozzle tip to focus (drawn, not simulated)
-    static constexpr int kBricksPerFrame = 48;
+    /// How long a step re-extracts changed bricks before it hands them over (the rest follow in
+    /// the next steps): the surface then catches up with the head ~30 times a second.
+    static constexpr std::chrono::milliseconds kStepBrickBudget{30};
 
     static std::uint64_t brick_id(const geo::BrickKey& b) {
         return (static_cast<std::uint64_t>(b.i & 0xFFFFF) << 40) |
@@ -469,7 +493,8 @@ class LaserTool final : public Tool {
         design_ = prep->tooth;
         speed_index_ = speed > 0 ? -1 : 3;
         speed_ = speed > 0 ? speed : std::max(1.0, path->time_s / 60.0);
-        const geo::AblationOptions opt = options(ctx);
+        sim_options_ = options(ctx);
+        const geo::AblationOptions opt = sim_options_;
         auto original = original_;
         auto enamel = enamel_;
         auto p = sim_path_;
@@ -486,46 +511,176 @@ class LaserTool final : public Tool {
     void stop(ToolContext& ctx) {
         if (creating_.valid()) creating_.wait();
         creating_ = {};
+        if (stepping_.valid()) stepping_.wait();
+        stepping_ = {};
         if (ctx.state().playback.owned_by(key())) ctx.state().playback.stop();
-        sim_.reset();
+        simulation_ = {};
+        schedule_.reset();
+        view_ = {};
         sim_path_.reset();
         bricks_.clear();
-        pending_.clear();
         result_.reset();
         metrics_.reset();
+        finalized_ = false;
+        frame_ms_.clear();
+        steps_ = 0;
         seek_fraction_.reset();
         if (ViewObject* o = ctx.state().find(kPreparationObject)) o->visible = true;
     }
 
-    /// The end of the job: the whole result once, coloured by its distance to the design.
-    void finish(ToolContext& ctx) {
-        auto surface = sim_->surface();
-        if (!surface) return;
-        auto mesh = geo::build_trimesh(*surface);
-        if (!mesh) return;
-        if (design_) {
-            const geo::TriangleBvh bvh(*design_);
-            auto d =
-                geo::signed_distances(*mesh, Eigen::Isometry3d::Identity(), *design_, bvh, 2.0);
-            result_ = std::make_unique<render::MeshRenderable>(render::prepare_mesh_data(*mesh));
-            result_->set_field(std::move(d));
-            auto m = sim_->compare(*design_);
-            if (m) metrics_ = *m;
-        } else {
-            result_ = std::make_unique<render::MeshRenderable>(render::prepare_mesh_data(*mesh));
+    /// The simulator and its changed bricks not re-extracted yet: the window's between steps,
+    /// the worker's during one (so the two never touch it at once).
+    struct Simulation {
+        std::unique_ptr<geo::AblationSimulator> sim;
+        std::map<std::uint64_t, geo::BrickKey> pending;
+    };
+    /// Where the job is, as the last step left it: what the window draws and prints.
+    struct SimView {
+        double time_s = 0.0;
+        geo::PathSchedule::Position position;
+        double fraction_removed = 0.0, removed_mm3 = 0.0;
+        bool finished = false;
+        std::size_t pending_bricks = 0;
+    };
+    /// What a step needs besides the simulation (to start over when scrubbing back; the design
+    /// for the result at the end).
+    struct StepInputs {
+        app::MeshPtr original, enamel, design;
+        std::shared_ptr<const geo::LaserPath> path;
+        geo::AblationOptions options;
+    };
+    struct StepResult {
+        Simulation simulation;
+        SimView view;
+        bool restarted = false;  ///< a fresh simulator: `bricks` replace every brick
+        /// Re-extracted bricks (no data: the brick holds no surface any more).
+        std::vector<std::pair<std::uint64_t, std::optional<render::MeshGpuData>>> bricks;
+        /// At the end: the whole result, its distance to the design per vertex, the metrics.
+        bool final = false;
+        std::optional<render::MeshGpuData> result;
+        std::vector<float> result_field;
+        std::optional<geo::AblationMetrics> metrics;
+        std::string error;
+    };
+
+    static SimView snapshot(const Simulation& s) {
+        return {s.sim->time_s(),      s.sim->position(), s.sim->fraction_removed(),
+                s.sim->removed_mm3(), s.sim->finished(), s.pending.size()};
+    }
+
+    /// One step on the worker: to job time t (a fresh simulator first when t is behind it), the
+    /// changed bricks' surface within a time budget (all of them after a restart, since the old
+    /// bricks are all replaced), and at the very end the result against the design.
+    static StepResult step(Simulation s, double t, bool restart, const StepInputs& in) {
+        StepResult r;
+        if (restart) {
+            auto fresh =
+                geo::AblationSimulator::create(*in.original, in.path, in.options, in.enamel.get());
+            if (!fresh) {
+                r.error = fresh.error().message;
+                r.view = snapshot(s);
+                r.simulation = std::move(s);
+                return r;
+            }
+            s.sim = std::make_unique<geo::AblationSimulator>(std::move(*fresh));
+            s.pending.clear();
+            r.restarted = true;
         }
-        bricks_.clear();
-        ctx.log().info("ablation finished");
+        if (t > s.sim->time_s())
+            if (auto ok = s.sim->advance_to(t); !ok) r.error = ok.error().message;
+        for (const geo::BrickKey& b : s.sim->take_dirty_bricks()) s.pending.emplace(brick_id(b), b);
+        const auto t0 = std::chrono::steady_clock::now();
+        while (!s.pending.empty() &&
+               (restart || std::chrono::steady_clock::now() - t0 < kStepBrickBudget)) {
+            const auto [id, key] = *s.pending.begin();
+            s.pending.erase(s.pending.begin());
+            geo::MeshArrays piece = s.sim->brick_surface(key);
+            if (piece.triangles.empty())
+                r.bricks.emplace_back(id, std::nullopt);
+            else
+                r.bricks.emplace_back(id, render::prepare_mesh_data(piece));
+        }
+        if (s.sim->finished() && s.pending.empty()) {
+            r.final = true;
+            finish(*s.sim, in.design.get(), r);
+        }
+        r.view = snapshot(s);
+        r.simulation = std::move(s);
+        return r;
+    }
+
+    /// The end of the job: the whole result once, coloured by its distance to the design.
+    static void finish(const geo::AblationSimulator& sim, const geo::TriMesh* design,
+                       StepResult& r) {
+        auto surface = sim.surface();
+        if (!surface) {
+            r.error = surface.error().message;
+            return;
+        }
+        auto mesh = geo::build_trimesh(*surface);
+        if (!mesh) {
+            r.error = mesh.error().message;
+            return;
+        }
+        r.result = render::prepare_mesh_data(*mesh);
+        if (!design) return;
+        const geo::TriangleBvh bvh(*design);
+        r.result_field =
+            geo::signed_distances(*mesh, Eigen::Isometry3d::Identity(), *design, bvh, 2.0);
+        if (auto m = sim.compare(*design)) r.metrics = *m;
+    }
+
+    /// Takes a finished step in on the window's thread: the simulation back, the snapshot, the
+    /// bricks uploaded at the next draw, the result at the end.
+    void apply(ToolContext& ctx, StepResult r) {
+        ++steps_;
+        simulation_ = std::move(r.simulation);
+        view_ = r.view;
+        if (!r.error.empty()) ctx.log().error("ablation: " + r.error);
+        if (r.restarted) {
+            bricks_.clear();
+            result_.reset();
+            metrics_.reset();
+            finalized_ = false;
+        }
+        for (auto& [id, data] : r.bricks) {
+            if (!data) {
+                bricks_.erase(id);
+                continue;
+            }
+            auto& b = bricks_[id];
+            if (!b) b = std::make_unique<render::MeshRenderable>();
+            b->set_data(std::move(*data));
+        }
+        if (r.final) {
+            finalized_ = true;
+            if (r.result) {
+                result_ = std::make_unique<render::MeshRenderable>();
+                result_->set_data(std::move(*r.result));
+                if (!r.result_field.empty()) result_->set_field(std::move(r.result_field));
+                metrics_ = r.metrics;
+                bricks_.clear();
+                ctx.log().info("ablation finished");
+            }
+        }
     }
 
     std::future<geo::Result<geo::AblationSimulator>> creating_;
-    std::unique_ptr<geo::AblationSimulator> sim_;
+    std::future<StepResult> stepping_;
+    Simulation simulation_;                              ///< empty while a step is in flight
+    std::shared_ptr<const geo::PathSchedule> schedule_;  ///< set while an animation exists
+    SimView view_;
+    geo::AblationOptions sim_options_;
     std::shared_ptr<const geo::LaserPath> sim_path_;
     app::MeshPtr original_, design_, enamel_;  // enamel_: from the CBCT, may be null
     std::map<std::uint64_t, std::unique_ptr<render::MeshRenderable>> bricks_;
-    std::map<std::uint64_t, geo::BrickKey> pending_;  ///< changed bricks not re-extracted yet
     std::unique_ptr<render::MeshRenderable> result_;
     std::optional<geo::AblationMetrics> metrics_;
+    bool finalized_ = false;  ///< the last step ran (the result is shown unless it failed)
+    /// The animation's share of each window frame while it runs (ms), and the steps taken in.
+    static constexpr std::size_t kMaxFrameRecords = 1 << 16;
+    std::vector<float> frame_ms_;
+    int steps_ = 0;
     mutable render::MeshRenderable handpiece_;
     double speed_ = 1.0;
     int speed_index_ = 3;
