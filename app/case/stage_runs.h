@@ -17,6 +17,7 @@
 #include "geometry/core/progress.h"
 #include "geometry/core/report.h"
 #include "geometry/core/result.h"
+#include "geometry/evaluate/design_values.h"
 #include "geometry/laser/ablation_simulator.h"
 #include "geometry/laser/laser_parameters.h"
 
@@ -75,7 +76,7 @@ struct CtToothInputs {
 struct RegistrationInputs {
     MeshPtr ct_tooth;  ///< CT frame
     MeshPtr scan;      ///< the whole scan (the registration crops it: it does not need the margin)
-    std::vector<CtPoint> ct_points;      ///< >= 3 pairs, or none: automatic alignment
+    std::vector<CtPoint> ct_points;  ///< >= 3 pairs, or none: automatic alignment
     std::vector<ScanPoint> scan_points;
     bool record_history = true;
 };
@@ -89,24 +90,21 @@ struct RegistrationInputs {
 
 /// Maps the CT tooth (and pulp) into the scan frame and deforms its crown onto the scan crown.
 /// Errors: as geo::fuse_ct_with_scan.
-[[nodiscard]] geo::Result<FusionOutput> run_fusion(const geo::TriMesh& ct_tooth,
-                                                   const geo::TriMesh* ct_pulp,
-                                                   const Eigen::Isometry3d& ct_to_scan,
-                                                   const geo::TriMesh& scan_crown,
-                                                   const geo::Progress& progress,
-                                                   geo::Report& report);
+[[nodiscard]] geo::Result<FusionOutput> run_fusion(
+    const geo::TriMesh& ct_tooth, const geo::TriMesh* ct_pulp, const Eigen::Isometry3d& ct_to_scan,
+    const geo::TriMesh& scan_crown, const geo::Progress& progress, geo::Report& report);
 
 // [SECTION] 7 long axis
 
 struct AxisInputs {
-    MeshPtr tooth;                     ///< the fused tooth, scan frame
-    std::optional<ScanPoint> origin;   ///< unset: the crown's top along `occlusal`
+    MeshPtr tooth;                    ///< the fused tooth, scan frame
+    std::optional<ScanPoint> origin;  ///< unset: the crown's top along `occlusal`
     Eigen::Vector3d occlusal = Eigen::Vector3d::UnitZ();
     int layers = 20;
 };
 /// The long axis from geodesic layers, with the origin moved to where the axis through the
-/// crown's centre leaves the crown until it settles (so it does not depend on where the origin was clicked).
-/// Errors: InvalidInput (origin off the tooth), SolverFailed.
+/// crown's centre leaves the crown until it settles (so it does not depend on where the origin was
+/// clicked). Errors: InvalidInput (origin off the tooth), SolverFailed.
 [[nodiscard]] geo::Result<AxisOutput> run_axis(const AxisInputs& in, const geo::Progress& progress,
                                                geo::Report& report);
 
@@ -142,12 +140,9 @@ nlohmann::json design_json(const PreparationOutput& prep, const ParameterValues&
 struct EvaluationInputs {
     MeshPtr original;  ///< the tooth before preparation (closed)
     MeshPtr prepared;
-    MeshPtr pulp;                        ///< may be null
-    std::optional<geo::Axis> axis;       ///< unset: the evaluator finds it from the inner margin
-    std::optional<double> design_occlusal_mm, design_shoulder_mm, design_convergence_deg;
-    /// The prepared surface's positional noise (sd, mm) when it is known from how it was made
-    /// (a lattice surface: pitch / sqrt(12)); the profile fits tolerate 3 sd. 0: estimated.
-    double surface_noise_mm = 0.0;
+    MeshPtr pulp;                      ///< may be null
+    std::optional<geo::Axis> axis;     ///< unset: the evaluator finds it from the inner margin
+    geo::DesignValues design_targets;  ///< what the preparation was asked to be (any may be unset)
 };
 /// Measures the preparation independently of how it was made (geometry/evaluate).
 /// Errors: as geo::PreparationEvaluator.
@@ -188,7 +183,7 @@ struct AblationInputs {
     /// With a design: the result is also measured by the evaluator (about this axis, against
     /// these targets), before = the tooth as the simulator holds it before the first pass.
     std::optional<geo::Axis> axis;
-    std::optional<double> design_occlusal_mm, design_shoulder_mm, design_convergence_deg;
+    geo::DesignValues design_targets;
 };
 /// Simulates the whole job (geometry/laser/ablation_simulator.h) and compares it with the design:
 /// residual and over-ablation, and the result measured like a preparation ("measured" in the

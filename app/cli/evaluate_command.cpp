@@ -70,7 +70,7 @@ int evaluate_command(const Args& args) {
     if (auto d = parsed->get("--design")) {
         auto design = geo::read_design_json(*d, &report);
         if (!design) return fail("evaluate", design.error());
-        set_design_targets(in, *design);
+        in.design_targets = *design;
     }
     auto ev = app::run_evaluation(in, {}, report);
     if (!ev) return fail("evaluate", ev.error());

@@ -180,7 +180,7 @@ int ablate_command(const Args& args) {
     if (auto t = parsed->get("--targets")) {
         auto design = geo::read_design_json(*t, &report);
         if (!design) return fail("ablate", design.error());
-        set_design_targets(in, *design);
+        in.design_targets = *design;
     }
     auto result = app::run_ablation(in, {}, report);
     if (!result) return fail("ablate", result.error());

@@ -9,7 +9,6 @@
 #include "app/case/parameters.h"
 #include "app/case/stage_id.h"
 #include "app/cli/args.h"
-#include "geometry/evaluate/design_values.h"
 
 namespace crownprep::cli {
 
@@ -27,14 +26,5 @@ std::string preset_names(app::PresetKind kind);
 /// preset and the known ones.
 [[nodiscard]] geo::Result<void> apply_preset_flag(const ParsedArgs& args, app::PresetKind kind,
                                                   app::ParameterValues& values);
-
-/// Copies a DESIGN.json's targets (read_design_json) into a stage's inputs, which hold them as
-/// design_occlusal_mm, design_shoulder_mm and design_convergence_deg (degrees).
-template <class StageInputs>
-void set_design_targets(StageInputs& in, const geo::DesignValues& design) {
-    in.design_occlusal_mm = design.occlusal_reduction_mm;
-    in.design_shoulder_mm = design.shoulder_width_mm;
-    if (design.convergence_rad) in.design_convergence_deg = *design.convergence_rad * 180.0 / M_PI;
-}
 
 }  // namespace crownprep::cli

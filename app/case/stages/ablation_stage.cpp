@@ -2,10 +2,10 @@
 // ablation_simulator.h: dexels along the beam, Gaussian tracks of the material model's depth),
 // compared with the design: residual and over-ablation, with or without robot noise.
 
-#include <cmath>
-
 #include "app/case/stage_runs.h"
 #include "app/case/stages/stage_common.h"
+#include "geometry/evaluate/metrics_json.h"
+#include "geometry/laser/ablation_evaluation.h"
 #include "geometry/laser/ablation_simulator.h"
 
 namespace crownprep::app {
@@ -37,27 +37,16 @@ geo::Result<AblationOutput> run_ablation(const AblationInputs& in, const geo::Pr
     out.surface = std::make_shared<const geo::TriMesh>(std::move(*surface));
     out.report = nlohmann::json::parse(geo::ablation_report_to_json(*result));
     if (in.design) {
-        // The result measured like any preparation. Its "before" is the tooth on the
-        // simulator's own lattice: against the original mesh, the dexel surface's half-voxel
-        // steps would read as cut root and blur the margin.
-        geo::Report quiet;
-        auto before = geo::build_trimesh(result->initial_surface, &quiet);
-        EvaluationInputs ev;
-        ev.original = before ? std::make_shared<const geo::TriMesh>(std::move(*before)) : nullptr;
-        ev.prepared = out.surface;
-        ev.axis = in.axis;
-        ev.design_occlusal_mm = in.design_occlusal_mm;
-        ev.design_shoulder_mm = in.design_shoulder_mm;
-        ev.design_convergence_deg = in.design_convergence_deg;
-        // A wall on the result's lattice is a staircase of the mesh pitch (a 3° taper steps one
-        // pitch sideways every 0.8 mm): positional noise of pitch / sqrt(12), so the wall fits
-        // run over the steps instead of stopping at the first.
-        ev.surface_noise_mm = result->mesh_voxel_mm / std::sqrt(12.0);
-        geo::Report ev_report;
-        auto measured = ev.original ? run_evaluation(ev, progress, ev_report)
-                                    : geo::Result<EvaluationOutput>(before.error());
+        // The result measured like any preparation (geo::evaluate_ablation_result).
+        geo::EvaluateOptions eo;
+        eo.axis = in.axis;
+        eo.threads = 2;
+        if (!in.design_targets.empty()) eo.design = in.design_targets;
+        auto measured = geo::evaluate_ablation_result(result->initial_surface, *out.surface,
+                                                      result->mesh_voxel_mm, eo, progress);
         if (measured) {
-            out.report["measured"] = evaluation_summary(measured->metrics);
+            out.report["measured"] =
+                evaluation_summary(nlohmann::json::parse(geo::metrics_json(*measured)));
         } else {
             out.report["measured"] = {{"error", measured.error().message}};
             report.warn("the simulated result could not be measured as a preparation: " +
@@ -90,9 +79,7 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     in.voxel_mm = param(plan, ParamId::AblationVoxelMm);
     in.noise_mm = param(plan, ParamId::RobotNoiseMm);
     if (auto axis = plan.output<AxisOutput>()) in.axis = axis->axis;
-    in.design_occlusal_mm = param(plan, ParamId::OcclusalReductionMm);
-    in.design_shoulder_mm = param(plan, ParamId::ShoulderWidthMm);
-    in.design_convergence_deg = param(plan, ParamId::ConvergenceDeg);
+    in.design_targets = design_targets(plan);
     return StageRun{StageId::Ablation, plan.expected_input_id(StageId::Ablation),
                     [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {
                         auto out = run_ablation(in, p, r);

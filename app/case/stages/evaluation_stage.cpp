@@ -21,15 +21,7 @@ geo::Result<EvaluationOutput> run_evaluation(const EvaluationInputs& in,
     geo::EvaluateOptions opt;
     opt.axis = in.axis;
     opt.threads = 2;
-    opt.profile.noise_sigma_mm = in.surface_noise_mm;
-    if (in.design_occlusal_mm || in.design_shoulder_mm || in.design_convergence_deg) {
-        geo::DesignValues d;
-        d.occlusal_reduction_mm = in.design_occlusal_mm;
-        d.shoulder_width_mm = in.design_shoulder_mm;
-        if (in.design_convergence_deg)
-            d.convergence_rad = *in.design_convergence_deg * M_PI / 180.0;
-        opt.design = d;
-    }
+    if (!in.design_targets.empty()) opt.design = in.design_targets;
     progress.report(0.05, "measuring the preparation");
     auto ev = geo::evaluate_preparation(*in.original, *in.prepared, opt, in.pulp.get(), progress);
     if (!ev) return ev.error();
@@ -72,9 +64,7 @@ geo::Result<StageRun> prepare(const Plan& plan) {
     in.pulp = (*fused)->pulp;
     in.prepared = (*prep)->tooth;
     in.axis = (*axis)->axis;
-    in.design_occlusal_mm = param(plan, ParamId::OcclusalReductionMm);
-    in.design_shoulder_mm = param(plan, ParamId::ShoulderWidthMm);
-    in.design_convergence_deg = param(plan, ParamId::ConvergenceDeg);
+    in.design_targets = design_targets(plan);
     return StageRun{
         StageId::Evaluation, plan.expected_input_id(StageId::Evaluation),
         [in](const geo::Progress& p, geo::Report& r) -> geo::Result<StageValue> {

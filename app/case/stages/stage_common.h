@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "geometry/axis/long_axis.h"
 #include "geometry/core/mesh.h"
 #include "geometry/core/result.h"
+#include "geometry/evaluate/design_values.h"
 
 namespace crownprep::app::stages {
 
@@ -97,6 +99,15 @@ class LastPrecomputed {
 /// The parameters of a document as the stages read them.
 inline double param(const Plan& plan, ParamId id) {
     return plan.doc().parameters.get(id);
+}
+
+/// The design's three targets as the case sets them (what the evaluator compares against).
+inline geo::DesignValues design_targets(const Plan& plan) {
+    geo::DesignValues d;
+    d.occlusal_reduction_mm = param(plan, ParamId::OcclusalReductionMm);
+    d.shoulder_width_mm = param(plan, ParamId::ShoulderWidthMm);
+    d.convergence_rad = param(plan, ParamId::ConvergenceDeg) * std::numbers::pi / 180.0;
+    return d;
 }
 
 }  // namespace crownprep::app::stages

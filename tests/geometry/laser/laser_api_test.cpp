@@ -18,6 +18,8 @@
 
 #include "fixtures/fixtures.h"
 #include "geometry/core/mesh_info.h"
+#include "geometry/core/primitives.h"
+#include "geometry/laser/ablation_evaluation.h"
 #include "geometry/laser/ablation_simulator.h"
 #include "geometry/laser/laser_fixture.h"
 #include "geometry/laser/path_json.h"
@@ -343,3 +345,19 @@ TEST(LaserApiFuzzRegression, ANumberTooLargeIsInvalidInputNotAThrow) {
     EXPECT_EQ(r.error().code, crownprep::geo::ErrorCode::InvalidInput);
     EXPECT_NE(r.error().message.find("PATH.json"), std::string::npos) << r.error().message;
 }
+
+namespace crownprep::geo {
+namespace {
+
+TEST(EvaluateAblationResult, TheLatticeNoiseIsAPitchOverRootTwelveAndBrokenInputIsRefused) {
+    EXPECT_NEAR(lattice_noise_mm(0.04), 0.04 / std::sqrt(12.0), 1e-15);
+    // No "before" surface (a simulator that held no tooth): refused, not measured as nothing.
+    auto after = build_trimesh(make_icosphere(2, 3.0));
+    ASSERT_TRUE(after);
+    auto ev = evaluate_ablation_result(MeshArrays{}, *after, 0.04);
+    ASSERT_FALSE(ev);
+    EXPECT_EQ(ev.error().code, ErrorCode::InvalidInput) << ev.error().message;
+}
+
+}  // namespace
+}  // namespace crownprep::geo

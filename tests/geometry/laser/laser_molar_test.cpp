@@ -19,6 +19,7 @@
 #include "fixtures/fixtures.h"
 #include "geometry/evaluate/preparation_evaluator.h"
 #include "geometry/io/mesh_io.h"
+#include "geometry/laser/ablation_evaluation.h"
 #include "geometry/laser/ablation_simulator.h"
 #include "geometry/laser/plan_laser_path.h"
 #include "geometry/laser/prep_fixture.h"
@@ -113,16 +114,8 @@ struct Measured {
     std::string error;  ///< why not, when not ok
 };
 
-/// Measures `prepared` against `before` about `axis` like any preparation. `noise_mm`: the
-/// prepared surface's positional noise (a lattice's pitch / sqrt(12)).
-Measured measure(const TriMesh& before, const TriMesh& prepared, const Axis& axis,
-                 double noise_mm) {
-    EvaluateOptions o;
-    o.axis = axis;
-    o.threads = 2;
-    o.compute_maps = false;
-    o.profile.noise_sigma_mm = noise_mm;
-    auto ev = evaluate_preparation(before, prepared, o);
+/// The means of one evaluation, or why there is none.
+Measured measured(const Result<Evaluation>& ev) {
     if (!ev) return {0, 0, 0, false, ev.error().message};
     return {ev->occlusal_reduction.summary.mean,
             ev->shoulder_width.summary.mean,
@@ -182,7 +175,11 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
     // The marking is not wasteful: its rate lies between the enamel's and the dentine's.
     EXPECT_GT(effective, 0.9 * rate_e);
     EXPECT_LT(effective, rate_d);
-    out.design = measure(c.original, c.prepared, c.axis, 0.0);
+    EvaluateOptions eo;
+    eo.axis = c.axis;
+    eo.threads = 2;
+    eo.compute_maps = false;
+    out.design = measured(evaluate_preparation(c.original, c.prepared, eo));
     for (int noisy = 0; noisy < 2; ++noisy) {
         AblationOptions o;
         o.voxel_mm = voxel_mm;
@@ -195,10 +192,10 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
         const double sim_s = seconds_since(t1);
         {
             auto after = sim->surface();
-            auto before_mesh = build_trimesh(*before), after_mesh = build_trimesh(*after);
-            EXPECT_TRUE(before_mesh && after_mesh);
+            auto after_mesh = build_trimesh(*after);
+            EXPECT_TRUE(before && after_mesh);
             const Measured r =
-                measure(*before_mesh, *after_mesh, c.axis, sim->mesh_voxel_mm() / std::sqrt(12.0));
+                measured(evaluate_ablation_result(*before, *after_mesh, sim->mesh_voxel_mm(), eo));
             (noisy ? out.noisy_measured : out.ideal_measured) = r;
             if (!r.ok)
                 std::printf("  %s robot, the result not measured: %s\n",
