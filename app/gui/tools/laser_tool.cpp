@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <future>
 #include <map>
 #include <memory>
@@ -322,7 +323,9 @@ class LaserTool final : public Tool {
             ImGui::TextDisabled(path->enamel_from_cbct
                                     ? "Enamel from the CBCT (ablates at half dentine's depth)"
                                     : "Enamel: a fixed thickness (none found in a CBCT)");
-            ImGui::Text("Marked %.0f mm, beam tilt %.1f deg", path->length_mm, path->tilt_deg);
+            // The marked length over all passes: kilometres for a molar (each pass retraces it).
+            ImGui::Text("Marked %.2f km over all passes, beam tilt %.1f deg",
+                        path->length_mm * 1e-6, path->tilt_deg);
             if (path->unreachable_mm3 > 1e-3)
                 ImGui::TextColored(ImVec4(0.95f, 0.6f, 0.3f, 1), "%.3f mm3 the beam cannot reach",
                                    path->unreachable_mm3);
@@ -357,11 +360,17 @@ class LaserTool final : public Tool {
                                    static_cast<float>(pb.duration() / 60.0), "%.2f min"))
                 pb.seek(minutes * 60.0);
             const char* speeds[] = {"real time", "x 10", "x 100", "the job in a minute"};
-            int s = speed_index_;
-            if (ImGui::Combo("Speed", &s, speeds, 4)) {
-                speed_index_ = s;
-                speed_ = speed_for(s, pb.duration());
-                pb.set_speed(speed_);
+            // A speed a script asked for (animate SPEED) shows as itself.
+            char custom[32];
+            std::snprintf(custom, sizeof custom, "x %.0f", speed_);
+            if (ImGui::BeginCombo("Speed", speed_index_ >= 0 ? speeds[speed_index_] : custom)) {
+                for (int k = 0; k < 4; ++k)
+                    if (ImGui::Selectable(speeds[k], k == speed_index_)) {
+                        speed_index_ = k;
+                        speed_ = speed_for(k, pb.duration());
+                        pb.set_speed(speed_);
+                    }
+                ImGui::EndCombo();
             }
             const auto& p = view_.position;
             const int secs = static_cast<int>(pb.time());
