@@ -14,8 +14,6 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
-#include <set>
-#include <tuple>
 #include <vector>
 #include <string>
 
@@ -123,14 +121,13 @@ void BM_LaserSimulateSampleMolar(benchmark::State& state) {
     state.counters["rss_peak_MB"] = peak_rss_mb();
 }
 
-/// One display-rate frame of the Laser panel's animation, as laser_tool.cpp does it: advance the
-/// simulation by 1/range(0) of the job (3600: the job in a minute at 60 Hz, the fastest speed
-/// issue 12 asks for; 600: the job in 10 s), then re-extract at most kBricksPerFrame of the
-/// changed bricks, the rest waiting for the next frames. Counters: bricks changed per frame and
-/// the largest backlog (bricks still waiting; it stays bounded when the frame keeps up), and the
-/// frame times' median, 95th percentile and maximum (ms): the mean hides the slow frames.
+/// The simulation's work for one display frame of the Laser panel's animation: advance by
+/// 1/range(0) of the job (3600: the job in a minute at 60 Hz, the fastest speed issue 12 asks
+/// for; 600: the job in 10 s) and re-extract every brick that changed. The window runs this on
+/// a worker (laser_tool.cpp) and never waits for it; a step under 16.7 ms means the tooth's
+/// surface keeps up with the head at display rate. Counters: bricks changed per frame and the
+/// steps' median, 95th percentile and maximum (ms): the mean hides the slow frames.
 void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
-    constexpr int kBricksPerFrame = 48;  // app/gui/tools/laser_tool.cpp
     const auto& c = molar();
     const auto& path = molar_path();
     AblationOptions o;
@@ -140,12 +137,9 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
         state.SkipWithError(sim.error().message.c_str());
         return;
     }
-    std::set<std::tuple<int, int, int>> pending;
-    const auto key = [](const BrickKey& b) { return std::make_tuple(b.i, b.j, b.k); };
     (void)sim->take_dirty_bricks();  // the first frame shows the whole tooth, before timing
     const double dt = sim->job_time_s() / double(state.range(0));
     double changed = 0, frames = 0;
-    std::size_t backlog = 0;
     std::vector<double> frame_ms;
     for (auto _ : state) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -153,7 +147,6 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
             state.PauseTiming();
             sim = AblationSimulator::create(c.original, path, o);
             (void)sim->take_dirty_bricks();
-            pending.clear();
             state.ResumeTiming();
         }
         if (!sim->advance_to(sim->time_s() + dt)) {
@@ -161,23 +154,16 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
             return;
         }
         const auto dirty = sim->take_dirty_bricks();
-        for (const BrickKey& b : dirty) pending.insert(key(b));
         std::size_t tris = 0;
-        for (int budget = kBricksPerFrame; budget > 0 && !pending.empty(); --budget) {
-            const auto [i, j, k] = *pending.begin();
-            pending.erase(pending.begin());
-            tris += sim->brick_surface(BrickKey{i, j, k}).triangles.size();
-        }
+        for (const BrickKey& b : dirty) tris += sim->brick_surface(b).triangles.size();
         benchmark::DoNotOptimize(tris);
         frame_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count());
         changed += double(dirty.size());
-        backlog = std::max(backlog, pending.size());
         frames += 1;
     }
     state.counters["changed_bricks"] = frames > 0 ? changed / frames : 0.0;
-    state.counters["max_backlog"] = double(backlog);
     if (!frame_ms.empty()) {
         std::sort(frame_ms.begin(), frame_ms.end());
         const auto at = [&](double q) {
