@@ -142,13 +142,13 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
     double changed = 0, frames = 0;
     std::vector<double> frame_ms;
     for (auto _ : state) {
-        const auto t0 = std::chrono::steady_clock::now();
         if (sim->finished()) {
             state.PauseTiming();
             sim = AblationSimulator::create(c.original, path, o);
             (void)sim->take_dirty_bricks();
             state.ResumeTiming();
         }
+        const auto t0 = std::chrono::steady_clock::now();
         if (!sim->advance_to(sim->time_s() + dt)) {
             state.SkipWithError("advance failed");
             return;
