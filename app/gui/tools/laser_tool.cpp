@@ -140,9 +140,12 @@ class LaserTool final : public Tool {
     bool busy(const ToolContext& ctx) const override {
         // Scripts wait for the simulator, for a pending jump, for a step in flight, for the bricks
         // still to redraw, for the result at the end and while the animation plays.
+        // Only while the playback is this tool's: another tool's animation stops the steps, and
+        // a script must not wait for work that will not run.
+        const bool mine = schedule_ && ctx.state().playback.owned_by(key());
         return creating_.valid() || seek_fraction_.has_value() || stepping_.valid() ||
-               (schedule_ && (view_.pending_bricks > 0 || (view_.finished && !finalized_))) ||
-               (ctx.state().playback.playing() && ctx.state().playback.owned_by(key()));
+               (mine && (view_.pending_bricks > 0 || (view_.finished && !finalized_))) ||
+               (mine && ctx.state().playback.playing());
     }
 
     void update(ToolContext& ctx) override {
@@ -171,10 +174,14 @@ class LaserTool final : public Tool {
             ctx.state().playback.pause();
             seek_fraction_.reset();
         }
-        if (!schedule_ || !ctx.state().playback.owned_by(key())) return;
-        // What the animation costs the window's frame (the state reports it): collecting a step,
-        // uploading nothing yet (the draw does), launching the next.
+        // What the animation costs the window's frame (the state reports it): taking in a
+        // finished step (the bricks' arrays are ready; the draw uploads them), launching the next.
         const auto frame_start = std::chrono::steady_clock::now();
+        // A finished step is taken in even when another tool has the playback now.
+        if (stepping_.valid() &&
+            stepping_.wait_for(std::chrono::seconds(0)) == std::future_status::ready)
+            apply(ctx, stepping_.get());
+        if (!schedule_ || !ctx.state().playback.owned_by(key())) return;
         struct Record {
             LaserTool& tool;
             std::chrono::steady_clock::time_point start;
@@ -185,10 +192,7 @@ class LaserTool final : public Tool {
                                                  .count());
             }
         } record{*this, frame_start};
-        if (stepping_.valid()) {
-            if (stepping_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
-            apply(ctx, stepping_.get());
-        }
+        if (stepping_.valid()) return;  // still running: draw from the last snapshot
         // The next step, if the playback has moved or work is left.
         const double t = ctx.state().playback.time();
         const bool back = t + 1e-9 < view_.time_s;
