@@ -47,8 +47,10 @@ set(FUZZ_case_MAX_LEN 16384)
 set(FUZZ_cli_json_MAX_LEN 16384)
 set(FUZZ_script_MAX_LEN 4096)
 
-# The window's script parser needs the tools' table (app/gui), hence the GUI build.
-if(CROWNPREP_BUILD_GUI AND CROWNPREP_FUZZ_ENGINE STREQUAL "replay")
+# The window's script: with the real tools' table in GUI builds (replay driver); the libFuzzer
+# build has no GUI and links the parser alone (script_fuzz.cpp).
+if((CROWNPREP_BUILD_GUI AND CROWNPREP_FUZZ_ENGINE STREQUAL "replay") OR
+   CROWNPREP_FUZZ_ENGINE STREQUAL "libfuzzer")
     list(APPEND FUZZ_HARNESSES script)
 endif()
 
@@ -100,7 +102,12 @@ endif()
 
 foreach(h ${FUZZ_HARNESSES})
     set(target crownprep_fuzz_${h})
-    if(CROWNPREP_FUZZ_ENGINE STREQUAL "libfuzzer")
+    if(CROWNPREP_FUZZ_ENGINE STREQUAL "libfuzzer" AND h STREQUAL "script")
+        add_executable(${target} ${h}_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/gui/script.cpp
+                       ${PROJECT_SOURCE_DIR}/geometry/core/result.cpp)
+        target_compile_definitions(${target} PRIVATE CROWNPREP_FUZZ_SCRIPT_STANDALONE)
+        target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+    elseif(CROWNPREP_FUZZ_ENGINE STREQUAL "libfuzzer")
         add_executable(${target} ${h}_fuzz.cpp)
         target_link_libraries(${target} PRIVATE crownprep_fuzz_readers)
         target_link_options(${target} PRIVATE -fsanitize=fuzzer)

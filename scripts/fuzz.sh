@@ -19,7 +19,7 @@ shift || true
 BUILD=$ROOT/build-fuzz
 JOBS=${JOBS:-2}
 NICE=${NICE:-5}
-ALL="stl ply obj off gltf mesh_file nrrd nifti dicom case cli_json"
+ALL="stl ply obj off gltf mesh_file nrrd nifti dicom case cli_json script"
 HARNESSES=${*:-$ALL}
 
 FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"

@@ -2,8 +2,6 @@
 
 #include <sstream>
 
-#include "app/gui/tools/tool.h"
-
 namespace crownprep::gui {
 
 namespace {
@@ -15,22 +13,38 @@ struct Arity {
 };
 
 constexpr Arity kVerbs[] = {
-    {"size", 2, 2, "W H"},          {"open", 1, -1, "PATH..."},      {"sample", 0, 0, ""},
-    {"view", 1, 1, "NAME"},         {"fit", 0, 0, ""},               {"orbit", 2, 2, "YAW PITCH"},
-    {"zoom", 1, 1, "F"},            {"pick", 2, 2, "X Y"},           {"focus", 2, 2, "X Y"},
-    {"clip", 1, 3, "off|x|y|z [POS] [flip]"},                        {"visible", 2, 2, "NAME 0|1"},
-    {"opacity", 2, 2, "NAME V"},    {"color", 4, 4, "NAME R G B"},   {"screenshot", 1, 1, "PATH"},
-    {"screenshot-window", 1, 1, "PATH"},                             {"state", 1, 1, "PATH"},
-    {"wait", 1, 1, "N"},            {"quit", 0, 0, ""},              {"tool", 1, 1, "KEY"},
-    {"action", 1, -1, "NAME [ARGS]"},                                {"drag", 4, 4, "X0 Y0 X1 Y1"},
-    {"right-click", 2, 2, "X Y"},   {"set", 2, 2, "KEY VALUE"},      {"save", 0, 1, "[PATH]"},
-    {"undo", 0, 0, ""},             {"redo", 0, 0, ""},
+    {"size", 2, 2, "W H"},
+    {"open", 1, -1, "PATH..."},
+    {"sample", 0, 0, ""},
+    {"view", 1, 1, "NAME"},
+    {"fit", 0, 0, ""},
+    {"orbit", 2, 2, "YAW PITCH"},
+    {"zoom", 1, 1, "F"},
+    {"pick", 2, 2, "X Y"},
+    {"focus", 2, 2, "X Y"},
+    {"clip", 1, 3, "off|x|y|z [POS] [flip]"},
+    {"visible", 2, 2, "NAME 0|1"},
+    {"opacity", 2, 2, "NAME V"},
+    {"color", 4, 4, "NAME R G B"},
+    {"screenshot", 1, 1, "PATH"},
+    {"screenshot-window", 1, 1, "PATH"},
+    {"state", 1, 1, "PATH"},
+    {"wait", 1, 1, "N"},
+    {"quit", 0, 0, ""},
+    {"tool", 1, 1, "KEY"},
+    {"action", 1, -1, "NAME [ARGS]"},
+    {"drag", 4, 4, "X0 Y0 X1 Y1"},
+    {"right-click", 2, 2, "X Y"},
+    {"set", 2, 2, "KEY VALUE"},
+    {"save", 0, 1, "[PATH]"},
+    {"undo", 0, 0, ""},
+    {"redo", 0, 0, ""},
 };
 
 }  // namespace
 
 geo::Result<std::vector<ScriptCommand>> parse_script(std::string_view text, std::string_view source,
-                                                     const ToolSet& tools) {
+                                                     const ActionLookup& actions) {
     std::vector<ScriptCommand> out;
     std::istringstream in{std::string(text)};
     std::string line;
@@ -53,14 +67,12 @@ geo::Result<std::vector<ScriptCommand>> parse_script(std::string_view text, std:
                 known = true;
             }
         // A tool action, as `NAME ARGS` or `action NAME ARGS`.
-        const std::string action = cmd.verb == "action" && !cmd.args.empty() ? cmd.args[0] : cmd.verb;
+        const std::string action =
+            cmd.verb == "action" && !cmd.args.empty() ? cmd.args[0] : cmd.verb;
         const int given = static_cast<int>(cmd.args.size()) - (cmd.verb == "action" ? 1 : 0);
-        if (Tool* t = tools.owner_of_action(action); t && (!known || cmd.verb == "action")) {
-            for (const auto& a : t->actions())
-                if (action == a.name) {
-                    min = a.min_args;
-                    max = a.max_args;
-                }
+        if (const auto arity = actions(action); arity && (!known || cmd.verb == "action")) {
+            min = arity->min_args;
+            max = arity->max_args;
             known = true;
             if (given < min || given > max)
                 return geo::make_error(geo::ErrorCode::InvalidInput,
@@ -71,9 +83,9 @@ geo::Result<std::vector<ScriptCommand>> parse_script(std::string_view text, std:
             continue;
         }
         if (cmd.verb == "action")
-            return geo::make_error(geo::ErrorCode::InvalidInput,
-                                   where + "no tool has the action '" + action +
-                                       "' (see 'crownprep gui --help')");
+            return geo::make_error(
+                geo::ErrorCode::InvalidInput,
+                where + "no tool has the action '" + action + "' (see 'crownprep gui --help')");
         if (!known)
             return geo::make_error(geo::ErrorCode::InvalidInput,
                                    where + "unknown command '" + cmd.verb +
@@ -82,30 +94,27 @@ geo::Result<std::vector<ScriptCommand>> parse_script(std::string_view text, std:
         if (n < min || (max >= 0 && n > max))
             return geo::make_error(geo::ErrorCode::InvalidInput,
                                    where + "'" + cmd.verb + "' takes " + std::to_string(min) +
-                                       (max == min ? "" : max < 0 ? "+" : "-" + std::to_string(max)) +
+                                       (max == min ? ""
+                                        : max < 0  ? "+"
+                                                   : "-" + std::to_string(max)) +
                                        " argument(s), got " + std::to_string(n));
         out.push_back(std::move(cmd));
     }
     return out;
 }
 
-std::string script_help(const ToolSet& tools) {
-    std::string s = "script commands ('#' starts a comment):\n ";
+std::string script_commands_help() {
+    std::string s = " ";
     int col = 1;
     for (const auto& a : kVerbs) {
-        std::string item = std::string(" ") + a.verb + (*a.args ? std::string(" ") + a.args : "") + " |";
+        std::string item =
+            std::string(" ") + a.verb + (*a.args ? std::string(" ") + a.args : "") + " |";
         if (col + item.size() > 96) {
             s += "\n ";
             col = 1;
         }
         s += item;
         col += static_cast<int>(item.size());
-    }
-    s += "\n\ntools (PLAN panel; `tool KEY`) and their actions (`action NAME ARGS` or `NAME ARGS`):\n";
-    for (const auto& t : tools.tools()) {
-        s += "  " + std::string(t->key()) + ": " + t->help() + "\n";
-        for (const auto& a : t->actions())
-            s += "      " + std::string(a.name) + (*a.args ? std::string(" ") + a.args : "") + "  " + a.help + "\n";
     }
     return s;
 }

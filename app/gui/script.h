@@ -21,6 +21,8 @@
 // Every command waits until no load or stage job runs and no animation plays. A failing command
 // is logged and the script goes on; `quit` then returns exit code 3.
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,13 +39,27 @@ struct ScriptCommand {
     int line = 0;  ///< 1-based line in the script; 0 for commands from flags
 };
 
-/// Parses and checks verbs and argument counts (the tools' actions from `tools`).
+/// How many arguments a tool's action takes.
+struct ActionArity {
+    int min_args = 0, max_args = 0;
+};
+/// The arity of the action called `name`, or nothing when no tool offers it.
+using ActionLookup = std::function<std::optional<ActionArity>(std::string_view name)>;
+
+/// Parses and checks verbs and argument counts against the script commands and the actions
+/// `actions` knows. Needs nothing of the window (the fuzz harness links it alone).
 /// Errors: InvalidInput naming `source` and the line.
+[[nodiscard]] geo::Result<std::vector<ScriptCommand>> parse_script(std::string_view text,
+                                                                   std::string_view source,
+                                                                   const ActionLookup& actions);
+/// The same with the real tools' actions (script_tools.cpp).
 [[nodiscard]] geo::Result<std::vector<ScriptCommand>> parse_script(std::string_view text,
                                                                    std::string_view source,
                                                                    const ToolSet& tools);
 
-/// The script commands and every tool's actions, for `crownprep gui --help`.
+/// The script commands with their arguments, for the help text.
+std::string script_commands_help();
+/// The script commands and every tool's actions, for `crownprep gui --help` (script_tools.cpp).
 std::string script_help(const ToolSet& tools);
 
 }  // namespace crownprep::gui
