@@ -12,34 +12,21 @@ struct Arity {
     const char* args;
 };
 
+// The table in columns (one entry a line would triple its length).
+// clang-format off
 constexpr Arity kVerbs[] = {
-    {"size", 2, 2, "W H"},
-    {"open", 1, -1, "PATH..."},
-    {"sample", 0, 0, ""},
-    {"view", 1, 1, "NAME"},
-    {"fit", 0, 0, ""},
-    {"orbit", 2, 2, "YAW PITCH"},
-    {"zoom", 1, 1, "F"},
-    {"pick", 2, 2, "X Y"},
-    {"focus", 2, 2, "X Y"},
-    {"clip", 1, 3, "off|x|y|z [POS] [flip]"},
-    {"visible", 2, 2, "NAME 0|1"},
-    {"opacity", 2, 2, "NAME V"},
-    {"color", 4, 4, "NAME R G B"},
-    {"screenshot", 1, 1, "PATH"},
-    {"screenshot-window", 1, 1, "PATH"},
-    {"state", 1, 1, "PATH"},
-    {"wait", 1, 1, "N"},
-    {"quit", 0, 0, ""},
-    {"tool", 1, 1, "KEY"},
-    {"action", 1, -1, "NAME [ARGS]"},
-    {"drag", 4, 4, "X0 Y0 X1 Y1"},
-    {"right-click", 2, 2, "X Y"},
-    {"set", 2, 2, "KEY VALUE"},
-    {"save", 0, 1, "[PATH]"},
-    {"undo", 0, 0, ""},
-    {"redo", 0, 0, ""},
+    {"size", 2, 2, "W H"},          {"open", 1, -1, "PATH..."},      {"sample", 0, 0, ""},
+    {"view", 1, 1, "NAME"},         {"fit", 0, 0, ""},               {"orbit", 2, 2, "YAW PITCH"},
+    {"zoom", 1, 1, "F"},            {"pick", 2, 2, "X Y"},           {"focus", 2, 2, "X Y"},
+    {"clip", 1, 3, "off|x|y|z [POS] [flip]"},                        {"visible", 2, 2, "NAME 0|1"},
+    {"opacity", 2, 2, "NAME V"},    {"color", 4, 4, "NAME R G B"},   {"screenshot", 1, 1, "PATH"},
+    {"screenshot-window", 1, 1, "PATH"},                             {"state", 1, 1, "PATH"},
+    {"wait", 1, 1, "N"},            {"quit", 0, 0, ""},              {"tool", 1, 1, "KEY"},
+    {"action", 1, -1, "NAME [ARGS]"},                                {"drag", 4, 4, "X0 Y0 X1 Y1"},
+    {"right-click", 2, 2, "X Y"},   {"set", 2, 2, "KEY VALUE"},      {"save", 0, 1, "[PATH]"},
+    {"undo", 0, 0, ""},             {"redo", 0, 0, ""},
 };
+// clang-format on
 
 }  // namespace
 
