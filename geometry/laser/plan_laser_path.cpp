@@ -109,6 +109,20 @@ Eigen::Vector3d tilted(const Eigen::Vector3d& axis_dir, double tilt, double azim
     return (std::cos(tilt) * axis_dir + std::sin(tilt) * side).normalized();
 }
 
+/// In a column without design (the overhang of a bulge beyond the margin) cutting deeper harms
+/// nothing, while a skin left there is residual: the model counts all its material as enamel, the
+/// slower tissue, so the job removes it even where the simulator's column, between the model's,
+/// meets more enamel than they do. Where the CBCT's enamel surface runs along the beam (the
+/// bulge's underside) enamel and dentine alternate from one 20 um column to the next, and a
+/// column that stays in enamel for 0.8 mm falls 0.4 mm behind neighbours planned as dentine
+/// (measured: the floating skins of up to 0.45 mm on the sample's bulge all went).
+void model_floorless_columns_as_enamel(MaterialColumns& cols, const std::vector<float>& floor) {
+    for (std::size_t c = 0; c < floor.size(); ++c)
+        if (!(floor[c] > kNoFloor))
+            for (std::uint32_t s = cols.offset[c]; s < cols.offset[c + 1]; ++s)
+                cols.segments[s].tissue = Tissue::Enamel;
+}
+
 Result<void> check_mesh(const MeshArrays& m, const char* name) {
     if (m.triangles.empty())
         return Error{ErrorCode::InvalidInput,
@@ -304,6 +318,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
                                                      report, progress);
     if (!cols) return cols.error();
     im.columns = std::move(*cols);
+    model_floorless_columns_as_enamel(im.columns, im.floor);
     im.original = std::move(m.original);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;

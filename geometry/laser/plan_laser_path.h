@@ -24,7 +24,10 @@
 // max(floor, layer bottom), and the planner keeps a model of the surface (the same track model
 // the simulator uses, at the planner's pitch) so a column that got too little or too much in one
 // layer is corrected in the next. Passes of a layer differ only in which polylines they mark: a
-// polyline carries its pass range.
+// polyline carries its pass range. A column with no design below it (a bulge's overhang beyond
+// the margin) is modelled as enamel throughout: deeper cuts there harm nothing, while enamel and
+// dentine alternating at column scale (a CBCT enamel surface running along the beam) would leave
+// skins of up to half their height (0.45 mm on the sample); it costs ~4 % of the job there.
 //
 // Within a layer: (1) contours: the layer's boundary against finished design surfaces (walls,
 // the occlusal floor), offset by the groove radius R (27 um) so the beam's flank never touches

@@ -217,6 +217,14 @@ TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
     // (the single-column maxima on walls are the simulator tests' business, geometry/laser).
     EXPECT_LT(r.at("residual").at("volume_mm3").get<double>(), 0.03 * path->volume_mm3);
     EXPECT_LT(r.at("over_ablation").at("volume_mm3").get<double>(), 0.005 * path->volume_mm3);
+    // With the CBCT's enamel, whose surface runs along the beam under the bulge, no floating skin
+    // stays there (measured 0.31 mm at most, on the shoulder; 0.51 mm under the bulge when the
+    // planner counted those columns by the CBCT's tissue).
+    std::printf("[ laser stage ] residual max %.3f mm, over-ablation max %.3f mm\n",
+                r.at("residual").at("max_mm").get<double>(),
+                r.at("over_ablation").at("max_mm").get<double>());
+    EXPECT_LT(r.at("residual").at("max_mm").get<double>(), 0.45);
+    EXPECT_LT(r.at("edge_residual").at("max_mm").get<double>(), 0.15);
 }
 
 TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {

@@ -153,6 +153,51 @@ Simulated plan_and_simulate(const TriMesh& original, const TriMesh& prepared,
     return out;
 }
 
+/// A block [-1.5, 1.5]² x [-1, 0] whose part x > -0.3 has no design below it (the overhang of a
+/// bulge beyond the margin), crossed there by sheets of enamel 12 um thin standing along the
+/// beam, oblique to both lattices (where a CBCT's enamel surface runs along the beam, enamel and
+/// dentine alternate from one column to the next). A column inside a sheet ablates at half the
+/// dentine's rate; planned as its dentine neighbours, it stood as a fin of up to half the sheet's
+/// height (0.45 mm). The planner models such columns as enamel, so nothing stays.
+TEST(LaserAblation, EnamelSheetsOverNoDesignLeaveNoFin) {
+    const TriMesh original = loft({{-1, square(1.5)}, {0, square(1.5)}});
+    const TriMesh prepared =
+        loft({{-1.1, square(0.65, 4, {-0.95, 0})}, {-0.2, square(0.65, 4, {-0.95, 0})}});
+    MeshArrays sheets;
+    for (const double x : {0.15, 0.55, 0.95}) {
+        const double a = 20 * kDeg, half_w = 0.006, half_l = 1.3;
+        const Eigen::Vector2d along(std::sin(a), std::cos(a)), across(along.y(), -along.x());
+        const Eigen::Vector2d c(x, 0.0);
+        const std::vector<Eigen::Vector2d> rect = {
+            c - half_l * along + half_w * across, c - half_l * along - half_w * across,
+            c + half_l * along - half_w * across, c + half_l * along + half_w * across};
+        const MeshArrays one = loft_arrays({{-0.95, rect}, {-0.05, rect}});
+        const std::uint32_t base = std::uint32_t(sheets.positions.size());
+        sheets.positions.insert(sheets.positions.end(), one.positions.begin(), one.positions.end());
+        for (auto t : one.triangles)
+            sheets.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    }
+    auto enamel = build_trimesh(sheets);
+    ASSERT_TRUE(enamel) << enamel.error().message;
+    auto path = plan_laser_path(original, prepared, Axis{{0, 0, 0}, {0, 0, 1}}, {}, {}, &*enamel);
+    ASSERT_TRUE(path) << path.error().message;
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim =
+        AblationSimulator::create(original, std::make_shared<const LaserPath>(*path), o, &*enamel);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    auto m = sim->compare(prepared);
+    ASSERT_TRUE(m) << m.error().message;
+    std::printf(
+        "enamel sheets over no design: residual max %.1f um at (%.2f, %.2f, %.2f), "
+        "%.4f mm3 of %.2f; job %.1f s\n",
+        m->residual.max_mm * 1000, m->residual.where.x(), m->residual.where.y(),
+        m->residual.where.z(), m->residual.volume_mm3, m->design_removal_mm3, path->totals.time_s);
+    EXPECT_LE(m->residual.max_mm, path->laser.layer_step_mm);
+    EXPECT_LE(m->edge_residual.max_mm, path->laser.layer_step_mm);
+}
+
 TEST(LaserAblation, BoxJobLeavesAtMostALayerAndCutsAtMostAPass) {
     AblationOptions o;
     o.voxel_mm = 0.02;
