@@ -286,9 +286,20 @@ Result<VH> walk(TriMesh& m, VH v, const Eigen::Vector3d& target, VH target_verte
     const std::size_t mark = path.size();
     auto r = plane_walk(m, v, target, target_vertex, snap, path, inserted);
     if (r) return r;
-    // Keep what the plane walk inserted (it is valid mesh surgery) and finish from where it got to.
-    const VH from = path.size() > mark ? path.back() : v;
-    return graph_walk(m, from, target, target_vertex, snap, path, inserted);
+    // Keep what the plane walk inserted (it is valid mesh surgery), but finish from the vertex of
+    // its path nearest the target, not from where it got to: a walk that wandered off has gone
+    // past the target, and finishing from there left its overshoot on the loop as a spike out and
+    // back (sample seed 3's fused tooth, with its points off the surface: 0.26 mm).
+    std::size_t at = path.size() - 1;
+    while (at >= mark && path[at] != v) --at;  // v, even if a split shifted it
+    if (path[at] != v)
+        return graph_walk(m, path.back(), target, target_vertex, snap, path, inserted);
+    std::size_t nearest = at;
+    for (std::size_t k = at + 1; k < path.size(); ++k)
+        if ((pos(m, path[k]) - target).norm() < (pos(m, path[nearest]) - target).norm())
+            nearest = k;
+    path.resize(nearest + 1);
+    return graph_walk(m, path.back(), target, target_vertex, snap, path, inserted);
 }
 
 MeshArrays part_arrays(const TriMesh& m, const std::vector<int>& label, int want, bool equal) {
@@ -358,7 +369,10 @@ Result<CutResult> cut_along_polyline(const TriMesh& mesh, const std::vector<Eige
                               "cut: loop point " + std::to_string(i) + " is " +
                                   (cp ? std::to_string(cp->distance) : std::string("?")) +
                                   " mm from the surface; the loop must lie on the mesh");
-        if (i == 0) loop[0] = cp->point;
+        // Every point onto the surface, not only the first: the walks aim at the points, and one
+        // below a convex vertex (a scan's margin on the fused tooth, up to 0.08 mm inside) lies in
+        // no face of that vertex's ring, so the walk went on past it.
+        loop[i] = cp->point;
     }
 
     CutResult result;

@@ -45,6 +45,11 @@ struct CutResult {
 /// repeated at the end) into a copy of `mesh` and splits it along the loop.
 /// \pre the points lie on the surface (within max_distance_from_surface_mm) and consecutive points
 ///      are close compared to the surface's curvature (a traced margin, sampled every 0.1-0.2 mm).
+/// Each point is first moved to its closest point on the surface: a margin traced on the scan lies
+/// up to ~0.08 mm off the fused tooth, and a walk aiming at a point inside the surface below a
+/// convex vertex overshot it, leaving a spike that turns back along the loop (sample seed 3: 0.26
+/// mm; the preparation refused the margin as not star-shaped about the axis). A walk that fails
+/// anyway is finished along mesh edges from its vertex nearest the point, not from its end.
 /// Errors: InvalidInput (empty mesh, fewer than 3 points, a point off the surface, a loop that does
 /// not close, touches itself, or does not separate the mesh), Internal (the walk between two
 /// consecutive points failed: resample the loop more densely).

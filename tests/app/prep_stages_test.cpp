@@ -163,6 +163,35 @@ TEST(PreparationStage, AnImpossibleDesignIsRefusedAndTheLastOneStays) {
     EXPECT_EQ(plan.output<app::PreparationOutput>(), before);
 }
 
+TEST(PreparationStage, SampleSeed3IsDesignedAndMeetsItsParameters) {
+    // Seed 3's margin (traced on the scan) lies up to 0.08 mm off the fused tooth; the cut along it
+    // left a 0.26 mm spike on the root's boundary and the design was refused: "the margin outline
+    // is not star-shaped about the axis (it turns back near margin point 153, at azimuth 278°)".
+    auto plan = app::open_plan(crownprep::fixtures::sample_case_dir(3) / "case.json");
+    ASSERT_TRUE(plan) << plan.error().message;
+    app::PipelineOptions o;
+    o.until = StageId::Evaluation;
+    for (const auto& r : app::run_pipeline(*plan, o))
+        ASSERT_EQ(r.status, app::StageStatus::Done) << app::stage_key(r.stage) << ": " << r.message;
+    auto prep = plan->output<app::PreparationOutput>();
+    ASSERT_TRUE(prep);
+    const geo::MeshInfo info = geo::analyze_mesh(*prep->tooth);
+    EXPECT_TRUE(info.closed);
+    auto ev = plan->output<app::EvaluationOutput>();
+    ASSERT_TRUE(ev);
+    const auto& m = ev->metrics;
+    std::printf(
+        "[ seed 3 design ] shoulder %.4f mm (max error %.4f), convergence %.3f deg, "
+        "occlusal %.4f mm\n",
+        stat(m, "shoulder_width_mm", nullptr, "mean"), stat(m, "shoulder_width_mm", "error", "max"),
+        stat(m, "convergence_deg", nullptr, "mean"),
+        stat(m, "occlusal_reduction_mm", nullptr, "mean"));
+    EXPECT_NEAR(stat(m, "shoulder_width_mm", nullptr, "mean"), 1.0, 0.01);
+    EXPECT_LT(stat(m, "shoulder_width_mm", "error", "max"), 0.02);
+    EXPECT_NEAR(stat(m, "convergence_deg", nullptr, "mean"), 6.0, 0.2);
+    EXPECT_NEAR(stat(m, "occlusal_reduction_mm", nullptr, "mean"), 2.0, 0.05);
+}
+
 TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
     app::Plan plan = computed_plan();
     ASSERT_TRUE(set_param(plan, app::ParamId::AblationVoxelMm, 0.04));

@@ -5,6 +5,10 @@
 // circles returned a vertex far from its target, leaving every later walk off the loop. A loop
 // zigzagging across a crease also failed: its closing walk reached the start through the first
 // walk's second vertex, and the loop erasure kept that spike instead of the loop.
+// A loop just inside the surface below a convex edge (a margin traced on the scan, cut on the
+// fused tooth) left spikes: a walk aiming at a point below a convex vertex overshot it along a long
+// edge, and the fallback went on from the overshoot (sample seed 3: 0.26 mm out and back, and the
+// preparation refused the margin as not star-shaped about the axis).
 
 #include <gtest/gtest.h>
 
@@ -57,6 +61,55 @@ TriMesh stepped_cup(double radius, double floor, double height, double edge) {
     return *build_trimesh(a);
 }
 
+/// A closed "crown stump" about +z with a convex rim: a wall (r = `radius`, z from -2 to 0), a top
+/// annulus (z = 0, r from `radius` in to `radius` - 1) and a fan cap. The rim (r = `radius`,
+/// z = 0) is a 90 degree convex crease along mesh edges. Rings are `across` apart, edges along
+/// them ~`along`; each vertex is moved along its ring by up to `jitter` of a step (uneven
+/// triangles and slivers, as on a fused tooth), reproducibly from `seed`.
+TriMesh rimmed_stump(double radius, double along, double across, double jitter, unsigned seed) {
+    std::vector<Eigen::Vector2d> profile;  // (r, z)
+    for (int i = 0; i * across < 2.0 - 1e-9; ++i) profile.emplace_back(radius, -2.0 + i * across);
+    profile.emplace_back(radius, 0.0);
+    for (int i = 1; i * across < 1.0; ++i) profile.emplace_back(radius - i * across, 0.0);
+    const int n = static_cast<int>(std::round(2 * std::numbers::pi * radius / along));
+    std::mt19937 rng(seed);
+    MeshArrays a;
+    for (std::size_t i = 0; i < profile.size(); ++i)
+        for (int j = 0; j < n; ++j) {
+            const double u = static_cast<double>(rng() % 20001) / 10000.0 - 1.0;  // [-1, 1]
+            const double t =
+                2 * std::numbers::pi * (j + 0.5 * static_cast<double>(i % 2) + jitter * u) / n;
+            a.positions.emplace_back(profile[i].x() * std::cos(t), profile[i].x() * std::sin(t),
+                                     profile[i].y());
+        }
+    auto id = [n](std::size_t i, int j) {
+        return static_cast<std::uint32_t>(i * static_cast<std::size_t>(n) +
+                                          static_cast<std::size_t>((j + n) % n));
+    };
+    for (std::size_t i = 0; i + 1 < profile.size(); ++i)
+        for (int j = 0; j < n; ++j) {
+            const int s = static_cast<int>(i % 2);
+            a.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + s)});
+            a.triangles.push_back({id(i, j + 1), id(i + 1, j + 1 + s), id(i + 1, j + s)});
+        }
+    const auto top = static_cast<std::uint32_t>(a.positions.size());
+    a.positions.emplace_back(0.0, 0.0, 0.0);
+    for (int j = 0; j < n; ++j)
+        a.triangles.push_back({id(profile.size() - 1, j), id(profile.size() - 1, j + 1), top});
+    return *build_trimesh(a);
+}
+
+/// The largest step back (mm, tangentially) of a closed loop's polar angle about +z.
+double largest_back_step(const std::vector<Eigen::Vector3d>& loop) {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+        const Eigen::Vector2d p = loop[k].head<2>(), q = loop[(k + 1) % loop.size()].head<2>();
+        const double d = std::atan2(p.x() * q.y() - p.y() * q.x(), p.dot(q));
+        worst = std::max(worst, -d * std::min(p.norm(), q.norm()));
+    }
+    return worst;
+}
+
 double min_edge(const std::vector<Eigen::Vector3d>& loop) {
     double e = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < loop.size(); ++k)
@@ -99,6 +152,41 @@ TEST(CutCrease, LoopZigzaggingAcrossACreaseCutsAlongIt) {
                 const Eigen::Vector3d p = to_eigen(cut->crown.point(v));
                 EXPECT_LE(std::hypot(p.x(), p.y()), radius + delta + 0.025);
             }
+        }
+    }
+}
+
+TEST(CutCrease, LoopJustInsideBelowAConvexRimHasNoSpikes) {
+    // Loop points 0.14 mm apart along the rim, 0.02-0.06 mm inside the stump (below the wall and
+    // the top both), as a margin traced on the scan lies against the fused tooth's coarse mesh;
+    // the preparation's snap fractions. Before the fix 9 of these 10 cuts stepped back along the
+    // rim, 7 by more than the 0.05 mm the preparation allows (up to 0.16 mm); after: 0.2 um at
+    // most.
+    const double radius = 4.0;
+    for (double snap : {0.02, 0.05}) {
+        for (unsigned seed = 0; seed < 5; ++seed) {
+            SCOPED_TRACE("snap " + std::to_string(snap) + ", mesh seed " + std::to_string(seed));
+            const TriMesh stump = rimmed_stump(radius, 0.25, 0.15, 0.3, seed);
+            std::mt19937 rng(100 + seed);
+            std::vector<Eigen::Vector3d> loop;
+            const int m = static_cast<int>(std::round(2 * std::numbers::pi * radius / 0.14));
+            for (int k = 0; k < m; ++k) {
+                const double t = 2 * std::numbers::pi * (k + 0.37) / m;
+                const double d = 0.02 + 0.04 * static_cast<double>(rng() % 10001) / 10000.0;
+                loop.emplace_back((radius - d) * std::cos(t), (radius - d) * std::sin(t), -d);
+            }
+            CutOptions co;
+            co.snap_fraction = snap;
+            auto cut = cut_along_polyline(stump, loop, co);
+            ASSERT_TRUE(cut) << cut.error().message;
+            const double back = largest_back_step(cut->cut_loop);
+            auto [mean, max] = testing::polyline_deviation(cut->cut_loop, loop);
+            std::printf(
+                "[ rim, snap %.2f, mesh %u ] %zu loop vertices, back step %.4f mm, "
+                "loop->points mean %.4f max %.4f mm\n",
+                snap, seed, cut->cut_loop.size(), back, mean, max);
+            EXPECT_LT(back, 0.01);
+            EXPECT_LE(max, 0.07);
         }
     }
 }
