@@ -324,9 +324,10 @@ class LaserTool final : public Tool {
                                path->time_s / 60.0);
             ImGui::Text("%d layers, %.1f mm3, %.2e pulses", path->layers, path->volume_mm3,
                         static_cast<double>(path->pulses));
-            ImGui::TextDisabled(path->enamel_from_cbct
-                                    ? "Enamel from the CBCT (ablates at half dentine's depth)"
-                                    : "Enamel: a fixed thickness (none found in a CBCT)");
+            // Wrapped: at the panel's width the line was cut off mid-word.
+            ui::hint(path->enamel_from_cbct
+                         ? "Enamel from the CBCT (ablates at half dentine's depth)"
+                         : "Enamel: a fixed thickness (none found in a CBCT)");
             // The marked length over all passes: kilometres for a molar (each pass retraces it).
             ImGui::Text("Marked %.2f km over all passes, beam tilt %.1f deg",
                         path->length_mm * 1e-6, path->tilt_deg);
