@@ -26,21 +26,17 @@
 namespace crownprep::geo {
 namespace {
 
-/// A "tooth in gingiva" surface of revolution about +z: a floor annulus (z = 0, r from
-/// `radius + floor` in to `radius`, open at its outer rim), a wall (r = `radius`, z from 0 to
-/// `height`) and a fan cap on top. Floor and wall meet at a 90 degree concave crease along mesh
-/// edges (the circle r = radius, z = 0). Rings are staggered by half a step; edges ~`edge` (mm).
-TriMesh stepped_cup(double radius, double floor, double height, double edge) {
-    std::vector<Eigen::Vector2d> profile;  // (r, z)
-    const int nf = static_cast<int>(std::round(floor / edge));
-    const int nw = static_cast<int>(std::round(height / edge));
-    for (int i = 0; i < nf; ++i) profile.emplace_back(radius + floor * (nf - i) / nf, 0.0);
-    for (int i = 0; i <= nw; ++i) profile.emplace_back(radius, height * i / nw);
-    const int n = static_cast<int>(std::round(2 * std::numbers::pi * radius / edge));
+/// The surface of revolution about +z through `profile` ((r, z) rings, `n` vertices each, odd
+/// rings half a step ahead), closed by a fan to `apex`. `shift(i, j)` moves ring i's vertex j
+/// along its ring, in steps.
+template <class Shift>
+TriMesh revolved(const std::vector<Eigen::Vector2d>& profile, int n, const Eigen::Vector3d& apex,
+                 Shift&& shift) {
     MeshArrays a;
     for (std::size_t i = 0; i < profile.size(); ++i)
         for (int j = 0; j < n; ++j) {
-            const double t = 2 * std::numbers::pi * (j + 0.5 * static_cast<double>(i % 2)) / n;
+            const double t =
+                2 * std::numbers::pi * (j + 0.5 * static_cast<double>(i % 2) + shift(i, j)) / n;
             a.positions.emplace_back(profile[i].x() * std::cos(t), profile[i].x() * std::sin(t),
                                      profile[i].y());
         }
@@ -55,10 +51,24 @@ TriMesh stepped_cup(double radius, double floor, double height, double edge) {
             a.triangles.push_back({id(i, j + 1), id(i + 1, j + 1 + s), id(i + 1, j + s)});
         }
     const auto top = static_cast<std::uint32_t>(a.positions.size());
-    a.positions.emplace_back(0.0, 0.0, height);
+    a.positions.push_back(apex);
     for (int j = 0; j < n; ++j)
         a.triangles.push_back({id(profile.size() - 1, j), id(profile.size() - 1, j + 1), top});
     return *build_trimesh(a);
+}
+
+/// A "tooth in gingiva" surface of revolution about +z: a floor annulus (z = 0, r from
+/// `radius + floor` in to `radius`, open at its outer rim), a wall (r = `radius`, z from 0 to
+/// `height`) and a fan cap on top. Floor and wall meet at a 90 degree concave crease along mesh
+/// edges (the circle r = radius, z = 0). Rings are staggered by half a step; edges ~`edge` (mm).
+TriMesh stepped_cup(double radius, double floor, double height, double edge) {
+    std::vector<Eigen::Vector2d> profile;  // (r, z)
+    const int nf = static_cast<int>(std::round(floor / edge));
+    const int nw = static_cast<int>(std::round(height / edge));
+    for (int i = 0; i < nf; ++i) profile.emplace_back(radius + floor * (nf - i) / nf, 0.0);
+    for (int i = 0; i <= nw; ++i) profile.emplace_back(radius, height * i / nw);
+    const int n = static_cast<int>(std::round(2 * std::numbers::pi * radius / edge));
+    return revolved(profile, n, {0.0, 0.0, height}, [](std::size_t, int) { return 0.0; });
 }
 
 /// A closed "crown stump" about +z with a convex rim: a wall (r = `radius`, z from -2 to 0), a top
@@ -72,31 +82,11 @@ TriMesh rimmed_stump(double radius, double along, double across, double jitter, 
     profile.emplace_back(radius, 0.0);
     for (int i = 1; i * across < 1.0; ++i) profile.emplace_back(radius - i * across, 0.0);
     const int n = static_cast<int>(std::round(2 * std::numbers::pi * radius / along));
-    std::mt19937 rng(seed);
-    MeshArrays a;
-    for (std::size_t i = 0; i < profile.size(); ++i)
-        for (int j = 0; j < n; ++j) {
-            const double u = static_cast<double>(rng() % 20001) / 10000.0 - 1.0;  // [-1, 1]
-            const double t =
-                2 * std::numbers::pi * (j + 0.5 * static_cast<double>(i % 2) + jitter * u) / n;
-            a.positions.emplace_back(profile[i].x() * std::cos(t), profile[i].x() * std::sin(t),
-                                     profile[i].y());
-        }
-    auto id = [n](std::size_t i, int j) {
-        return static_cast<std::uint32_t>(i * static_cast<std::size_t>(n) +
-                                          static_cast<std::size_t>((j + n) % n));
-    };
-    for (std::size_t i = 0; i + 1 < profile.size(); ++i)
-        for (int j = 0; j < n; ++j) {
-            const int s = static_cast<int>(i % 2);
-            a.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + s)});
-            a.triangles.push_back({id(i, j + 1), id(i + 1, j + 1 + s), id(i + 1, j + s)});
-        }
-    const auto top = static_cast<std::uint32_t>(a.positions.size());
-    a.positions.emplace_back(0.0, 0.0, 0.0);
-    for (int j = 0; j < n; ++j)
-        a.triangles.push_back({id(profile.size() - 1, j), id(profile.size() - 1, j + 1), top});
-    return *build_trimesh(a);
+    std::mt19937 rng(seed);  // drawn ring by ring, vertex by vertex, as revolved() asks
+    return revolved(profile, n, {0.0, 0.0, 0.0}, [&](std::size_t, int) {
+        const double u = static_cast<double>(rng() % 20001) / 10000.0 - 1.0;  // [-1, 1]
+        return jitter * u;
+    });
 }
 
 /// The largest step back (mm, tangentially) of a closed loop's polar angle about +z.
