@@ -64,6 +64,14 @@ Result<TriMesh> build_trimesh(const MeshArrays& soup, Report* report, MeshBuildS
     return mesh;
 }
 
+void append(MeshArrays& to, const MeshArrays& from) {
+    const auto base = static_cast<std::uint32_t>(to.positions.size());
+    to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
+    to.triangles.reserve(to.triangles.size() + from.triangles.size());
+    for (const auto& t : from.triangles)
+        to.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
 MeshArrays to_arrays(const TriMesh& mesh) {
     MeshArrays out;
     std::vector<std::uint32_t> remap(mesh.n_vertices(), UINT32_MAX);

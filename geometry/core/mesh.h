@@ -40,7 +40,8 @@ struct MeshArrays {
 /// What happened while turning a soup into a TriMesh.
 struct MeshBuildStats {
     std::size_t degenerate_faces_dropped = 0;  ///< faces with a repeated vertex index
-    std::size_t nonmanifold_faces_dropped = 0; ///< faces OpenMesh's add_face refused (complex edge/vertex)
+    std::size_t nonmanifold_faces_dropped =
+        0;  ///< faces OpenMesh's add_face refused (complex edge/vertex)
 };
 
 /// Builds a TriMesh from a soup, counting what OpenMesh refuses instead of losing it silently.
@@ -54,18 +55,36 @@ struct MeshBuildStats {
 /// Flattens a TriMesh (skipping deleted elements) into a soup with compact indices.
 MeshArrays to_arrays(const TriMesh& mesh);
 
-inline Eigen::Vector3d to_eigen(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
-inline OpenMesh::Vec3d to_point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+/// Appends `from`'s vertices and triangles to `to` (its indices shifted past `to`'s vertices): one
+/// soup of several parts, nothing welded.
+void append(MeshArrays& to, const MeshArrays& from);
+
+inline Eigen::Vector3d to_eigen(const OpenMesh::Vec3d& p) {
+    return {p[0], p[1], p[2]};
+}
+inline OpenMesh::Vec3d to_point(const Eigen::Vector3d& p) {
+    return {p.x(), p.y(), p.z()};
+}
 
 /// Axis-aligned bounding box in mm; `empty()` when no point was added.
 struct BoundingBox {
     Eigen::Vector3d min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector3d max = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
-    void extend(const Eigen::Vector3d& p) { min = min.cwiseMin(p); max = max.cwiseMax(p); }
-    void extend(const BoundingBox& b) { min = min.cwiseMin(b.min); max = max.cwiseMax(b.max); }
+    void extend(const Eigen::Vector3d& p) {
+        min = min.cwiseMin(p);
+        max = max.cwiseMax(p);
+    }
+    void extend(const BoundingBox& b) {
+        min = min.cwiseMin(b.min);
+        max = max.cwiseMax(b.max);
+    }
     bool empty() const { return !(min.x() <= max.x()); }
-    Eigen::Vector3d size() const { return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(max - min); }
-    Eigen::Vector3d center() const { return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(0.5 * (min + max)); }
+    Eigen::Vector3d size() const {
+        return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(max - min);
+    }
+    Eigen::Vector3d center() const {
+        return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(0.5 * (min + max));
+    }
 };
 
 BoundingBox bounding_box(const TriMesh& mesh);

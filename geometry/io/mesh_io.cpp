@@ -124,12 +124,7 @@ Result<std::vector<RawObject>> parse_objects(const fs::path& path, Report& repor
 MeshArrays merged(std::vector<RawObject>& objects) {
     if (objects.size() == 1) return std::move(objects[0].soup);
     MeshArrays all;
-    for (auto& o : objects) {
-        const auto base = static_cast<std::uint32_t>(all.positions.size());
-        all.positions.insert(all.positions.end(), o.soup.positions.begin(), o.soup.positions.end());
-        for (auto t : o.soup.triangles)
-            all.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-    }
+    for (const auto& o : objects) append(all, o.soup);
     return all;
 }
 

@@ -85,10 +85,7 @@ Result<TriMesh> segment_enamel(const Volume& volume, const TriMesh& tooth,
         }
         if (static_cast<double>(inside) < options.min_inside_fraction * static_cast<double>(tested))
             continue;
-        const auto base = static_cast<std::uint32_t>(kept.positions.size());
-        kept.positions.insert(kept.positions.end(), a.positions.begin(), a.positions.end());
-        for (const auto& tri : a.triangles)
-            kept.triangles.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
+        append(kept, a);
     }
     if (kept.triangles.empty())
         return make_error(ErrorCode::NotFound,

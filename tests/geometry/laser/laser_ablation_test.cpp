@@ -171,11 +171,7 @@ TEST(LaserAblation, EnamelSheetsOverNoDesignLeaveNoFin) {
         const std::vector<Eigen::Vector2d> rect = {
             c - half_l * along + half_w * across, c - half_l * along - half_w * across,
             c + half_l * along - half_w * across, c + half_l * along + half_w * across};
-        const MeshArrays one = loft_arrays({{-0.95, rect}, {-0.05, rect}});
-        const std::uint32_t base = std::uint32_t(sheets.positions.size());
-        sheets.positions.insert(sheets.positions.end(), one.positions.begin(), one.positions.end());
-        for (auto t : one.triangles)
-            sheets.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+        append(sheets, loft_arrays({{-0.95, rect}, {-0.05, rect}}));
     }
     auto enamel = build_trimesh(sheets);
     ASSERT_TRUE(enamel) << enamel.error().message;
