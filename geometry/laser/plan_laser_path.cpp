@@ -440,6 +440,33 @@ void for_each_flagged(const BlockMask& m, const Rect& r, int threads, F&& f) {
     });
 }
 
+/// As for_each_flagged, for an f(i, j) that also writes the columns within kBlock rows of
+/// (i, j): block rows are visited in three rounds (index mod 3), each round's rows in parallel,
+/// so no two workers ever write the same row at once.
+template <class F>
+void for_each_flagged_spilling(const BlockMask& m, const Rect& r, int threads, F&& f) {
+    if (r.empty()) return;
+    const int bj0 = r.j0 / kBlock, bj1 = r.j1 / kBlock, bi0 = r.i0 / kBlock, bi1 = r.i1 / kBlock;
+    for (int round = 0; round < 3; ++round) {
+        const std::size_t rows = std::size_t(std::max(0, (bj1 - bj0 - round) / 3 + 1));
+        laser_detail::parallel_chunks(rows, threads, [&](std::size_t b, std::size_t e) {
+            for (std::size_t q = b; q < e; ++q) {
+                const int bj = bj0 + round + 3 * int(q);
+                if (bj > bj1) continue;
+                const int ja = std::max(r.j0, bj * kBlock),
+                          jb = std::min(r.j1, bj * kBlock + kBlock - 1);
+                for (int bi = bi0; bi <= bi1; ++bi) {
+                    if (!m.on[m.block(bi, bj)]) continue;
+                    const int ia = std::max(r.i0, bi * kBlock),
+                              ib = std::min(r.i1, bi * kBlock + kBlock - 1);
+                    for (int j = ja; j <= jb; ++j)
+                        for (int i = ia; i <= ib; ++i) f(i, j);
+                }
+            }
+        });
+    }
+}
+
 // =============================================================================================
 // [SECTION] Contours
 // =============================================================================================
@@ -626,24 +653,34 @@ std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& p, dou
 // [SECTION] Hatch
 // =============================================================================================
 
-/// A marked piece of a layer, in frame (a, b), marked in passes first, first + step, ... last.
-struct Mark {
+/// A contour piece of a layer, in frame (a, b), marked in passes 1 ... passes.
+struct ContourMark {
     std::vector<Eigen::Vector2d> points;
-    int first = 1, last = 1, step = 1;
-    int value = 1;  ///< the pass count the piece was cut for (pieces split where it changes)
-    bool contour = false;
+    int passes = 1;
+};
 
-    bool active(int k) const { return k >= first && k <= last && (k - first) % step == 0; }
-    int passes() const { return (last - first) / step + 1; }
+/// A hatch piece: a straight segment a-b of a line (frame a, b), marked in passes first,
+/// first + 2, ... last (one of the two interlaced sets). Pieces are a million per job: no heap.
+struct HatchPiece {
+    Eigen::Vector2d a, b;
+    int first = 1, last = 1;
 };
 
 /// A run of touching hatch pieces on one line, in line order.
 struct Stroke {
     int line = 0;
-    double s0 = 0.0, s1 = 0.0;  ///< extent along the line
-    std::vector<Mark> pieces;   ///< in increasing s
-    Eigen::Vector2d start() const { return pieces.front().points.front(); }
-    Eigen::Vector2d end() const { return pieces.back().points.back(); }
+    double s0 = 0.0, s1 = 0.0;       ///< extent along the line
+    std::vector<HatchPiece> pieces;  ///< in increasing s
+    Eigen::Vector2d start() const { return pieces.front().a; }
+    Eigen::Vector2d end() const { return pieces.back().b; }
+};
+
+/// A run of equal values on a hatch line (absorb_short_runs' scratch).
+struct ValueRun {
+    int value;
+    bool changed;  ///< holds samples whose value changed
+    std::size_t start, len;
+    int prev, next;
 };
 
 /// Replaces runs of equal value shorter than `min_run` samples by a neighbour's value that
@@ -651,21 +688,22 @@ struct Stroke {
 /// layers correct a pass either way), only the lower one elsewhere (one pass less at most
 /// leaves material, never removes design).
 /// After a replacement the merged run is judged again (it may still be short). Linear: the runs
-/// are a linked list that merges in O(1).
-void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far, int min_run) {
-    struct Run {
-        int value;
-        std::size_t start, len, far;
-        int prev, next;
-    };
+/// are a linked list that merges in O(1); only runs that changed are written back. `runs` is
+/// scratch, kept between calls (a job has ~100k lines).
+void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far, int min_run,
+                       std::vector<ValueRun>& runs) {
+    runs.clear();
     const std::size_t n = v.size();
-    std::vector<Run> runs;
+    bool any_short = false;
     for (std::size_t a = 0; a < n;) {
-        std::size_t b = a, far_count = far[a] != 0;
-        while (b + 1 < n && v[b + 1] == v[a]) far_count += far[++b] != 0;
-        runs.push_back({v[a], a, b - a + 1, far_count, int(runs.size()) - 1, int(runs.size()) + 1});
+        std::size_t b = a;
+        while (b + 1 < n && v[b + 1] == v[a]) ++b;
+        const std::size_t len = b - a + 1;
+        any_short |= v[a] > 0 && len < std::size_t(min_run);
+        runs.push_back({v[a], false, a, len, int(runs.size()) - 1, int(runs.size()) + 1});
         a = b + 1;
     }
+    if (!any_short) return;
     const int m = int(runs.size());
     const auto unlink = [&](int r) {
         if (runs[std::size_t(r)].prev >= 0)
@@ -674,9 +712,11 @@ void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far
             runs[std::size_t(runs[std::size_t(r)].next)].prev = runs[std::size_t(r)].prev;
     };
     for (int r = 0; r < m;) {
-        Run& run = runs[std::size_t(r)];
+        ValueRun& run = runs[std::size_t(r)];
         if (run.value > 0 && int(run.len) < min_run) {
-            const bool all_far = run.far == run.len;
+            bool all_far = true;
+            for (std::size_t q = run.start; q < run.start + run.len && all_far; ++q)
+                all_far = far[q] != 0;
             const int left = run.prev >= 0 ? runs[std::size_t(run.prev)].value : 0;
             const int right = run.next < m ? runs[std::size_t(run.next)].value : 0;
             const auto ok = [&](int to) {
@@ -687,19 +727,19 @@ void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far
             if (ok(right) && (to == 0 || right < to)) to = right;
             if (to > 0) {
                 run.value = to;
+                run.changed = true;
                 if (run.prev >= 0 && runs[std::size_t(run.prev)].value == to) {
-                    Run& l = runs[std::size_t(run.prev)];
+                    ValueRun& l = runs[std::size_t(run.prev)];
                     l.len += run.len;
-                    l.far += run.far;
+                    l.changed = true;
                     const int keep = run.prev;
                     unlink(r);
                     r = keep;
                 }
-                Run& merged = runs[std::size_t(r)];
+                ValueRun& merged = runs[std::size_t(r)];
                 if (merged.next < m && runs[std::size_t(merged.next)].value == to) {
                     const int q = merged.next;
                     merged.len += runs[std::size_t(q)].len;
-                    merged.far += runs[std::size_t(q)].far;
                     unlink(q);
                 }
                 continue;  // judge the merged run again
@@ -708,9 +748,10 @@ void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far
         r = run.next;
     }
     for (int r = 0; r < m; r = runs[std::size_t(r)].next) {
-        const Run& run = runs[std::size_t(r)];
-        std::fill(v.begin() + std::ptrdiff_t(run.start),
-                  v.begin() + std::ptrdiff_t(run.start + run.len), run.value);
+        const ValueRun& run = runs[std::size_t(r)];
+        if (run.changed)
+            std::fill(v.begin() + std::ptrdiff_t(run.start),
+                      v.begin() + std::ptrdiff_t(run.start + run.len), run.value);
     }
 }
 
@@ -820,27 +861,28 @@ std::vector<std::pair<int, bool>> order_strokes(const std::vector<Stroke>& strok
     return order;
 }
 
-/// The layer's marks, in execution order, as path polylines in the focal plane at height h. The
-/// jumps between them are implicit (laser_path.h): in each pass the head goes straight from one
-/// active polyline's end to the next one's start with the laser off.
-std::vector<PathPolyline> to_polylines(const std::vector<Mark>& marks, const BeamFrame& frame,
-                                       double h) {
-    std::vector<PathPolyline> out;
-    out.reserve(marks.size());
-    for (const Mark& m : marks) {
-        PathPolyline pl;
-        pl.laser = true;
-        pl.contour = m.contour;
-        pl.first_pass = m.first;
-        pl.last_pass = m.last;
-        // A range of one pass has no stride: an interlaced set cut down to one pass kept step 2
-        // in layers of one pass, which validate_path (and so `crownprep ablate`) refused.
-        pl.pass_step = m.last > m.first ? m.step : 1;
-        pl.points.reserve(m.points.size());
-        for (const auto& p : m.points) pl.points.push_back(frame.to_world(p.x(), p.y(), h));
-        out.push_back(std::move(pl));
-    }
-    return out;
+/// A contour as a path polyline in the focal plane at height h.
+PathPolyline contour_polyline(const ContourMark& m, const BeamFrame& frame, double h) {
+    PathPolyline pl;
+    pl.contour = true;
+    pl.last_pass = m.passes;
+    pl.points.reserve(m.points.size());
+    for (const auto& p : m.points) pl.points.push_back(frame.to_world(p.x(), p.y(), h));
+    return pl;
+}
+
+/// A hatch piece as a path polyline in the focal plane at height h, run from b to a if reversed.
+PathPolyline hatch_polyline(const HatchPiece& m, bool reversed, const BeamFrame& frame, double h) {
+    PathPolyline pl;
+    pl.first_pass = m.first;
+    pl.last_pass = m.last;
+    // A range of one pass has no stride: an interlaced set cut down to one pass kept step 2
+    // in layers of one pass, which validate_path (and so `crownprep ablate`) refused.
+    pl.pass_step = m.last > m.first ? 2 : 1;
+    const Eigen::Vector2d& p = reversed ? m.b : m.a;
+    const Eigen::Vector2d& q = reversed ? m.a : m.b;
+    pl.points = {frame.to_world(p.x(), p.y(), h), frame.to_world(q.x(), q.y(), h)};
+    return pl;
 }
 
 }  // namespace
@@ -947,6 +989,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     }
     const int radius_cells = int(std::ceil((clearance + 2 * g.pitch) / g.pitch));
     const double far = clearance + 3 * g.pitch;
+    // Distance from a finished column's edge to the columns around it, (di, dj) row-major.
+    std::vector<double> stamp;
+    for (int dj = -radius_cells; dj <= radius_cells; ++dj)
+        for (int di = -radius_cells; di <= radius_cells; ++di)
+            stamp.push_back(g.pitch * std::sqrt(double(di * di + dj * dj)) - 0.5 * g.pitch);
     // Blocks with a column not yet finished (the surface only goes down, so a block once all
     // finished or air stays so), blocks of this layer's need, and of the last layer's hatch
     // fields (cleared before the next layer writes its own).
@@ -1102,36 +1149,39 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                          gy = std::max(std::abs(fl(i, j + 1) - c0), std::abs(fl(i, j - 1) - c0));
             return !(std::max(gx, gy) <= 2.0 * g.pitch);
         };
-        for_each_flagged(src, ext, 1, [&](int i, int j) {
-            const std::size_t c = g.index(i, j);
-            if (!f.finished[c]) return;
-            const bool wall = cols.top(c) > slab_top + step;
-            // A finished column at or below the slab caps its neighbours at one pass when
-            // its surface is flat enough for a groove's flank to cut into it; on a steep
-            // design surface (the root's flank under a bulge) the flank's vertical bite is a
-            // small normal one, and the material above must go.
-            if (!wall && steep_floor(i, j)) return;
-            std::vector<float>& field = wall ? f.dist : f.dist_low;
-            const bool edge = (i > 0 && !f.finished[c - 1]) ||
-                              (i + 1 < g.na && !f.finished[c + 1]) ||
-                              (j > 0 && !f.finished[c - std::size_t(g.na)]) ||
-                              (j + 1 < g.nb && !f.finished[c + std::size_t(g.na)]);
-            if (!edge) {
-                field[c] = std::min(field[c], float(-0.5 * g.pitch));
-                return;
-            }
-            for (int dj = -radius_cells; dj <= radius_cells; ++dj) {
-                const int jj = j + dj;
-                if (jj < ext.j0 || jj > ext.j1) continue;
-                for (int di = -radius_cells; di <= radius_cells; ++di) {
-                    const int ii = i + di;
-                    if (ii < ext.i0 || ii > ext.i1) continue;
-                    const double d = g.pitch * std::sqrt(double(di * di + dj * dj)) - 0.5 * g.pitch;
-                    float& slot = field[g.index(ii, jj)];
-                    if (d < slot) slot = float(d);
+        for_each_flagged_spilling(
+            src, ext, radius_cells <= kBlock ? threads : 1, [&](int i, int j) {
+                const std::size_t c = g.index(i, j);
+                if (!f.finished[c]) return;
+                const bool wall = cols.top(c) > slab_top + step;
+                // A finished column at or below the slab caps its neighbours at one pass when
+                // its surface is flat enough for a groove's flank to cut into it; on a steep
+                // design surface (the root's flank under a bulge) the flank's vertical bite is a
+                // small normal one, and the material above must go.
+                if (!wall && steep_floor(i, j)) return;
+                std::vector<float>& field = wall ? f.dist : f.dist_low;
+                const bool edge = (i > 0 && !f.finished[c - 1]) ||
+                                  (i + 1 < g.na && !f.finished[c + 1]) ||
+                                  (j > 0 && !f.finished[c - std::size_t(g.na)]) ||
+                                  (j + 1 < g.nb && !f.finished[c + std::size_t(g.na)]);
+                if (!edge) {
+                    field[c] = std::min(field[c], float(-0.5 * g.pitch));
+                    return;
                 }
-            }
-        });
+                for (int dj = -radius_cells; dj <= radius_cells; ++dj) {
+                    const int jj = j + dj;
+                    if (jj < ext.j0 || jj > ext.j1) continue;
+                    const double* d_row =
+                        &stamp[std::size_t(dj + radius_cells) * std::size_t(2 * radius_cells + 1)];
+                    for (int di = -radius_cells; di <= radius_cells; ++di) {
+                        const int ii = i + di;
+                        if (ii < ext.i0 || ii > ext.i1) continue;
+                        const double d = d_row[di + radius_cells];
+                        float& slot = field[g.index(ii, jj)];
+                        if (d < slot) slot = float(d);
+                    }
+                }
+            });
         const auto in_grid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.na && j < g.nb; };
         const auto need_at = [&](int i, int j) {
             return in_grid(i, j) ? double(f.need[g.index(i, j)]) : 0.0;
@@ -1142,7 +1192,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
 
         const double h_focus = slab_top - 0.5 * step;
         // (1) Contours along finished design surfaces, offset by the clearance.
-        std::vector<Mark> contour_marks;
+        std::vector<ContourMark> contour_marks;
         {
             Rect r = act;
             r.i0 = std::max(0, r.i0 - 1);
@@ -1186,11 +1236,8 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     std::size_t b = a + 1;
                     while (b + 1 < line.size() && count[b] == count[a]) ++b;
                     if (count[a] > 0) {
-                        Mark m;
-                        m.first = 1;
-                        m.last = count[a];
-                        m.value = count[a];
-                        m.contour = true;
+                        ContourMark m;
+                        m.passes = count[a];
                         m.points.assign(line.begin() + std::ptrdiff_t(a),
                                         line.begin() + std::ptrdiff_t(b) + 1);
                         contour_marks.push_back(std::move(m));
@@ -1201,9 +1248,9 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         }
         // The contour's dose, then the hatch needs what remains.
         std::vector<Track> tracks;
-        for (const Mark& m : contour_marks)
+        for (const ContourMark& m : contour_marks)
             for (std::size_t k = 0; k + 1 < m.points.size(); ++k)
-                tracks.push_back({m.points[k], m.points[k + 1], double(m.passes())});
+                tracks.push_back({m.points[k], m.points[k + 1], double(m.passes)});
         // The planner's surface model removes exactly what the simulator will: the grooves of
         // the log law in each tissue (any simpler model drifts away from it where the counts
         // vary from column to column, at walls and where a layer crosses into dentine).
@@ -1366,6 +1413,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             std::vector<Stroke> strokes;
             std::vector<int> values;
             std::vector<std::uint8_t> far_floor;
+            std::vector<ValueRun> runs;
             const int k_lo = int(std::floor(on_lo / spacing - phase)) - 1;
             const int k_hi = int(std::ceil(on_hi / spacing - phase)) + 1;
             LineSet& set = odd ? set_a : set_b;
@@ -1396,22 +1444,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 int prev = 0;
                 double s_prev = 0.0;
                 const auto close = [&]() {
-                    std::vector<Mark> keep;
-                    for (Mark& m : cur.pieces)
-                        if ((m.points.back() - m.points.front()).squaredNorm() > 1e-14)
-                            keep.push_back(std::move(m));
-                    cur.pieces = std::move(keep);
+                    std::erase_if(cur.pieces, [](const HatchPiece& m) {
+                        return !((m.b - m.a).squaredNorm() > 1e-14);
+                    });
                     if (!cur.pieces.empty()) strokes.push_back(std::move(cur));
                     cur = Stroke{};
                 };
                 const auto piece = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, int v) {
-                    Mark m;
-                    m.points = {a, b};
-                    m.value = v;
-                    m.step = 2;
-                    m.first = odd ? 1 : 2;
-                    m.last = odd ? 2 * v - 1 : 2 * v;
-                    return m;
+                    return HatchPiece{a, b, odd ? 1 : 2, odd ? 2 * v - 1 : 2 * v};
                 };
                 // Values along the line; short runs that differ by one pass from a neighbour
                 // are absorbed where the design's floor is still two layers away (the next
@@ -1456,7 +1496,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     ++q;
                 }
                 if (!any) continue;
-                absorb_short_runs(values, far_floor, min_run);
+                absorb_short_runs(values, far_floor, min_run, runs);
                 for (int q = 0; q <= count; ++q) {
                     const int v = values[std::size_t(q)];
                     if (v == 0 && prev == 0) continue;  // between strokes
@@ -1469,10 +1509,10 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                             cur.pieces.push_back(piece(base + sv * dir, base + sv * dir, v));
                         } else if (v != prev) {
                             const Eigen::Vector2d mid = base + (0.5 * (sv + s_prev)) * dir;
-                            cur.pieces.back().points.back() = mid;
+                            cur.pieces.back().b = mid;
                             cur.pieces.push_back(piece(mid, base + sv * dir, v));
                         } else {
-                            cur.pieces.back().points.back() = base + sv * dir;
+                            cur.pieces.back().b = base + sv * dir;
                         }
                         cur.s1 = sv;
                     } else if (prev > 0) {
@@ -1498,7 +1538,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         }
         std::vector<Stroke>& strokes_b = strokes_b_slot;
         // (3) Order: contours (nearest first), then each hatch set as a serpentine.
-        std::vector<Mark> marks;
+        std::vector<PathPolyline> polylines;
         Eigen::Vector2d at = !contour_marks.empty() ? contour_marks.front().points.front()
                              : !strokes_a.empty()   ? strokes_a.front().start()
                                                     : o;
@@ -1524,30 +1564,38 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         rev = true;
                     }
                 }
+                if (pick < 0) break;  // (never: an unused mark is left)
                 used[std::size_t(pick)] = 1;
-                Mark m = contour_marks[std::size_t(pick)];
+                ContourMark& m = contour_marks[std::size_t(pick)];
                 if (rev) std::reverse(m.points.begin(), m.points.end());
                 at = m.points.back();
-                marks.push_back(std::move(m));
+                polylines.push_back(contour_polyline(m, im.frame, h_focus));
             }
         }
         const Eigen::Vector2d after_contours = at;
+        std::vector<std::pair<const HatchPiece*, bool>> hatch_order;  // (piece, reversed)
         for (std::vector<Stroke>* set : {&strokes_a, &strokes_b}) {
             at = after_contours;
-            for (const auto& [k, rev] :
-                 order_strokes(*set, at, 4 * spacing + 2 * sample, spacing)) {
-                Stroke& st = (*set)[std::size_t(k)];
+            const auto order = order_strokes(*set, at, 4 * spacing + 2 * sample, spacing);
+            for (const auto& [k, rev] : order) {
+                const Stroke& st = (*set)[std::size_t(k)];
                 if (!rev) {
-                    for (Mark& m : st.pieces) marks.push_back(std::move(m));
+                    for (const HatchPiece& m : st.pieces) hatch_order.push_back({&m, false});
                 } else {
-                    for (auto it = st.pieces.rbegin(); it != st.pieces.rend(); ++it) {
-                        std::reverse(it->points.begin(), it->points.end());
-                        marks.push_back(std::move(*it));
-                    }
+                    for (auto it = st.pieces.rbegin(); it != st.pieces.rend(); ++it)
+                        hatch_order.push_back({&*it, true});
                 }
             }
         }
-        if (marks.empty()) {
+        const std::size_t n_contours = polylines.size();
+        polylines.resize(n_contours + hatch_order.size());
+        laser_detail::parallel_chunks(
+            hatch_order.size(), threads, [&](std::size_t b, std::size_t e) {
+                for (std::size_t q = b; q < e; ++q)
+                    polylines[n_contours + q] = hatch_polyline(
+                        *hatch_order[q].first, hatch_order[q].second, im.frame, h_focus);
+            });
+        if (polylines.empty()) {
             // Nothing markable (all within the clearance): the layer changes nothing.
             continue;
         }
@@ -1635,7 +1683,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         const double t =
             std::abs(denom) > 1e-9 ? (plane_point - im.axis.origin).dot(im.frame.w) / denom : 0.0;
         layer.focus = im.axis.origin + t * im.axis.direction;
-        layer.polylines = to_polylines(marks, im.frame, h_focus);
+        layer.polylines = std::move(polylines);
         int passes = 1;
         for (const PathPolyline& pl : layer.polylines) passes = std::max(passes, pl.last_pass);
         layer.passes = passes;
