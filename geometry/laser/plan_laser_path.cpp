@@ -339,10 +339,10 @@ struct LayerFields {
     std::vector<float> need;
     std::vector<float> allow;  ///< passes to the floor where it is this layer's target, else inf
     std::vector<float> need_capped;
-    std::vector<std::uint8_t>
-        last;  ///< the column's floor lies in this layer's slab  ///< passes to the layer's target
-    std::vector<float> dist;      ///< distance (mm) to the nearest finished wall column's edge
-    std::vector<float> dist_low;  ///< ... to the nearest finished floor column's edge
+    std::vector<std::uint8_t> last;   ///< the column's floor lies in this layer's slab
+    std::vector<std::uint8_t> stale;  ///< consumed since its allow was counted
+    std::vector<float> dist;          ///< distance (mm) to the nearest finished wall column's edge
+    std::vector<float> dist_low;      ///< ... to the nearest finished floor column's edge
     std::vector<std::uint8_t> finished;
     std::vector<std::int32_t> hatch_count;
     std::vector<std::int32_t> hatch_base;  ///< before the overscan
@@ -934,6 +934,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     f.dist.assign(n, 0.0f);
     f.dist_low.assign(n, 0.0f);
     f.finished.assign(n, 0);
+    f.stale.assign(n, 1);
     f.hatch_count.assign(n, 0);
     f.hatch_base.assign(n, 0);
     f.hatch_ring.assign(n, 0);
@@ -1026,6 +1027,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                             continue;
                         }
                         const double fl = floor[c];
+                        // Untouched since its last count and still below the slab: nothing to
+                        // do here this layer, and its passes to the floor are as counted.
+                        if (!f.stale[c] && double(cols.top(c)) <= slab_bottom) {
+                            f.last[c] = fl >= slab_bottom ? 1 : 0;
+                            any_live = true;
+                            continue;
+                        }
+                        f.stale[c] = 0;
                         const double to_floor = cols.passes_to(c, fl, de, dd);
                         if (to_floor < 0.5) {
                             f.finished[c] = 1;
@@ -1574,10 +1583,23 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         }
         const Eigen::Vector2d after_contours = at;
         std::vector<std::pair<const HatchPiece*, bool>> hatch_order;  // (piece, reversed)
-        for (std::vector<Stroke>* set : {&strokes_a, &strokes_b}) {
-            at = after_contours;
-            const auto order = order_strokes(*set, at, 4 * spacing + 2 * sample, spacing);
-            for (const auto& [k, rev] : order) {
+        // Each set is a serpentine from where the contours end; the two are independent.
+        std::vector<std::pair<int, bool>> orders[2];
+        const auto order_set = [&](int k) {
+            orders[k] = order_strokes(k ? strokes_b : strokes_a, after_contours,
+                                      4 * spacing + 2 * sample, spacing);
+        };
+        if (threads > 1) {
+            std::thread worker([&] { order_set(0); });
+            order_set(1);
+            worker.join();
+        } else {
+            order_set(0);
+            order_set(1);
+        }
+        for (int k_set = 0; k_set < 2; ++k_set) {
+            const std::vector<Stroke>* set = k_set ? &strokes_b : &strokes_a;
+            for (const auto& [k, rev] : orders[k_set]) {
                 const Stroke& st = (*set)[std::size_t(k)];
                 if (!rev) {
                     for (const HatchPiece& m : st.pieces) hatch_order.push_back({&m, false});
@@ -1665,6 +1687,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 const std::size_t c = g.index(i, j);
                 if (dose.enamel[c] > 0 || dose.dentine[c] > 0) {
                     cols.consume(c, dose.enamel[c], dose.dentine[c]);
+                    f.stale[c] = 1;
                     dose.enamel[c] = dose.dentine[c] = 0.0f;
                 }
             });
