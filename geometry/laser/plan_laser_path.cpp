@@ -339,10 +339,11 @@ struct LayerFields {
     std::vector<float> need;
     std::vector<float> allow;  ///< passes to the floor where it is this layer's target, else inf
     std::vector<float> need_capped;
-    std::vector<std::uint8_t> last;   ///< the column's floor lies in this layer's slab
-    std::vector<std::uint8_t> stale;  ///< consumed since its allow was counted
-    std::vector<float> dist;          ///< distance (mm) to the nearest finished wall column's edge
-    std::vector<float> dist_low;      ///< ... to the nearest finished floor column's edge
+    std::vector<std::uint8_t> last;        ///< the column's floor lies in this layer's slab
+    std::vector<std::uint8_t> stale;       ///< consumed since its allow was counted
+    std::vector<std::uint8_t> row_marked;  ///< a hatch count within two columns along the row
+    std::vector<float> dist;      ///< distance (mm) to the nearest finished wall column's edge
+    std::vector<float> dist_low;  ///< ... to the nearest finished floor column's edge
     std::vector<std::uint8_t> finished;
     std::vector<std::int32_t> hatch_count;
     std::vector<std::int32_t> hatch_base;  ///< before the overscan
@@ -935,6 +936,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     f.dist_low.assign(n, 0.0f);
     f.finished.assign(n, 0);
     f.stale.assign(n, 1);
+    f.row_marked.assign(n, 0);
     f.hatch_count.assign(n, 0);
     f.hatch_base.assign(n, 0);
     f.hatch_ring.assign(n, 0);
@@ -987,6 +989,20 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             norm += w[d];
         }
         for (int d = 0; d < n_offsets; ++d) w[d] = norm > 0 ? w[d] / norm : 0.0;
+    }
+    // Per bin, the offsets whose weight at either end of the bin is non-zero (the groove
+    // reaches 2-3 of the 6 lines).
+    std::vector<std::pair<int, int>> weight_span(std::size_t(kWeightBins), {0, 0});
+    for (int b = 0; b < kWeightBins; ++b) {
+        const double* w0 = &weight_table[std::size_t(b) * std::size_t(n_offsets)];
+        const double* w1 = w0 + n_offsets;
+        int lo = n_offsets, hi = 0;
+        for (int d = 0; d < n_offsets; ++d)
+            if (w0[d] > 0 || w1[d] > 0) {
+                lo = std::min(lo, d);
+                hi = d + 1;
+            }
+        weight_span[std::size_t(b)] = {lo, std::max(lo, hi)};
     }
     const int radius_cells = int(std::ceil((clearance + 2 * g.pitch) / g.pitch));
     const double far = clearance + 3 * g.pitch;
@@ -1628,16 +1644,21 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // passes reaches its neighbours as far as the real groove does); along a line the
         // samples' values, linearly interpolated. With the contour's grooves the layer's dose
         // is consumed: the surface model moves on.
-        for_each_flagged(hatch_mask.dilated(), hr, threads, [&](int i, int j) {
-            // Dose lands within the groove's radius (two columns) of a marked column.
+        // Dose lands within the groove's radius (two columns, in each direction) of a marked
+        // column: a column with a count within two columns in its row (rows of the dilated
+        // blocks; outside them the counts are zero), then within two rows of such a column.
+        const BlockMask dose_mask = hatch_mask.dilated();
+        for_each_flagged(dose_mask, hr, threads, [&](int i, int j) {
+            bool marked = false;
+            for (int ni = std::max(hr.i0, i - 2); ni <= std::min(hr.i1, i + 2) && !marked; ++ni)
+                marked = f.hatch_count[g.index(ni, j)] > 0;
+            f.row_marked[g.index(i, j)] = marked ? 1 : 0;
+        });
+        for_each_flagged(dose_mask, hr, threads, [&](int i, int j) {
             const std::size_t c = g.index(i, j);
             bool near = false;
-            for (int dj = -2; dj <= 2 && !near; ++dj)
-                for (int di = -2; di <= 2 && !near; ++di) {
-                    const int ni = i + di, nj = j + dj;
-                    near = ni >= hr.i0 && ni <= hr.i1 && nj >= hr.j0 && nj <= hr.j1 &&
-                           f.hatch_count[g.index(ni, nj)] > 0;
-                }
+            for (int nj = std::max(hr.j0, j - 2); nj <= std::min(hr.j1, j + 2) && !near; ++nj)
+                near = dose_mask.at(i, nj) && f.row_marked[g.index(i, nj)] != 0;
             if (!near) return;
             const Eigen::Vector2d rel = Eigen::Vector2d(g.a(i), g.b(j)) - o;
             const double sq = (rel.dot(dir) - os_lo) / sample;
@@ -1653,7 +1674,8 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 const double* w0 = &weight_table[std::size_t(bin) * std::size_t(n_offsets)];
                 const double* w1 = w0 + n_offsets;
                 double sum = 0.0;
-                for (int d = 0; d < n_offsets; ++d) {
+                const auto [d_begin, d_end] = weight_span[std::size_t(bin)];
+                for (int d = d_begin; d < d_end; ++d) {
                     const double wgt = (1 - tb) * w0[d] + tb * w1[d];
                     if (!(wgt > 0)) continue;
                     const int idx = int(fl) + d_lo + d - set->k_lo;
