@@ -280,6 +280,41 @@ TEST(LaserPlan, LeaningPreparationGetsATiltedBeam) {
         narrow->unreachable_mm3());
 }
 
+// The planner splits its column fields, clearance stamps, hatch sets, orderings and polylines
+// among workers: the path must not depend on how many. The small block with a thin enamel skin
+// has walls, a floor, both tissues and overscan at the material's edge.
+TEST(LaserPlan, PathDoesNotDependOnTheWorkerCount) {
+    const Axis axis{{0, 0, 0}, {0, 0, 1}};
+    std::vector<LaserPath> paths;
+    for (int threads : {1, 2, 3}) {
+        LaserPlanOptions o;
+        o.material.enamel_thickness_mm = 0.3;
+        o.threads = threads;
+        auto p = plan_laser_path(small_original(), small_prepared(), axis, {}, o);
+        ASSERT_TRUE(p) << p.error().message;
+        paths.push_back(std::move(*p));
+    }
+    ASSERT_GT(paths[0].layers.size(), 3u);
+    for (std::size_t k = 1; k < paths.size(); ++k) {
+        const LaserPath& a = paths[0];
+        const LaserPath& b = paths[k];
+        ASSERT_EQ(a.layers.size(), b.layers.size()) << "threads " << k + 1;
+        EXPECT_EQ(a.totals.time_s, b.totals.time_s);
+        for (std::size_t l = 0; l < a.layers.size(); ++l) {
+            const auto& pa = a.layers[l].polylines;
+            const auto& pb = b.layers[l].polylines;
+            ASSERT_EQ(pa.size(), pb.size()) << "layer " << l << ", threads " << k + 1;
+            for (std::size_t q = 0; q < pa.size(); ++q) {
+                ASSERT_EQ(pa[q].first_pass, pb[q].first_pass);
+                ASSERT_EQ(pa[q].last_pass, pb[q].last_pass);
+                ASSERT_EQ(pa[q].pass_step, pb[q].pass_step);
+                ASSERT_EQ(pa[q].contour, pb[q].contour);
+                ASSERT_EQ(pa[q].points, pb[q].points) << "layer " << l << ", polyline " << q;
+            }
+        }
+    }
+}
+
 TEST(LaserPlan, BadInputIsAnError) {
     const Axis axis{{0, 0, 0}, {0, 0, 1}};
     const TriMesh o = box_original(), p = box_prepared();
