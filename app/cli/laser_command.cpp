@@ -116,13 +116,16 @@ int ablate_command(const Args& args) {
         "  Simulates the laser job pass by pass (dexels along the beam; each pass removes a\n"
         "  Gaussian track of the material model's depth) and writes the resulting tooth. With\n"
         "  --design: residual (left that should go) and over-ablation (removed that should stay),\n"
-        "  volume and largest thickness. --noise-mm: the robot's position error (sigma; the focus\n"
+        "  volume and largest thickness, and over the design's floors (occlusal surface,\n"
+        "  shoulder) the share beyond one layer of residual and one pass of over-cut, with\n"
+        "  99th percentiles. --noise-mm: the robot's position error (sigma; the focus\n"
         "  error is twice it), 0 = ideal robot. With --design the result is also measured by\n"
         "  the evaluator like any preparation (\"measured\": occlusal reduction, shoulder width,\n"
         "  convergence), about --axis (else the one it finds) and against --targets (design's\n"
         "  design.json) when given.\n"
-        "  REPORT.json: removed_mm3, residual {volume_mm3, max_mm}, over_ablation {..}, time_s, "
-        "pulses.\n" +
+        "  REPORT.json: removed_mm3, residual {volume_mm3, max_mm}, over_ablation {..}, floors\n"
+        "  {area_mm2, residual_beyond, residual_p99_mm, over_beyond, over_p99_mm, ..}, time_s,\n"
+        "  pulses.\n" +
         parameter_flags_help(app::StageId::Ablation) +
         "  exit codes: 0 ok, 1 usage, 2 bad input, 3 failure";
     auto with_value = parameter_flags(app::StageId::Ablation);

@@ -657,6 +657,28 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
     struct Acc {
         double residual = 0, over = 0, design_removal = 0;
         std::vector<Candidate> res, edge, ovr;
+        std::vector<float> floor_res, floor_over;  ///< per floor column (mm, >= 0)
+    };
+    // A floor column: its first design surface faces the beam within 30°, its slope taken per
+    // axis by central difference, or from the flatter side across a step (at the foot of a wall
+    // or on a floor's edge the column's own surface is the floor: the step is its neighbour's).
+    const double max_slope = 0.5773502691896258;  // tan 30°
+    const auto design_top = [&](int i, int j) {
+        if (i < 0 || j < 0 || i >= g.na || j >= g.nb)
+            return std::numeric_limits<double>::quiet_NaN();
+        const std::size_t c = g.index(i, j);
+        return P->count(c) ? double(P->top(c, 0)) : std::numeric_limits<double>::quiet_NaN();
+    };
+    const auto on_floor = [&](int i, int j) {
+        const double h = design_top(i, j);
+        const auto flatter = [&](double lo, double hi) {  // NaN where neither side has design
+            const double dl = std::abs(lo - h), dh = std::abs(hi - h);
+            if (dl <= 2 * g.pitch && dh <= 2 * g.pitch) return 0.5 * std::abs(hi - lo);
+            return std::fmin(dl, dh);
+        };
+        const double gx = flatter(design_top(i - 1, j), design_top(i + 1, j));
+        const double gy = flatter(design_top(i, j - 1), design_top(i, j + 1));
+        return std::sqrt(gx * gx + gy * gy) <= max_slope * g.pitch;
     };
     std::vector<Acc> acc(static_cast<std::size_t>(im.threads));
     laser_detail::parallel_chunks_indexed(
@@ -714,6 +736,17 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
                     subtract(orig, des, pieces);
                     for (const Piece& p : pieces)
                         a.design_removal += double(p.top) - double(p.bottom);
+                    // On a floor the design cuts (material above its first surface): where the
+                    // result's surface stands against it along the beam.
+                    if (!des.empty() && !orig.empty() && orig.front().first > des.front().first &&
+                        on_floor(i, int(j))) {
+                        const double floor_h = des.front().first;
+                        // Nothing left in the column: cut through the whole design there.
+                        const double d = live.empty() ? des.back().second - floor_h
+                                                      : double(live.front().first) - floor_h;
+                        a.floor_res.push_back(float(std::max(0.0, d)));
+                        a.floor_over.push_back(float(std::max(0.0, -d)));
+                    }
                     // Over-ablation: design material (inside the original) no longer there.
                     intersect(orig, des, kept);
                     subtract(kept, live, pieces);
@@ -739,6 +772,35 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
         ovr.insert(ovr.end(), a.ovr.begin(), a.ovr.end());
     }
     out.removed_mm3 = im.removed;
+    {
+        std::vector<float> fres, fover;
+        for (Acc& a : acc) {
+            fres.insert(fres.end(), a.floor_res.begin(), a.floor_res.end());
+            fover.insert(fover.end(), a.floor_over.begin(), a.floor_over.end());
+        }
+        FloorDeviation& fl = out.floors;
+        const LaserPath& path = *im.path;
+        fl.residual_tolerance_mm = path.laser.layer_step_mm;
+        fl.over_tolerance_mm =
+            std::max(track_profile(path.laser, path.material.enamel).pass_depth_mm,
+                     track_profile(path.laser, path.material.dentine).pass_depth_mm);
+        fl.area_mm2 = double(fres.size()) * area;
+        const auto share_beyond = [](const std::vector<float>& v, double tol) {
+            const auto n =
+                std::count_if(v.begin(), v.end(), [&](float x) { return double(x) > tol; });
+            return v.empty() ? 0.0 : double(n) / double(v.size());
+        };
+        const auto p99 = [](std::vector<float>& v) {
+            if (v.empty()) return 0.0;
+            const auto k = std::ptrdiff_t(0.99 * double(v.size() - 1));
+            std::nth_element(v.begin(), v.begin() + k, v.end());
+            return double(v[std::size_t(k)]);
+        };
+        fl.residual_beyond = share_beyond(fres, fl.residual_tolerance_mm);
+        fl.over_beyond = share_beyond(fover, fl.over_tolerance_mm);
+        fl.residual_p99_mm = p99(fres);
+        fl.over_p99_mm = p99(fover);
+    }
     // Exact distances to the design's surface, largest vertical bound first, until the bound
     // cannot beat the best found (the vertical thickness bounds the distance from above).
     const TriangleBvh bvh(soup);
@@ -819,6 +881,13 @@ std::string ablation_report_to_json(const AblationResult& r) {
         dev("edge_residual", r.metrics->edge_residual);
         o << ",";
         dev("over_ablation", r.metrics->over_ablation);
+        const FloorDeviation& fl = r.metrics->floors;
+        o << ",\"floors\":{\"area_mm2\":" << fl.area_mm2
+          << ",\"residual_tolerance_mm\":" << fl.residual_tolerance_mm
+          << ",\"residual_beyond\":" << fl.residual_beyond
+          << ",\"residual_p99_mm\":" << fl.residual_p99_mm
+          << ",\"over_tolerance_mm\":" << fl.over_tolerance_mm
+          << ",\"over_beyond\":" << fl.over_beyond << ",\"over_p99_mm\":" << fl.over_p99_mm << "}";
         o << ",\"design_removal_mm3\":" << r.metrics->design_removal_mm3 << ",";
     } else {
         o << "\"residual\":null,\"over_ablation\":null,";

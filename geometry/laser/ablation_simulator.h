@@ -84,6 +84,21 @@ struct Deviation {
     Eigen::Vector3d where = Eigen::Vector3d::Zero();  ///< where the max is (mm, scan frame)
 };
 
+/// The result against the design over the design's floors: the columns whose first design
+/// surface along the beam faces it within 30° (the occlusal surface, the shoulder) and lies
+/// under material the design removes. Per column, the signed distance along the beam from the
+/// design to the result's surface: residual above, over-ablation below. A max is one column;
+/// these say how much of the floors misses the tolerance, which is what a clinician judges.
+struct FloorDeviation {
+    double area_mm2 = 0.0;               ///< the floors' area, projected across the beam
+    double residual_tolerance_mm = 0.0;  ///< one layer step of the path
+    double over_tolerance_mm = 0.0;      ///< one pass depth of the faster-cutting tissue
+    double residual_beyond = 0.0;        ///< share of the area with residual > its tolerance
+    double over_beyond = 0.0;            ///< share of the area cut deeper than its tolerance
+    double residual_p99_mm = 0.0;        ///< 99th percentile over the area (0 where none)
+    double over_p99_mm = 0.0;
+};
+
 /// The simulated result against the design (a prepared mesh).
 struct AblationMetrics {
     /// Residual inside the tooth: its max is the thickness left on the design.
@@ -95,6 +110,7 @@ struct AblationMetrics {
     /// volume is also in `residual`; its max is reported here and not in `residual.max_mm`.
     Deviation edge_residual;
     Deviation over_ablation;
+    FloorDeviation floors;
     double design_removal_mm3 = 0.0;  ///< inside the original, outside the design
     double removed_mm3 = 0.0;
 };
@@ -201,7 +217,9 @@ struct AblationResult {
                                                        const Progress& progress = {});
 
 /// REPORT.json: {"removed_mm3", "residual": {"volume_mm3", "max_mm", "where"}, "over_ablation":
-/// {...}, "design_removal_mm3", "time_s", "pulses", "voxel_mm", "noise": {...} or null}.
+/// {...}, "floors": {"area_mm2", "residual_tolerance_mm", "residual_beyond", "residual_p99_mm",
+/// "over_tolerance_mm", "over_beyond", "over_p99_mm"}, "design_removal_mm3", "time_s",
+/// "pulses", "voxel_mm", "noise": {...} or null}.
 std::string ablation_report_to_json(const AblationResult& result);
 
 }  // namespace crownprep::geo

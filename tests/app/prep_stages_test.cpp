@@ -254,6 +254,21 @@ TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
                 r.at("over_ablation").at("max_mm").get<double>());
     EXPECT_LT(r.at("residual").at("max_mm").get<double>(), 0.45);
     EXPECT_LT(r.at("edge_residual").at("max_mm").get<double>(), 0.15);
+    // Over the floors (occlusal surface, shoulder), how much misses the tolerances (one layer of
+    // residual, one pass of over-cut). With the CBCT's enamel, whose junction with the dentine
+    // crosses the floors, more than with a fixed enamel thickness (geometry/laser: 0.4 % and
+    // 0.25 %): measured 1.5 % and 2.3 %, residual p99 0.125 mm; guarded at ~1.5x.
+    const auto& fl = r.at("floors");
+    std::printf(
+        "[ laser stage ] floors %.1f mm2: residual beyond %.2f mm on %.2f %%, cut beyond "
+        "%.1f um on %.2f %%\n",
+        fl.at("area_mm2").get<double>(), fl.at("residual_tolerance_mm").get<double>(),
+        100 * fl.at("residual_beyond").get<double>(),
+        1000 * fl.at("over_tolerance_mm").get<double>(), 100 * fl.at("over_beyond").get<double>());
+    EXPECT_GT(fl.at("area_mm2").get<double>(), 20.0);
+    EXPECT_LT(fl.at("residual_beyond").get<double>(), 0.025);
+    EXPECT_LT(fl.at("over_beyond").get<double>(), 0.035);
+    EXPECT_LT(fl.at("residual_p99_mm").get<double>(), 0.19);
 }
 
 TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {

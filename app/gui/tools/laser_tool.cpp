@@ -390,6 +390,7 @@ class LaserTool final : public Tool {
                             metrics_->residual.max_mm);
                 ImGui::Text("Over-ablation %.3f mm3, max %.3f mm",
                             metrics_->over_ablation.volume_mm3, metrics_->over_ablation.max_mm);
+                floor_lines(metrics_->floors);
             }
         }
         if (ui::wide_button("Simulate the whole job (no animation)",
@@ -403,6 +404,16 @@ class LaserTool final : public Tool {
                 if (j.contains("over_ablation") && j["over_ablation"].is_object())
                     ImGui::Text("Over-ablation max %.3f mm",
                                 j["over_ablation"].value("max_mm", 0.0));
+                if (j.contains("floors") && j["floors"].is_object()) {
+                    const auto& f = j["floors"];
+                    geo::FloorDeviation fd;
+                    fd.area_mm2 = f.value("area_mm2", 0.0);
+                    fd.residual_tolerance_mm = f.value("residual_tolerance_mm", 0.0);
+                    fd.residual_beyond = f.value("residual_beyond", 0.0);
+                    fd.over_tolerance_mm = f.value("over_tolerance_mm", 0.0);
+                    fd.over_beyond = f.value("over_beyond", 0.0);
+                    floor_lines(fd);
+                }
             }
             // The result measured like any preparation (the evaluator), against the design.
             if (j.contains("measured") && j["measured"].is_object()) {
@@ -455,6 +466,8 @@ class LaserTool final : public Tool {
         if (metrics_) {
             j["residual_max_mm"] = metrics_->residual.max_mm;
             j["over_ablation_max_mm"] = metrics_->over_ablation.max_mm;
+            j["floors_residual_beyond"] = metrics_->floors.residual_beyond;
+            j["floors_over_beyond"] = metrics_->floors.over_beyond;
         }
         if (auto a = ctx.plan().output<app::AblationOutput>(); a && a->report.contains("measured"))
             j["measured"] = a->report["measured"];
@@ -462,6 +475,17 @@ class LaserTool final : public Tool {
     }
 
   private:
+    /// The floors (occlusal surface, shoulder) against the tolerances: the share within them,
+    /// which says whether a max is a speck or a whole surface.
+    static void floor_lines(const geo::FloorDeviation& f) {
+        if (!(f.area_mm2 > 0)) return;
+        ImGui::Text("On the floors (%.0f mm2):", f.area_mm2);
+        ImGui::Text("  %.1f %% within %.2f mm of residual", 100.0 * (1.0 - f.residual_beyond),
+                    f.residual_tolerance_mm);
+        ImGui::Text("  %.1f %% cut no deeper than %.1f um", 100.0 * (1.0 - f.over_beyond),
+                    1000.0 * f.over_tolerance_mm);
+    }
+
     static constexpr double kStandoffMm = 9.0;  ///< nozzle tip to focus (drawn, not simulated)
     /// How long a step re-extracts changed bricks before it hands them over (the rest follow in
     /// the next steps): the surface then catches up with the head ~30 times a second.

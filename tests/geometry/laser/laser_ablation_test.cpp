@@ -113,6 +113,59 @@ TEST(LaserAblation, InterlacedHatchPassesRemoveThePassDepth) {
                 m->over_ablation.max_mm * 1000);
 }
 
+TEST(LaserAblation, FloorFiguresOfASlabAgainstALoweredDesign) {
+    // The slab's top is all floor: a design 50 um below it leaves 50 um everywhere the groove
+    // (along x at y = 0, 5 um deep at most) does not reach, and one 2 um below, cut by four
+    // passes of the groove, is cut deeper than a pass only in the groove's middle.
+    auto path = one_layer({line({-1, 0, 0}, {1, 0, 0})}, 1);
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim = AblationSimulator::create(slab(), path, o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    const TrackProfile pd = track_profile(path->laser, path->material.dentine);
+    auto m = sim->compare(loft({{-1, square(2)}, {-0.05, square(2)}}));
+    ASSERT_TRUE(m) << m.error().message;
+    const FloorDeviation& f = m->floors;
+    EXPECT_NEAR(f.area_mm2, 16.0, 0.03 * 16.0);  // less the ring whose neighbours lack design
+    EXPECT_DOUBLE_EQ(f.residual_tolerance_mm, path->laser.layer_step_mm);
+    EXPECT_DOUBLE_EQ(f.over_tolerance_mm, pd.pass_depth_mm);  // dentine cuts faster
+    EXPECT_EQ(f.residual_beyond, 0.0);
+    EXPECT_NEAR(f.residual_p99_mm, 0.05, 1e-5);
+    EXPECT_EQ(f.over_beyond, 0.0);
+    EXPECT_EQ(f.over_p99_mm, 0.0);
+    // A tighter tolerance: all of the floor misses it.
+    {
+        auto tight = std::make_shared<LaserPath>(*path);
+        tight->laser.layer_step_mm = 0.03;
+        auto s2 = AblationSimulator::create(slab(), tight, o);
+        ASSERT_TRUE(s2) << s2.error().message;
+        ASSERT_TRUE(s2->run());
+        auto m2 = s2->compare(loft({{-1, square(2)}, {-0.05, square(2)}}));
+        ASSERT_TRUE(m2) << m2.error().message;
+        EXPECT_EQ(m2->floors.residual_beyond, 1.0);
+    }
+    // Four passes of the groove against a design 2 um down: over-ablation beyond a pass on the
+    // groove's middle columns only (2 mm of a 54 um groove on a 16 mm² floor: < 0.7 %).
+    PathPolyline four = line({-1, 0, 0}, {1, 0, 0}, 1, 4, 1);
+    auto deep = one_layer({four}, 4);
+    auto s3 = AblationSimulator::create(slab(), deep, o);
+    ASSERT_TRUE(s3) << s3.error().message;
+    ASSERT_TRUE(s3->run());
+    const double w = pd.beam_radius_mm, R = pd.radius_mm,
+                 delta = path->material.dentine.penetration_depth_mm,
+                 s = pulse_spacing_mm(path->laser);
+    const double centre = 8 * delta / (3 * s * w * w) * R * R * R;
+    ASSERT_GT(4 * centre - 0.002, pd.pass_depth_mm);  // the case tests what it says
+    auto m3 = s3->compare(loft({{-1, square(2)}, {-0.002, square(2)}}));
+    ASSERT_TRUE(m3) << m3.error().message;
+    EXPECT_GT(m3->floors.over_beyond, 0.0);
+    EXPECT_LT(m3->floors.over_beyond, 0.007);
+    EXPECT_EQ(m3->floors.over_p99_mm, 0.0);
+    EXPECT_NEAR(m3->floors.residual_p99_mm, 0.002, 1e-5);
+    EXPECT_LE(m3->over_ablation.max_mm, 4 * centre - 0.002 + 1e-6);
+}
+
 /// Plans and simulates an analytic case; prints and returns the metrics.
 struct Simulated {
     LaserPath path;

@@ -219,6 +219,25 @@ JobFigures run_job(const PreparedTooth& c, const char* name, double voxel_mm) {
             "%.3f %%, 99th percentile %.1f um\n",
             noisy ? "perturbed" : "ideal", fs.area_mm2, 100 * fs.residual_beyond,
             fs.residual_p99_mm * 1000, 100 * fs.over_beyond, fs.over_p99_mm * 1000);
+        // The simulator's own floor figures (its columns along the beam, the design's slope from
+        // neighbouring columns) agree with this independent raster (rays along the axis, the
+        // design's face normals).
+        const FloorDeviation& lf = m->floors;
+        std::printf(
+            "  %s robot, the simulator's floor figures: %.1f mm2; residual beyond %.2f mm on %.3f "
+            "%%, p99 %.1f um; cut beyond %.2f um on %.3f %%, p99 %.1f um\n",
+            noisy ? "perturbed" : "ideal", lf.area_mm2, lf.residual_tolerance_mm,
+            100 * lf.residual_beyond, lf.residual_p99_mm * 1000, lf.over_tolerance_mm * 1000,
+            100 * lf.over_beyond, lf.over_p99_mm * 1000);
+        EXPECT_NEAR(lf.residual_tolerance_mm, path->laser.layer_step_mm, 1e-12);
+        EXPECT_NEAR(lf.over_tolerance_mm, pd.pass_depth_mm, 1e-12);
+        EXPECT_NEAR(lf.area_mm2, fs.area_mm2, 0.1 * fs.area_mm2);
+        EXPECT_NEAR(lf.residual_beyond, fs.residual_beyond,
+                    std::max(0.003, 0.5 * fs.residual_beyond));
+        EXPECT_NEAR(lf.over_beyond, fs.over_beyond, std::max(0.003, 0.5 * fs.over_beyond));
+        EXPECT_NEAR(lf.residual_p99_mm, fs.residual_p99_mm,
+                    std::max(0.01, 0.3 * fs.residual_p99_mm));
+        EXPECT_NEAR(lf.over_p99_mm, fs.over_p99_mm, std::max(0.005, 0.3 * fs.over_p99_mm));
         std::printf(
             "  %s robot (voxel %.0f um): removed %.1f of %.1f mm3; residual %.3f mm3, max %.1f um "
             "at (%.2f, "
@@ -272,6 +291,9 @@ void expect_within_tolerances(const JobFigures& r) {
     EXPECT_LE(r.ideal_floor.over_p99_mm, pd.pass_depth_mm);
     EXPECT_GT(r.noisy_floor.over_beyond, 10 * r.ideal_floor.over_beyond);
     EXPECT_GT(r.noisy_floor.residual_beyond, 5 * r.ideal_floor.residual_beyond);
+    EXPECT_LT(r.ideal.floors.residual_beyond, 0.01);
+    EXPECT_LT(r.ideal.floors.over_beyond, 0.01);
+    EXPECT_GT(r.noisy.floors.over_beyond, 10 * r.ideal.floors.over_beyond);
     // The ideal robot's result, measured like any preparation by the evaluator, is the design:
     // each parameter's mean within 0.05 mm / 1 degree of the design's own measurement. (Where
     // the evaluator cannot measure the design itself, a crown without its root, nor the result.)
