@@ -480,10 +480,10 @@ class LaserTool final : public Tool {
     static void floor_lines(const geo::FloorDeviation& f) {
         if (!(f.area_mm2 > 0)) return;
         ImGui::Text("On the floors (%.0f mm2):", f.area_mm2);
-        ImGui::Text("  %.1f %% within %.2f mm of residual", 100.0 * (1.0 - f.residual_beyond),
-                    f.residual_tolerance_mm);
-        ImGui::Text("  %.1f %% cut no deeper than %.1f um", 100.0 * (1.0 - f.over_beyond),
-                    1000.0 * f.over_tolerance_mm);
+        ImGui::Text("  residual under %.2f mm on %.1f %%", f.residual_tolerance_mm,
+                    100.0 * (1.0 - f.residual_beyond));
+        ImGui::Text("  over-cut under %.1f um on %.1f %%", 1000.0 * f.over_tolerance_mm,
+                    100.0 * (1.0 - f.over_beyond));
     }
 
     static constexpr double kStandoffMm = 9.0;  ///< nozzle tip to focus (drawn, not simulated)
