@@ -83,9 +83,12 @@ void BM_LaserPlanSampleMolar(benchmark::State& state) {
     state.counters["rss_peak_MB"] = peak_rss_mb();
 }
 
+/// The slider part alone, on 1 and on 2 workers (how much of it runs in parallel).
 void BM_LaserPlanLayersOnly(benchmark::State& state) {
     const auto& c = molar();
-    auto planner = LaserPlanner::create(c.original, c.prepared, c.axis);
+    LaserPlanOptions options;
+    options.threads = int(state.range(0));
+    auto planner = LaserPlanner::create(c.original, c.prepared, c.axis, options);
     if (!planner) {
         state.SkipWithError(planner.error().message.c_str());
         return;
@@ -176,7 +179,7 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
 }
 
 BENCHMARK(BM_LaserPlanSampleMolar)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_LaserPlanLayersOnly)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_LaserPlanLayersOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_LaserSimulateSampleMolar)
     ->Arg(20)
     ->Arg(10)
