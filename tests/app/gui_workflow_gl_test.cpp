@@ -343,7 +343,7 @@ TEST_F(GuiWorkflowTest, LaserPathPlannedAndTheAblationAnimated) {
                 end["laser"]["residual_max_mm"].get<double>(),
                 end["laser"]["over_ablation_max_mm"].get<double>());
     EXPECT_LT(end["laser"]["over_ablation_max_mm"].get<double>(), 0.5);
-    // The floors' shares beyond the tolerances (measured 1.5 % and 2.1 %: the CBCT's enamel).
+    // The floors' shares beyond the tolerances (measured 1.5 % and 2.1 %, as LaserStages).
     EXPECT_LT(end["laser"]["floors_residual_beyond"].get<double>(), 0.025);
     EXPECT_LT(end["laser"]["floors_over_beyond"].get<double>(), 0.035);
     EXPECT_TRUE(end["errors"].empty()) << end["errors"].dump();

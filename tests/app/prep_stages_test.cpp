@@ -255,9 +255,10 @@ TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
     EXPECT_LT(r.at("residual").at("max_mm").get<double>(), 0.45);
     EXPECT_LT(r.at("edge_residual").at("max_mm").get<double>(), 0.15);
     // Over the floors (occlusal surface, shoulder), how much misses the tolerances (one layer of
-    // residual, one pass of over-cut). With the CBCT's enamel, whose junction with the dentine
-    // crosses the floors, more than with a fixed enamel thickness (geometry/laser: 0.4 % and
-    // 0.25 %): measured 1.5 % and 2.3 %, residual p99 0.125 mm; guarded at ~1.5x.
+    // residual, one pass of over-cut): measured 1.5 % and 2.3 %, residual p99 0.125 mm; guarded
+    // at ~1.5x. More than on geometry/laser's molar (0.4 % and 0.25 %), which has a fixed enamel
+    // thickness and the fixture's prep; most of the misses here are dentine columns at the
+    // wall's foot and the margin's edge.
     const auto& fl = r.at("floors");
     std::printf(
         "[ laser stage ] floors %.1f mm2: residual beyond %.2f mm on %.2f %%, cut beyond "
