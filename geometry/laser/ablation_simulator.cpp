@@ -657,7 +657,8 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
     struct Acc {
         double residual = 0, over = 0, design_removal = 0;
         std::vector<Candidate> res, edge, ovr;
-        std::vector<float> floor_res, floor_over;  ///< per floor column (mm, >= 0)
+        /// Per floor column, the result's surface above the design (mm; < 0: cut into it).
+        std::vector<float> floor_d;
     };
     // A floor column: its first design surface faces the beam within 30°, its slope taken per
     // axis by central difference, or from the flatter side across a step (at the foot of a wall
@@ -744,8 +745,7 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
                         // Nothing left in the column: cut through the whole design there.
                         const double d = live.empty() ? des.back().second - floor_h
                                                       : double(live.front().first) - floor_h;
-                        a.floor_res.push_back(float(std::max(0.0, d)));
-                        a.floor_over.push_back(float(std::max(0.0, -d)));
+                        a.floor_d.push_back(float(d));
                     }
                     // Over-ablation: design material (inside the original) no longer there.
                     intersect(orig, des, kept);
@@ -773,33 +773,31 @@ Result<AblationMetrics> AblationSimulator::compare(const TriMesh& design) const 
     }
     out.removed_mm3 = im.removed;
     {
-        std::vector<float> fres, fover;
-        for (Acc& a : acc) {
-            fres.insert(fres.end(), a.floor_res.begin(), a.floor_res.end());
-            fover.insert(fover.end(), a.floor_over.begin(), a.floor_over.end());
-        }
+        std::vector<float> d;
+        for (const Acc& a : acc) d.insert(d.end(), a.floor_d.begin(), a.floor_d.end());
         FloorDeviation& fl = out.floors;
         const LaserPath& path = *im.path;
         fl.residual_tolerance_mm = path.laser.layer_step_mm;
         fl.over_tolerance_mm =
             std::max(track_profile(path.laser, path.material.enamel).pass_depth_mm,
                      track_profile(path.laser, path.material.dentine).pass_depth_mm);
-        fl.area_mm2 = double(fres.size()) * area;
-        const auto share_beyond = [](const std::vector<float>& v, double tol) {
-            const auto n =
-                std::count_if(v.begin(), v.end(), [&](float x) { return double(x) > tol; });
-            return v.empty() ? 0.0 : double(n) / double(v.size());
-        };
-        const auto p99 = [](std::vector<float>& v) {
-            if (v.empty()) return 0.0;
-            const auto k = std::ptrdiff_t(0.99 * double(v.size() - 1));
-            std::nth_element(v.begin(), v.begin() + k, v.end());
-            return double(v[std::size_t(k)]);
-        };
-        fl.residual_beyond = share_beyond(fres, fl.residual_tolerance_mm);
-        fl.over_beyond = share_beyond(fover, fl.over_tolerance_mm);
-        fl.residual_p99_mm = p99(fres);
-        fl.over_p99_mm = p99(fover);
+        fl.area_mm2 = double(d.size()) * area;
+        if (!d.empty()) {
+            const auto share = [&](auto beyond) {
+                return double(std::count_if(d.begin(), d.end(), beyond)) / double(d.size());
+            };
+            fl.residual_beyond =
+                share([&](float x) { return double(x) > fl.residual_tolerance_mm; });
+            fl.over_beyond = share([&](float x) { return -double(x) > fl.over_tolerance_mm; });
+            // The 99th percentiles of max(0, d) and of max(0, -d): max(0, ±x) keeps (reverses)
+            // the order, so they come from d's values at rank k from the bottom and from the top.
+            const auto k = std::ptrdiff_t(0.99 * double(d.size() - 1));
+            std::nth_element(d.begin(), d.begin() + k, d.end());
+            fl.residual_p99_mm = std::max(0.0, double(d[std::size_t(k)]));
+            const auto top_k = std::ptrdiff_t(d.size() - 1) - k;
+            std::nth_element(d.begin(), d.begin() + top_k, d.end());
+            fl.over_p99_mm = std::max(0.0, -double(d[std::size_t(top_k)]));
+        }
     }
     // Exact distances to the design's surface, largest vertical bound first, until the bound
     // cannot beat the best found (the vertical thickness bounds the distance from above).

@@ -19,7 +19,6 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <unordered_map>
 #include <utility>
 
@@ -1433,7 +1432,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             std::vector<LineSamples> lines;
         };
         LineSet set_a, set_b;
-        std::vector<Stroke> strokes_b_slot;
         const auto build_strokes = [&](double phase, bool odd) {
             std::vector<Stroke> strokes;
             std::vector<int> values;
@@ -1551,21 +1549,17 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             }
             return strokes;
         };
-        // The two sets are independent (each writes its own LineSet): one per worker.
-        std::vector<Stroke> strokes_a;
-        if (threads > 1) {
-            std::thread worker([&] { strokes_a = build_strokes(0.5, true); });
-            strokes_b_slot = build_strokes(0.0, false);
-            worker.join();
-        } else {
-            strokes_a = build_strokes(0.5, true);
-            strokes_b_slot = build_strokes(0.0, false);
-        }
-        std::vector<Stroke>& strokes_b = strokes_b_slot;
+        // strokes[0]: set A, strokes[1]: set B. The two are independent (each writes its own
+        // LineSet): one per worker.
+        std::vector<Stroke> strokes[2];
+        laser_detail::parallel_chunks(2, threads, [&](std::size_t b, std::size_t e) {
+            for (std::size_t k = b; k < e; ++k)
+                strokes[k] = k ? build_strokes(0.0, false) : build_strokes(0.5, true);
+        });
         // (3) Order: contours (nearest first), then each hatch set as a serpentine.
         std::vector<PathPolyline> polylines;
         Eigen::Vector2d at = !contour_marks.empty() ? contour_marks.front().points.front()
-                             : !strokes_a.empty()   ? strokes_a.front().start()
+                             : !strokes[0].empty()  ? strokes[0].front().start()
                                                     : o;
         {
             std::vector<char> used(contour_marks.size(), 0);
@@ -1601,22 +1595,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         std::vector<std::pair<const HatchPiece*, bool>> hatch_order;  // (piece, reversed)
         // Each set is a serpentine from where the contours end; the two are independent.
         std::vector<std::pair<int, bool>> orders[2];
-        const auto order_set = [&](int k) {
-            orders[k] = order_strokes(k ? strokes_b : strokes_a, after_contours,
-                                      4 * spacing + 2 * sample, spacing);
-        };
-        if (threads > 1) {
-            std::thread worker([&] { order_set(0); });
-            order_set(1);
-            worker.join();
-        } else {
-            order_set(0);
-            order_set(1);
-        }
+        laser_detail::parallel_chunks(2, threads, [&](std::size_t b, std::size_t e) {
+            for (std::size_t k = b; k < e; ++k)
+                orders[k] =
+                    order_strokes(strokes[k], after_contours, 4 * spacing + 2 * sample, spacing);
+        });
         for (int k_set = 0; k_set < 2; ++k_set) {
-            const std::vector<Stroke>* set = k_set ? &strokes_b : &strokes_a;
             for (const auto& [k, rev] : orders[k_set]) {
-                const Stroke& st = (*set)[std::size_t(k)];
+                const Stroke& st = strokes[k_set][std::size_t(k)];
                 if (!rev) {
                     for (const HatchPiece& m : st.pieces) hatch_order.push_back({&m, false});
                 } else {

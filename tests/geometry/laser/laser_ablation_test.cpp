@@ -124,7 +124,8 @@ TEST(LaserAblation, FloorFiguresOfASlabAgainstALoweredDesign) {
     ASSERT_TRUE(sim) << sim.error().message;
     ASSERT_TRUE(sim->run());
     const TrackProfile pd = track_profile(path->laser, path->material.dentine);
-    auto m = sim->compare(loft({{-1, square(2)}, {-0.05, square(2)}}));
+    const TriMesh lowered = loft({{-1, square(2)}, {-0.05, square(2)}});
+    auto m = sim->compare(lowered);
     ASSERT_TRUE(m) << m.error().message;
     const FloorDeviation& f = m->floors;
     EXPECT_NEAR(f.area_mm2, 16.0, 0.03 * 16.0);  // less the ring whose neighbours lack design
@@ -141,7 +142,7 @@ TEST(LaserAblation, FloorFiguresOfASlabAgainstALoweredDesign) {
         auto s2 = AblationSimulator::create(slab(), tight, o);
         ASSERT_TRUE(s2) << s2.error().message;
         ASSERT_TRUE(s2->run());
-        auto m2 = s2->compare(loft({{-1, square(2)}, {-0.05, square(2)}}));
+        auto m2 = s2->compare(lowered);
         ASSERT_TRUE(m2) << m2.error().message;
         EXPECT_EQ(m2->floors.residual_beyond, 1.0);
     }
