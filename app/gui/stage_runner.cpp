@@ -119,6 +119,13 @@ bool StageRunner::any_running() const {
     return false;
 }
 
+bool StageRunner::any_pending() const {
+    std::lock_guard lock(mutex_);
+    for (const auto& j : jobs_)
+        if (!j->cancel.load()) return true;
+    return false;
+}
+
 float StageRunner::progress(app::StageId stage) const {
     std::lock_guard lock(mutex_);
     const Job* j = active(stage);

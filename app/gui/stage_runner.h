@@ -52,6 +52,9 @@ class StageRunner {
 
     bool running(app::StageId stage) const;
     bool any_running() const;
+    /// Running, or finished with a result that `collect` has not taken in yet. A script waits
+    /// on this: between a job's end and the next frame's collect the plan still lacks its result.
+    bool any_pending() const;
     /// Progress in [0, 1] and phase of the running job of `stage`.
     float progress(app::StageId stage) const;
     std::string phase(app::StageId stage) const;

@@ -577,7 +577,7 @@ void Viewer::record_pick(const glm::dvec2& window_px, bool focus) {
 }
 
 bool Viewer::busy_for_script() const {
-    if (state_.load.running() || state_.load.has_result() || state_.jobs.any_running()) return true;
+    if (state_.load.running() || state_.load.has_result() || state_.jobs.any_pending()) return true;
     for (const auto& t : tools_.tools())
         if (t->busy(*ctx_)) return true;
     return false;

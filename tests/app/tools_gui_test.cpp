@@ -256,6 +256,25 @@ TEST(StageRunner, TheLatestRunOfAStageWins) {
     EXPECT_TRUE(runner.collect().empty()) << "the cancelled first run is dropped";
 }
 
+// A script waits on `any_pending`: a job that has finished but is not yet collected still holds
+// the plan's next result, so the script must not read the state in between.
+TEST(StageRunner, AFinishedJobIsPendingUntilCollected) {
+    gui::StageRunner runner;
+    app::StageRun r;
+    r.stage = StageId::Axis;
+    r.input_id = 7;
+    r.work = [](const geo::Progress&, geo::Report&) -> geo::Result<app::StageValue> {
+        return app::StageValue(std::make_shared<const app::AxisOutput>());
+    };
+    runner.start(std::move(r), "quick", false);
+    for (int i = 0; i < 400 && runner.any_running(); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_FALSE(runner.any_running()) << "the job ended";
+    EXPECT_TRUE(runner.any_pending()) << "its result waits for collect";
+    EXPECT_EQ(runner.collect().size(), 1u);
+    EXPECT_FALSE(runner.any_pending());
+}
+
 TEST(Playback, PlaysPausesScrubsAndEnds) {
     gui::Playback p;
     EXPECT_FALSE(p.active());
