@@ -317,7 +317,10 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
                                                      report, progress);
     if (!cols) return cols.error();
     im.columns = std::move(*cols);
-    model_floorless_columns_as_enamel(im.columns, im.floor);
+    // Without enamel anywhere (no mesh, no shell) there is none for a column between the model's
+    // to meet: counting its material as enamel would only double its dose.
+    if (m.have_enamel || options.material.enamel_thickness_mm > 0)
+        model_floorless_columns_as_enamel(im.columns, im.floor);
     im.original = std::move(m.original);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;

@@ -324,6 +324,39 @@ TEST(LaserMolar, SampleMolarJobBesideThePublished17Minutes) {
     expect_within_tolerances(r);
 }
 
+// A tooth without enamel (enamel_thickness_mm 0, no enamel mesh): all dentine, in the planner and
+// in the simulator. The planner counts the passes of columns with no design below (a bulge's
+// overhang) as enamel where enamel exists, as a margin for a simulator column meeting more of it;
+// with none anywhere that doubled their dose, and the grooves racing down beside the bulge's
+// last floored columns left those 0.9 mm high (measured here: residual max 0.875 mm before,
+// 0.150 after, the job 24.2 min before and 18.2 after; over-ablation max 26 / 25 um).
+TEST(LaserMolar, AllDentineToothGetsNoEnamelMargin) {
+    const PreparedTooth& c = sample_case();
+    LaserPlanOptions po;
+    po.material.enamel_thickness_mm = 0.0;
+    auto path = plan_laser_path(c.original, c.prepared, c.axis, LaserParameters{}, po);
+    ASSERT_TRUE(path) << path.error().message;
+    ASSERT_EQ(path->material.enamel_thickness_mm, 0.0);
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim = AblationSimulator::create(c.original, std::make_shared<const LaserPath>(*path), o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    auto m = sim->compare(c.prepared);
+    ASSERT_TRUE(m) << m.error().message;
+    std::printf(
+        "  all dentine: job %.1f min; residual max %.1f um, %.3f mm3; over-ablation max %.1f um; "
+        "floors: residual beyond %.2f %%, over-cut beyond %.2f %%\n",
+        path->totals.time_s / 60, m->residual.max_mm * 1000, m->residual.volume_mm3,
+        m->over_ablation.max_mm * 1000, 100 * m->floors.residual_beyond,
+        100 * m->floors.over_beyond);
+    EXPECT_LT(m->residual.max_mm, 0.3);
+    EXPECT_LT(m->residual.volume_mm3, 0.01 * m->design_removal_mm3);
+    EXPECT_LT(m->over_ablation.max_mm, 0.05);
+    EXPECT_LT(m->floors.residual_beyond, 0.01);
+    EXPECT_LT(m->floors.over_beyond, 0.01);
+}
+
 TEST(LaserMolar, RealCrownFdi36) {
     const auto file = fixtures::shared_data("sjtu_teethrecon/per_tooth/Ref_Mesh_Tag=0_FDI=36.obj");
     if (!std::filesystem::exists(file))
