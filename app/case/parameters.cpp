@@ -82,6 +82,10 @@ const ParameterSpec kTable[] = {
     {ParamId::LaserLayerMm, "laser_layer_mm", "Layer step", "mm", ParamKind::Real, 0.02, 0.5, 0.1,
      0.01, "%.2f mm", "--layer-mm", StageId::LaserPath,
      "Focal step between layers (published system: >= 0.1 mm)."},
+    {ParamId::LaserEnamelMm, "laser_enamel_mm", "Enamel thickness", "mm", ParamKind::Real, 0.0,
+     3.0, 1.5, 0.1, "%.1f mm", "--enamel-mm", StageId::LaserPath,
+     "Enamel under the original's surface where the case has no enamel from the CBCT (a fixed "
+     "shell; 0: all dentine). Enamel takes about twice the passes of dentine."},
     {ParamId::AblationVoxelMm, "ablation_voxel_mm", "Simulation voxel", "mm", ParamKind::Real,
      0.005, 0.1, 0.02, 0.005, "%.3f mm", "--voxel-mm", StageId::Ablation,
      "Resolution of the material-removal simulation (20 um holds the design's detail)."},

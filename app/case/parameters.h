@@ -38,6 +38,7 @@ enum class ParamId : std::uint8_t {
     LaserSpeedMmS,
     LaserRateKhz,
     LaserLayerMm,
+    LaserEnamelMm,
     AblationVoxelMm,
     RobotNoiseMm,
     Count

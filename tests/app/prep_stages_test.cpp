@@ -325,6 +325,22 @@ TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {
     std::printf("[ laser CLI ] job %.1f min with the CBCT's enamel, %.1f min with a fixed 1.5 mm\n",
                 pe.at("time_s").get<double>() / 60.0, pj.at("time_s").get<double>() / 60.0);
     EXPECT_LT(pe.at("time_s").get<double>(), 0.98 * pj.at("time_s").get<double>());
+    // Without a CBCT enamel the shell's thickness is the user's (--enamel-mm; 0: all dentine,
+    // about twice as fast); the path carries it to the simulator. Out of range: nothing written.
+    const fs::path path_dentine = dir / "path_dentine.json";
+    ASSERT_EQ(0, exit_of("laser --before " + fused + " --after " + sh_quote(prep.string()) +
+                             " --axis " + axis + " --enamel-mm 0 --out " +
+                             sh_quote(path_dentine.string()),
+                         0));
+    const auto pdj = read_json(path_dentine);
+    ASSERT_TRUE(pdj.is_object());
+    EXPECT_EQ(pdj.at("parameters").at("material").at("enamel_thickness_mm").get<double>(), 0.0);
+    EXPECT_LT(pdj.at("time_s").get<double>(), 0.8 * pj.at("time_s").get<double>());
+    EXPECT_EQ(1, exit_of("laser --before " + fused + " --after " + sh_quote(prep.string()) +
+                             " --axis " + axis + " --enamel-mm 7 --out " +
+                             sh_quote((dir / "thick.json").string()),
+                         1));
+    EXPECT_FALSE(fs::exists(dir / "thick.json"));
     const fs::path result = dir / "ablated.stl", report = dir / "report.json";
     ASSERT_EQ(0, exit_of("ablate --tooth " + fused + " --path " + sh_quote(path.string()) +
                              " --design " + sh_quote(prep.string()) + " --voxel-mm 0.05 --out " +

@@ -34,6 +34,7 @@ using namespace stages;
 struct PlannerKey {
     MeshPtr original, prepared, enamel;
     Eigen::Vector3d origin = Eigen::Vector3d::Zero(), direction = Eigen::Vector3d::Zero();
+    double enamel_mm = 0.0;  ///< the fixed enamel shell's thickness (unused with an enamel mesh)
     bool operator==(const PlannerKey&) const = default;
 };
 LastPrecomputed<PlannerKey, geo::LaserPlanner> planner_cache;
@@ -59,14 +60,18 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
     if (!in.original || !in.prepared)
         return geo::make_error(geo::ErrorCode::InvalidInput,
                                "Laser path: no original or prepared tooth");
-    auto cached = planner_cache.get(
-        PlannerKey{in.original, in.prepared, in.enamel, in.axis.origin, in.axis.direction}, [&] {
-            progress.report(0.05, "modelling the tooth along the beam");
-            geo::LaserPlanOptions opt;
-            opt.threads = 2;
-            return geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt,
-                                             in.enamel.get(), &report, progress);
-        });
+    const double enamel_mm = in.enamel ? 0.0 : in.parameters.get(ParamId::LaserEnamelMm);
+    const auto model_tooth = [&] {
+        progress.report(0.05, "modelling the tooth along the beam");
+        geo::LaserPlanOptions opt;
+        opt.threads = 2;
+        if (!in.enamel) opt.material.enamel_thickness_mm = enamel_mm;
+        return geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt, in.enamel.get(),
+                                         &report, progress);
+    };
+    auto cached = planner_cache.get(PlannerKey{in.original, in.prepared, in.enamel, in.axis.origin,
+                                               in.axis.direction, enamel_mm},
+                                    model_tooth);
     if (!cached) return cached.error();
     const std::shared_ptr<const geo::LaserPlanner> planner = *cached;
     progress.report(0.6, "laying out the layers");

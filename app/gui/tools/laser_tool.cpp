@@ -313,6 +313,9 @@ class LaserTool final : public Tool {
         for (ParamId id : {ParamId::LaserSpotUm, ParamId::LaserOverlap, ParamId::LaserSpeedMmS,
                            ParamId::LaserRateKhz, ParamId::LaserLayerMm})
             ui::parameter_slider(ctx, id);
+        // The fixed enamel shell matters only where the CBCT gave no enamel surface.
+        if (auto fused = ctx.plan().output<app::FusionOutput>(); fused && !fused->enamel)
+            ui::parameter_slider(ctx, ParamId::LaserEnamelMm);
         const bool ready = ctx.plan().has(StageId::Preparation);
         if (!ready) ui::hint("Design the preparation first (Design).");
         if (ui::wide_button("Plan the laser path", ready && !ctx.stage_running(StageId::LaserPath)))
