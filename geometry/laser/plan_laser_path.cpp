@@ -33,6 +33,7 @@ using laser_detail::ColumnGrid;
 using laser_detail::ColumnIntervals;
 using laser_detail::DoseField;
 using laser_detail::MaterialColumns;
+using laser_detail::Segment;
 using laser_detail::Track;
 
 namespace {
@@ -120,6 +121,78 @@ void model_floorless_columns_as_enamel(MaterialColumns& cols, const std::vector<
         if (!(floor[c] > kNoFloor))
             for (std::uint32_t s = cols.offset[c]; s < cols.offset[c + 1]; ++s)
                 cols.segments[s].tissue = Tissue::Enamel;
+}
+
+/// LaserPlanOptions::junction_guard_cells: where a column within `radius_cells` is dentine at
+/// the same height, an enamel column's material there counts as dentine. The pits the dentine
+/// side runs into lie between the model's columns (it samples the junction at its own), so no
+/// cap of the model's can stop them at the floor; counted at the faster rate the junction's dose
+/// never runs the dentine ahead, and its enamel lags instead (residual, which a finishing job can
+/// take, where an over-cut is lost tooth).
+void count_junctions_as_dentine(MaterialColumns& cols, int radius_cells) {
+    const ColumnGrid& g = cols.grid;
+    const std::vector<Segment> orig = cols.segments;
+    const std::vector<std::uint32_t> off = cols.offset;
+    std::vector<std::pair<int, int>> disk;
+    for (int dj = -radius_cells; dj <= radius_cells; ++dj)
+        for (int di = -radius_cells; di <= radius_cells; ++di)
+            if ((di || dj) && di * di + dj * dj <= radius_cells * radius_cells + radius_cells)
+                disk.push_back({di, dj});
+    std::vector<Segment> out;
+    out.reserve(orig.size() + orig.size() / 4);
+    std::vector<std::pair<float, float>> dentine;  // (top, bottom) within an enamel segment
+    for (int j = 0; j < g.nb; ++j)
+        for (int i = 0; i < g.na; ++i) {
+            const std::size_t c = g.index(i, j);
+            const auto first = std::uint32_t(out.size());
+            const auto push = [&](Segment seg) {
+                if (!(seg.top > seg.bottom)) return;
+                if (out.size() > first && out.back().tissue == seg.tissue &&
+                    out.back().bottom == seg.top)
+                    out.back().bottom = seg.bottom;
+                else
+                    out.push_back(seg);
+            };
+            for (std::uint32_t s = off[c]; s < off[c + 1]; ++s) {
+                const Segment seg = orig[s];
+                if (seg.tissue != Tissue::Enamel) {
+                    push(seg);
+                    continue;
+                }
+                dentine.clear();
+                for (const auto& [di, dj] : disk) {
+                    const int ni = i + di, nj = j + dj;
+                    if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
+                    const std::size_t n = g.index(ni, nj);
+                    for (std::uint32_t t = off[n]; t < off[n + 1]; ++t)
+                        if (orig[t].tissue == Tissue::Dentine && orig[t].top > seg.bottom &&
+                            orig[t].bottom < seg.top)
+                            dentine.push_back({std::min(seg.top, orig[t].top),
+                                               std::max(seg.bottom, orig[t].bottom)});
+                }
+                if (dentine.empty()) {
+                    push(seg);
+                    continue;
+                }
+                std::sort(dentine.begin(), dentine.end(),
+                          [](const auto& x, const auto& y) { return x.first > y.first; });
+                float h = seg.top;
+                for (const auto& [top, bottom] : dentine) {
+                    if (bottom >= h) continue;
+                    if (top < h) push({h, top, Tissue::Enamel});
+                    push({std::min(h, top), bottom, Tissue::Dentine});
+                    h = bottom;
+                }
+                push({h, seg.bottom, Tissue::Enamel});
+            }
+            cols.offset[c] = first;
+        }
+    cols.offset[g.size()] = std::uint32_t(out.size());
+    cols.segments = std::move(out);
+    cols.cursor.assign(cols.offset.begin(), cols.offset.end() - 1);
+    for (std::size_t c = 0; c < g.size(); ++c)
+        cols.live_top[c] =
+            cols.offset[c] < cols.offset[c + 1] ? cols.segments[cols.offset[c]].top : 0.0f;
 }
 
 Result<void> check_mesh(const MeshArrays& m, const char* name) {
@@ -317,6 +390,8 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
                                                      report, progress);
     if (!cols) return cols.error();
     im.columns = std::move(*cols);
+    if (options.junction_guard_cells > 0)
+        count_junctions_as_dentine(im.columns, std::min(options.junction_guard_cells, 8));
     // Without enamel anywhere (no mesh, no shell) there is none for a column between the model's
     // to meet: counting its material as enamel would only double its dose.
     if (m.have_enamel || options.material.enamel_thickness_mm > 0)

@@ -70,6 +70,17 @@ struct LaserPlanOptions {
     bool search_direction = true;
     /// Worker threads (0: all cores).
     int threads = 0;
+    /// Guard at the enamel-dentine junction (0: off): where a column within this many columns is
+    /// dentine at the same height, an enamel column's passes are counted as dentine's. A groove
+    /// cannot give neighbouring columns 4 and 9 um a pass, so what the enamel needs runs the
+    /// dentine side ahead; guarded, the dentine is never cut deeper than a pass beyond the design
+    /// and the enamel there lags instead (residual for a finishing job). Measured with 2 columns
+    /// on `crownprep run`'s sample (seed 1): with the CBCT's enamel over-ablation max 0.23 ->
+    /// 0.008 mm, but residual max 0.30 -> 0.52 mm and residual beyond a layer on 36 % of the
+    /// floors (1.4 % unguarded); with the fixed 1.5 mm shell over max 0.100 -> 0.016 mm, residual
+    /// max 0.156 -> 0.166 mm, beyond a layer on 3.1 % of the floors (0.7 %). Off by default: it
+    /// trades the one error for the other.
+    int junction_guard_cells = 0;
 };
 
 /// Precompute / solve: create() models the tooth as columns along the chosen beam direction

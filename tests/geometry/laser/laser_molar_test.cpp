@@ -357,6 +357,39 @@ TEST(LaserMolar, AllDentineToothGetsNoEnamelMargin) {
     EXPECT_LT(m->floors.over_beyond, 0.01);
 }
 
+// The junction guard (LaserPlanOptions::junction_guard_cells) on the sample molar with its fixed
+// enamel shell: the dentine side of the junction no longer runs ahead into the design, at the
+// price of enamel left where the junction crosses the floors (measured, unguarded as
+// SampleMolarJobBesideThePublished17Minutes -> guarded: over-ablation max 0.110 -> 0.025 mm,
+// 0.0074 -> 0.0034 mm3; residual max 0.19 -> 0.32 mm, 1.9 -> 3.1 mm3; floors with residual
+// beyond a layer 0.4 -> 5.8 %, cut beyond a pass 0.25 -> 0.06 %).
+TEST(LaserMolar, JunctionGuardKeepsTheCutWithinAPass) {
+    const PreparedTooth& c = sample_case();
+    LaserPlanOptions po;
+    po.junction_guard_cells = 2;
+    auto path = plan_laser_path(c.original, c.prepared, c.axis, LaserParameters{}, po);
+    ASSERT_TRUE(path) << path.error().message;
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim = AblationSimulator::create(c.original, std::make_shared<const LaserPath>(*path), o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    auto m = sim->compare(c.prepared);
+    ASSERT_TRUE(m) << m.error().message;
+    const double pass_d = track_profile(path->laser, path->material.dentine).pass_depth_mm;
+    std::printf(
+        "  junction guard: job %.1f min; over-ablation max %.1f um (a dentine pass %.2f um), "
+        "%.4f mm3; residual max %.1f um, %.3f mm3; floors: residual beyond %.2f %%, over-cut "
+        "beyond %.2f %%\n",
+        path->totals.time_s / 60, m->over_ablation.max_mm * 1000, pass_d * 1000,
+        m->over_ablation.volume_mm3, m->residual.max_mm * 1000, m->residual.volume_mm3,
+        100 * m->floors.residual_beyond, 100 * m->floors.over_beyond);
+    EXPECT_LT(m->over_ablation.max_mm, 0.05);
+    EXPECT_LT(m->floors.over_beyond, 0.003);
+    EXPECT_LT(m->residual.volume_mm3, 0.02 * m->design_removal_mm3);
+    EXPECT_GT(m->removed_mm3, 0.97 * m->design_removal_mm3);
+}
+
 TEST(LaserMolar, RealCrownFdi36) {
     const auto file = fixtures::shared_data("sjtu_teethrecon/per_tooth/Ref_Mesh_Tag=0_FDI=36.obj");
     if (!std::filesystem::exists(file))
