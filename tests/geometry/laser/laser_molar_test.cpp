@@ -324,6 +324,22 @@ TEST(LaserMolar, SampleMolarJobBesideThePublished17Minutes) {
     expect_within_tolerances(r);
 }
 
+/// Plans `c` with `po` (default laser) and simulates the ideal robot at 20 um: the path and the
+/// result against the design, or the first error.
+Result<std::pair<LaserPath, AblationMetrics>> plan_and_simulate(const PreparedTooth& c,
+                                                                const LaserPlanOptions& po) {
+    auto path = plan_laser_path(c.original, c.prepared, c.axis, LaserParameters{}, po);
+    if (!path) return path.error();
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim = AblationSimulator::create(c.original, std::make_shared<const LaserPath>(*path), o);
+    if (!sim) return sim.error();
+    if (auto ok = sim->run(); !ok) return ok.error();
+    auto m = sim->compare(c.prepared);
+    if (!m) return m.error();
+    return std::pair{std::move(*path), *m};
+}
+
 // A tooth without enamel (enamel_thickness_mm 0, no enamel mesh): all dentine, in the planner and
 // in the simulator. The planner counts the passes of columns with no design below (a bulge's
 // overhang) as enamel where enamel exists, as a margin for a simulator column meeting more of it;
@@ -334,16 +350,11 @@ TEST(LaserMolar, AllDentineToothGetsNoEnamelMargin) {
     const PreparedTooth& c = sample_case();
     LaserPlanOptions po;
     po.material.enamel_thickness_mm = 0.0;
-    auto path = plan_laser_path(c.original, c.prepared, c.axis, LaserParameters{}, po);
-    ASSERT_TRUE(path) << path.error().message;
+    auto job = plan_and_simulate(c, po);
+    ASSERT_TRUE(job) << job.error().message;
+    const LaserPath* path = &job->first;
+    const AblationMetrics* m = &job->second;
     ASSERT_EQ(path->material.enamel_thickness_mm, 0.0);
-    AblationOptions o;
-    o.voxel_mm = 0.02;
-    auto sim = AblationSimulator::create(c.original, std::make_shared<const LaserPath>(*path), o);
-    ASSERT_TRUE(sim) << sim.error().message;
-    ASSERT_TRUE(sim->run());
-    auto m = sim->compare(c.prepared);
-    ASSERT_TRUE(m) << m.error().message;
     std::printf(
         "  all dentine: job %.1f min; residual max %.1f um, %.3f mm3; over-ablation max %.1f um; "
         "floors: residual beyond %.2f %%, over-cut beyond %.2f %%\n",
@@ -367,15 +378,10 @@ TEST(LaserMolar, JunctionGuardKeepsTheCutWithinAPass) {
     const PreparedTooth& c = sample_case();
     LaserPlanOptions po;
     po.junction_guard_cells = 2;
-    auto path = plan_laser_path(c.original, c.prepared, c.axis, LaserParameters{}, po);
-    ASSERT_TRUE(path) << path.error().message;
-    AblationOptions o;
-    o.voxel_mm = 0.02;
-    auto sim = AblationSimulator::create(c.original, std::make_shared<const LaserPath>(*path), o);
-    ASSERT_TRUE(sim) << sim.error().message;
-    ASSERT_TRUE(sim->run());
-    auto m = sim->compare(c.prepared);
-    ASSERT_TRUE(m) << m.error().message;
+    auto job = plan_and_simulate(c, po);
+    ASSERT_TRUE(job) << job.error().message;
+    const LaserPath* path = &job->first;
+    const AblationMetrics* m = &job->second;
     const double pass_d = track_profile(path->laser, path->material.dentine).pass_depth_mm;
     std::printf(
         "  junction guard: job %.1f min; over-ablation max %.1f um (a dentine pass %.2f um), "
