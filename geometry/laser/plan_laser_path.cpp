@@ -116,7 +116,12 @@ Eigen::Vector3d tilted(const Eigen::Vector3d& axis_dir, double tilt, double azim
 /// bulge's underside) enamel and dentine alternate from one 20 um column to the next, and a
 /// column that stays in enamel for 0.8 mm falls 0.4 mm behind neighbours planned as dentine
 /// (measured: the floating skins of up to 0.45 mm on the sample's bulge all went).
+/// Without enamel anywhere (no mesh, no shell) there is none for a column between the model's to
+/// meet, and counting a column's material as enamel would only double its dose: nothing changes.
 void model_floorless_columns_as_enamel(MaterialColumns& cols, const std::vector<float>& floor) {
+    if (std::none_of(cols.segments.begin(), cols.segments.end(),
+                     [](const Segment& s) { return s.tissue == Tissue::Enamel; }))
+        return;
     for (std::size_t c = 0; c < floor.size(); ++c)
         if (!(floor[c] > kNoFloor))
             for (std::uint32_t s = cols.offset[c]; s < cols.offset[c + 1]; ++s)
@@ -133,66 +138,56 @@ void count_junctions_as_dentine(MaterialColumns& cols, int radius_cells) {
     const ColumnGrid& g = cols.grid;
     const std::vector<Segment> orig = cols.segments;
     const std::vector<std::uint32_t> off = cols.offset;
+    // The neighbours within radius_cells + 1/2 columns.
     std::vector<std::pair<int, int>> disk;
     for (int dj = -radius_cells; dj <= radius_cells; ++dj)
         for (int di = -radius_cells; di <= radius_cells; ++di)
             if ((di || dj) && di * di + dj * dj <= radius_cells * radius_cells + radius_cells)
                 disk.push_back({di, dj});
+    // The parts of `seg` (enamel, column (i, j)) where a neighbour is dentine, top first.
+    std::vector<std::pair<float, float>> dentine;
+    const auto dentine_beside = [&](const Segment& seg, int i, int j) {
+        dentine.clear();
+        for (const auto& [di, dj] : disk) {
+            const int ni = i + di, nj = j + dj;
+            if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
+            const std::size_t n = g.index(ni, nj);
+            for (std::uint32_t t = off[n]; t < off[n + 1]; ++t)
+                if (orig[t].tissue == Tissue::Dentine && orig[t].top > seg.bottom &&
+                    orig[t].bottom < seg.top)
+                    dentine.push_back(
+                        {std::min(seg.top, orig[t].top), std::max(seg.bottom, orig[t].bottom)});
+        }
+        std::sort(dentine.begin(), dentine.end(),
+                  [](const auto& x, const auto& y) { return x.first > y.first; });
+    };
     std::vector<Segment> out;
     out.reserve(orig.size() + orig.size() / 4);
-    std::vector<std::pair<float, float>> dentine;  // (top, bottom) within an enamel segment
     for (int j = 0; j < g.nb; ++j)
         for (int i = 0; i < g.na; ++i) {
             const std::size_t c = g.index(i, j);
-            const auto first = std::uint32_t(out.size());
-            const auto push = [&](Segment seg) {
-                if (!(seg.top > seg.bottom)) return;
-                if (out.size() > first && out.back().tissue == seg.tissue &&
-                    out.back().bottom == seg.top)
-                    out.back().bottom = seg.bottom;
-                else
-                    out.push_back(seg);
-            };
+            const std::size_t first = out.size();
             for (std::uint32_t s = off[c]; s < off[c + 1]; ++s) {
                 const Segment seg = orig[s];
-                if (seg.tissue != Tissue::Enamel) {
-                    push(seg);
+                if (seg.tissue == Tissue::Enamel) dentine_beside(seg, i, j);
+                if (seg.tissue != Tissue::Enamel || dentine.empty()) {
+                    append_segment(out, first, seg);
                     continue;
                 }
-                dentine.clear();
-                for (const auto& [di, dj] : disk) {
-                    const int ni = i + di, nj = j + dj;
-                    if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
-                    const std::size_t n = g.index(ni, nj);
-                    for (std::uint32_t t = off[n]; t < off[n + 1]; ++t)
-                        if (orig[t].tissue == Tissue::Dentine && orig[t].top > seg.bottom &&
-                            orig[t].bottom < seg.top)
-                            dentine.push_back({std::min(seg.top, orig[t].top),
-                                               std::max(seg.bottom, orig[t].bottom)});
-                }
-                if (dentine.empty()) {
-                    push(seg);
-                    continue;
-                }
-                std::sort(dentine.begin(), dentine.end(),
-                          [](const auto& x, const auto& y) { return x.first > y.first; });
                 float h = seg.top;
                 for (const auto& [top, bottom] : dentine) {
                     if (bottom >= h) continue;
-                    if (top < h) push({h, top, Tissue::Enamel});
-                    push({std::min(h, top), bottom, Tissue::Dentine});
+                    if (top < h) append_segment(out, first, {h, top, Tissue::Enamel});
+                    append_segment(out, first, {std::min(h, top), bottom, Tissue::Dentine});
                     h = bottom;
                 }
-                push({h, seg.bottom, Tissue::Enamel});
+                append_segment(out, first, {h, seg.bottom, Tissue::Enamel});
             }
-            cols.offset[c] = first;
+            cols.offset[c] = std::uint32_t(first);
         }
     cols.offset[g.size()] = std::uint32_t(out.size());
     cols.segments = std::move(out);
-    cols.cursor.assign(cols.offset.begin(), cols.offset.end() - 1);
-    for (std::size_t c = 0; c < g.size(); ++c)
-        cols.live_top[c] =
-            cols.offset[c] < cols.offset[c + 1] ? cols.segments[cols.offset[c]].top : 0.0f;
+    cols.reset_live();
 }
 
 Result<void> check_mesh(const MeshArrays& m, const char* name) {
@@ -392,10 +387,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
     im.columns = std::move(*cols);
     if (options.junction_guard_cells > 0)
         count_junctions_as_dentine(im.columns, std::min(options.junction_guard_cells, 8));
-    // Without enamel anywhere (no mesh, no shell) there is none for a column between the model's
-    // to meet: counting its material as enamel would only double its dose.
-    if (m.have_enamel || options.material.enamel_thickness_mm > 0)
-        model_floorless_columns_as_enamel(im.columns, im.floor);
+    model_floorless_columns_as_enamel(im.columns, im.floor);
     im.original = std::move(m.original);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;

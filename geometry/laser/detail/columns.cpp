@@ -139,6 +139,22 @@ double MaterialColumns::remaining(std::size_t c) const {
     return th;
 }
 
+void MaterialColumns::reset_live() {
+    const std::size_t n = offset.size() - 1;
+    cursor.assign(offset.begin(), offset.end() - 1);
+    live_top.resize(n);
+    for (std::size_t c = 0; c < n; ++c)
+        live_top[c] = offset[c] < offset[c + 1] ? segments[offset[c]].top : 0.0f;
+}
+
+void append_segment(std::vector<Segment>& out, std::size_t first, const Segment& seg) {
+    if (!(seg.top > seg.bottom)) return;
+    if (out.size() > first && out.back().tissue == seg.tissue && out.back().bottom == seg.top)
+        out.back().bottom = seg.bottom;
+    else
+        out.push_back(seg);
+}
+
 double MaterialColumns::consume(std::size_t c, double de, double dd) {
     double phi = 1.0, removed = 0.0;
     const std::uint32_t end = offset[c + 1];
@@ -272,22 +288,11 @@ Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const Tr
             } else {
                 split_interval(top, bot, S, c, in, out, tmp);
             }
-            const auto push = [&](Segment seg) {
-                if (!(seg.top > seg.bottom)) return;
-                if (m.segments.size() > m.offset[c] && m.segments.back().tissue == seg.tissue &&
-                    m.segments.back().bottom == seg.top)
-                    m.segments.back().bottom = seg.bottom;
-                else
-                    m.segments.push_back(seg);
-            };
-            for (const Segment& seg : tmp) push(seg);
+            for (const Segment& seg : tmp) append_segment(m.segments, m.offset[c], seg);
         }
     }
     m.offset[n] = std::uint32_t(m.segments.size());
-    m.cursor.assign(m.offset.begin(), m.offset.end() - 1);
-    m.live_top.resize(n);
-    for (std::size_t c = 0; c < n; ++c)
-        m.live_top[c] = m.offset[c] < m.offset[c + 1] ? m.segments[m.offset[c]].top : 0.0f;
+    m.reset_live();
     return m;
 }
 

@@ -114,7 +114,14 @@ class MaterialColumns {
     double consume(std::size_t c, double dose_e, double dose_d);
     /// Remaining material thickness of the column (mm).
     double remaining(std::size_t c) const;
+    /// Every column untouched: its cursor on its first segment, its live top that one's top
+    /// (after `segments` and `offset` were built or rebuilt).
+    void reset_live();
 };
+
+/// Appends `seg` to the column whose segments start at `first` in `out`: dropped when empty,
+/// merged into the last one when that is the same tissue and ends where `seg` begins.
+void append_segment(std::vector<Segment>& out, std::size_t first, const Segment& seg);
 
 /// How enamel is told from dentine: the enamel mesh's parity inside, or else a fixed thickness
 /// from the tooth's surface (a dentine core extracted from a signed distance field).

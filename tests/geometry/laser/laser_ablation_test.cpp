@@ -46,6 +46,16 @@ std::shared_ptr<LaserPath> one_layer(std::vector<PathPolyline> polylines, int pa
     return path;
 }
 
+/// The slab after `path`, simulated at `voxel_mm`, or the first error.
+Result<AblationSimulator> ablated_slab(std::shared_ptr<const LaserPath> path, double voxel_mm) {
+    AblationOptions o;
+    o.voxel_mm = voxel_mm;
+    auto sim = AblationSimulator::create(slab(), std::move(path), o);
+    if (!sim) return sim.error();
+    if (auto ok = sim->run(); !ok) return ok.error();
+    return sim;
+}
+
 PathPolyline line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int first = 1, int last = 1,
                   int step = 1) {
     PathPolyline pl;
@@ -58,11 +68,9 @@ PathPolyline line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int first 
 
 TEST(LaserAblation, OneGrooveHasTheLogLawsDepthAndVolume) {
     auto path = one_layer({line({-1, 0, 0}, {1, 0, 0})}, 1);
-    AblationOptions o;
-    o.voxel_mm = 0.005;
-    auto sim = AblationSimulator::create(slab(), path, o);
+    const double voxel_mm = 0.005;
+    auto sim = ablated_slab(path, voxel_mm);
     ASSERT_TRUE(sim) << sim.error().message;
-    ASSERT_TRUE(sim->run());
     const TrackProfile pd = track_profile(path->laser, path->material.dentine);
     const double s = pulse_spacing_mm(path->laser);
     // Volume: every pulse of the 2 mm line (length / spacing of them) removes π δ w² L² / 4.
@@ -77,7 +85,7 @@ TEST(LaserAblation, OneGrooveHasTheLogLawsDepthAndVolume) {
     const double centre = 8 * delta / (3 * s * w * w) * R * R * R;
     EXPECT_LE(m->over_ablation.max_mm, centre * (1 + 1e-6));
     EXPECT_GE(m->over_ablation.max_mm,
-              centre * std::pow(1 - std::pow(0.5 * o.voxel_mm / R, 2), 1.5) - 1e-6);
+              centre * std::pow(1 - std::pow(0.5 * voxel_mm / R, 2), 1.5) - 1e-6);
     EXPECT_NEAR(m->over_ablation.volume_mm3, sim->removed_mm3(), 1e-6);
     EXPECT_NEAR(m->residual.volume_mm3, 0.0, 1e-9);
     std::printf("groove: centre depth %.3f um (log law %.3f), volume %.5f mm3 (log law %.5f)\n",
@@ -95,11 +103,8 @@ TEST(LaserAblation, InterlacedHatchPassesRemoveThePassDepth) {
         pls.push_back(line({-1, k * h, 0}, {1, k * h, 0}, 2, 4, 2));
     }
     auto path = one_layer(pls, 4);
-    AblationOptions o;
-    o.voxel_mm = 0.004;
-    auto sim = AblationSimulator::create(slab(), path, o);
+    auto sim = ablated_slab(path, 0.004);
     ASSERT_TRUE(sim) << sim.error().message;
-    ASSERT_TRUE(sim->run());
     const TrackProfile pd = track_profile(path->laser, path->material.dentine);
     // The design: the slab lowered by 4 pass depths over the middle 1.2 mm square.
     const double depth = 4 * pd.pass_depth_mm;
@@ -118,11 +123,8 @@ TEST(LaserAblation, FloorFiguresOfASlabAgainstALoweredDesign) {
     // (along x at y = 0, 5 um deep at most) does not reach, and one 2 um below, cut by four
     // passes of the groove, is cut deeper than a pass only in the groove's middle.
     auto path = one_layer({line({-1, 0, 0}, {1, 0, 0})}, 1);
-    AblationOptions o;
-    o.voxel_mm = 0.02;
-    auto sim = AblationSimulator::create(slab(), path, o);
+    auto sim = ablated_slab(path, 0.02);
     ASSERT_TRUE(sim) << sim.error().message;
-    ASSERT_TRUE(sim->run());
     const TrackProfile pd = track_profile(path->laser, path->material.dentine);
     const TriMesh lowered = loft({{-1, square(2)}, {-0.05, square(2)}});
     auto m = sim->compare(lowered);
@@ -139,9 +141,8 @@ TEST(LaserAblation, FloorFiguresOfASlabAgainstALoweredDesign) {
     {
         auto tight = std::make_shared<LaserPath>(*path);
         tight->laser.layer_step_mm = 0.03;
-        auto s2 = AblationSimulator::create(slab(), tight, o);
+        auto s2 = ablated_slab(tight, 0.02);
         ASSERT_TRUE(s2) << s2.error().message;
-        ASSERT_TRUE(s2->run());
         auto m2 = s2->compare(lowered);
         ASSERT_TRUE(m2) << m2.error().message;
         EXPECT_EQ(m2->floors.residual_beyond, 1.0);
@@ -150,9 +151,8 @@ TEST(LaserAblation, FloorFiguresOfASlabAgainstALoweredDesign) {
     // groove's middle columns only (2 mm of a 54 um groove on a 16 mm² floor: < 0.7 %).
     PathPolyline four = line({-1, 0, 0}, {1, 0, 0}, 1, 4, 1);
     auto deep = one_layer({four}, 4);
-    auto s3 = AblationSimulator::create(slab(), deep, o);
+    auto s3 = ablated_slab(deep, 0.02);
     ASSERT_TRUE(s3) << s3.error().message;
-    ASSERT_TRUE(s3->run());
     const double w = pd.beam_radius_mm, R = pd.radius_mm,
                  delta = path->material.dentine.penetration_depth_mm,
                  s = pulse_spacing_mm(path->laser);

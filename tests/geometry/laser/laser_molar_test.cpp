@@ -352,20 +352,18 @@ TEST(LaserMolar, AllDentineToothGetsNoEnamelMargin) {
     po.material.enamel_thickness_mm = 0.0;
     auto job = plan_and_simulate(c, po);
     ASSERT_TRUE(job) << job.error().message;
-    const LaserPath* path = &job->first;
-    const AblationMetrics* m = &job->second;
-    ASSERT_EQ(path->material.enamel_thickness_mm, 0.0);
+    const auto& [path, m] = *job;
+    ASSERT_EQ(path.material.enamel_thickness_mm, 0.0);
     std::printf(
         "  all dentine: job %.1f min; residual max %.1f um, %.3f mm3; over-ablation max %.1f um; "
         "floors: residual beyond %.2f %%, over-cut beyond %.2f %%\n",
-        path->totals.time_s / 60, m->residual.max_mm * 1000, m->residual.volume_mm3,
-        m->over_ablation.max_mm * 1000, 100 * m->floors.residual_beyond,
-        100 * m->floors.over_beyond);
-    EXPECT_LT(m->residual.max_mm, 0.3);
-    EXPECT_LT(m->residual.volume_mm3, 0.01 * m->design_removal_mm3);
-    EXPECT_LT(m->over_ablation.max_mm, 0.05);
-    EXPECT_LT(m->floors.residual_beyond, 0.01);
-    EXPECT_LT(m->floors.over_beyond, 0.01);
+        path.totals.time_s / 60, m.residual.max_mm * 1000, m.residual.volume_mm3,
+        m.over_ablation.max_mm * 1000, 100 * m.floors.residual_beyond, 100 * m.floors.over_beyond);
+    EXPECT_LT(m.residual.max_mm, 0.3);
+    EXPECT_LT(m.residual.volume_mm3, 0.01 * m.design_removal_mm3);
+    EXPECT_LT(m.over_ablation.max_mm, 0.05);
+    EXPECT_LT(m.floors.residual_beyond, 0.01);
+    EXPECT_LT(m.floors.over_beyond, 0.01);
 }
 
 // The junction guard (LaserPlanOptions::junction_guard_cells) on the sample molar with its fixed
@@ -374,26 +372,25 @@ TEST(LaserMolar, AllDentineToothGetsNoEnamelMargin) {
 // SampleMolarJobBesideThePublished17Minutes -> guarded: over-ablation max 0.110 -> 0.025 mm,
 // 0.0074 -> 0.0034 mm3; residual max 0.19 -> 0.32 mm, 1.9 -> 3.1 mm3; floors with residual
 // beyond a layer 0.4 -> 5.8 %, cut beyond a pass 0.25 -> 0.06 %).
-TEST(LaserMolar, JunctionGuardKeepsTheCutWithinAPass) {
+TEST(LaserMolar, JunctionGuardStopsTheDentineRunningAhead) {
     const PreparedTooth& c = sample_case();
     LaserPlanOptions po;
     po.junction_guard_cells = 2;
     auto job = plan_and_simulate(c, po);
     ASSERT_TRUE(job) << job.error().message;
-    const LaserPath* path = &job->first;
-    const AblationMetrics* m = &job->second;
-    const double pass_d = track_profile(path->laser, path->material.dentine).pass_depth_mm;
+    const auto& [path, m] = *job;
+    const double pass_d = track_profile(path.laser, path.material.dentine).pass_depth_mm;
     std::printf(
         "  junction guard: job %.1f min; over-ablation max %.1f um (a dentine pass %.2f um), "
         "%.4f mm3; residual max %.1f um, %.3f mm3; floors: residual beyond %.2f %%, over-cut "
         "beyond %.2f %%\n",
-        path->totals.time_s / 60, m->over_ablation.max_mm * 1000, pass_d * 1000,
-        m->over_ablation.volume_mm3, m->residual.max_mm * 1000, m->residual.volume_mm3,
-        100 * m->floors.residual_beyond, 100 * m->floors.over_beyond);
-    EXPECT_LT(m->over_ablation.max_mm, 0.05);
-    EXPECT_LT(m->floors.over_beyond, 0.003);
-    EXPECT_LT(m->residual.volume_mm3, 0.02 * m->design_removal_mm3);
-    EXPECT_GT(m->removed_mm3, 0.97 * m->design_removal_mm3);
+        path.totals.time_s / 60, m.over_ablation.max_mm * 1000, pass_d * 1000,
+        m.over_ablation.volume_mm3, m.residual.max_mm * 1000, m.residual.volume_mm3,
+        100 * m.floors.residual_beyond, 100 * m.floors.over_beyond);
+    EXPECT_LT(m.over_ablation.max_mm, 0.05);
+    EXPECT_LT(m.floors.over_beyond, 0.003);
+    EXPECT_LT(m.residual.volume_mm3, 0.02 * m.design_removal_mm3);
+    EXPECT_GT(m.removed_mm3, 0.97 * m.design_removal_mm3);
 }
 
 TEST(LaserMolar, RealCrownFdi36) {
