@@ -17,6 +17,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <unordered_map>
@@ -414,6 +415,7 @@ struct LayerFields {
     std::vector<float> dist;      ///< distance (mm) to the nearest finished wall column's edge
     std::vector<float> dist_low;  ///< ... to the nearest finished floor column's edge
     std::vector<std::uint8_t> finished;
+    std::vector<std::uint8_t> top_enamel;  ///< the live top is enamel (where need was counted)
     std::vector<std::int32_t> hatch_count;
     std::vector<std::int32_t> hatch_base;  ///< before the overscan
     std::vector<std::int32_t> hatch_ring;  ///< after its first ring
@@ -745,10 +747,10 @@ struct Stroke {
     Eigen::Vector2d end() const { return pieces.back().b; }
 };
 
-/// A run of equal values on a hatch line (absorb_short_runs' scratch).
+/// A run of equal values on a hatch line, linked to its neighbours (absorb_short_runs merges).
 struct ValueRun {
     int value;
-    bool changed;  ///< holds samples whose value changed
+    bool far;  ///< the design's floor is far below every sample of the run
     std::size_t start, len;
     int prev, next;
 };
@@ -758,23 +760,15 @@ struct ValueRun {
 /// layers correct a pass either way), only the lower one elsewhere (one pass less at most
 /// leaves material, never removes design).
 /// After a replacement the merged run is judged again (it may still be short). Linear: the runs
-/// are a linked list that merges in O(1); only runs that changed are written back. `runs` is
-/// scratch, kept between calls (a job has ~100k lines).
-void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far, int min_run,
-                       std::vector<ValueRun>& runs) {
-    runs.clear();
-    const std::size_t n = v.size();
-    bool any_short = false;
-    for (std::size_t a = 0; a < n;) {
-        std::size_t b = a;
-        while (b + 1 < n && v[b + 1] == v[a]) ++b;
-        const std::size_t len = b - a + 1;
-        any_short |= v[a] > 0 && len < std::size_t(min_run);
-        runs.push_back({v[a], false, a, len, int(runs.size()) - 1, int(runs.size()) + 1});
-        a = b + 1;
-    }
-    if (!any_short) return;
+/// are a linked list (prev/next: indices, -1 and size() at the ends) that merges in O(1); what
+/// stays linked from runs[0] is the line after absorption. The caller builds the runs from a
+/// line's first non-zero sample to its last: the zeros beyond are no run's neighbour that
+/// changes anything.
+void absorb_short_runs(std::vector<ValueRun>& runs, int min_run) {
     const int m = int(runs.size());
+    bool any_short = false;
+    for (const ValueRun& run : runs) any_short |= run.value > 0 && int(run.len) < min_run;
+    if (!any_short) return;
     const auto unlink = [&](int r) {
         if (runs[std::size_t(r)].prev >= 0)
             runs[std::size_t(runs[std::size_t(r)].prev)].next = runs[std::size_t(r)].next;
@@ -784,24 +778,20 @@ void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far
     for (int r = 0; r < m;) {
         ValueRun& run = runs[std::size_t(r)];
         if (run.value > 0 && int(run.len) < min_run) {
-            bool all_far = true;
-            for (std::size_t q = run.start; q < run.start + run.len && all_far; ++q)
-                all_far = far[q] != 0;
             const int left = run.prev >= 0 ? runs[std::size_t(run.prev)].value : 0;
             const int right = run.next < m ? runs[std::size_t(run.next)].value : 0;
             const auto ok = [&](int to) {
-                return to > 0 && (to == run.value - 1 || (all_far && to == run.value + 1));
+                return to > 0 && (to == run.value - 1 || (run.far && to == run.value + 1));
             };
             int to = 0;
             if (ok(left)) to = left;
             if (ok(right) && (to == 0 || right < to)) to = right;
             if (to > 0) {
                 run.value = to;
-                run.changed = true;
                 if (run.prev >= 0 && runs[std::size_t(run.prev)].value == to) {
                     ValueRun& l = runs[std::size_t(run.prev)];
                     l.len += run.len;
-                    l.changed = true;
+                    l.far = l.far && run.far;
                     const int keep = run.prev;
                     unlink(r);
                     r = keep;
@@ -810,6 +800,7 @@ void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far
                 if (merged.next < m && runs[std::size_t(merged.next)].value == to) {
                     const int q = merged.next;
                     merged.len += runs[std::size_t(q)].len;
+                    merged.far = merged.far && runs[std::size_t(q)].far;
                     unlink(q);
                 }
                 continue;  // judge the merged run again
@@ -817,17 +808,7 @@ void absorb_short_runs(std::vector<int>& v, const std::vector<std::uint8_t>& far
         }
         r = run.next;
     }
-    for (int r = 0; r < m; r = runs[std::size_t(r)].next) {
-        const ValueRun& run = runs[std::size_t(r)];
-        if (run.changed)
-            std::fill(v.begin() + std::ptrdiff_t(run.start),
-                      v.begin() + std::ptrdiff_t(run.start + run.len), run.value);
-    }
 }
-
-// =============================================================================================
-// [SECTION] Order
-// =============================================================================================
 
 /// Serpentine order of strokes: from the current point, the nearest stroke end; then, line by
 /// line, the stroke on the adjacent line whose nearer end is closest (within `reach`), else
@@ -1004,6 +985,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     f.dist.assign(n, 0.0f);
     f.dist_low.assign(n, 0.0f);
     f.finished.assign(n, 0);
+    f.top_enamel.assign(n, 0);
     f.stale.assign(n, 1);
     f.row_marked.assign(n, 0);
     f.hatch_count.assign(n, 0);
@@ -1088,6 +1070,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     need_mask.reset(g, 0);
     prev_work.reset(g, 0);
     const Rect all{0, g.na - 1, 0, g.nb - 1};
+    std::vector<double> along_i, across_i, along_j, across_j;  // the hatch dose's scratch
     for (int l = 0; l < max_layers; ++l) {
         if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
         progress.report(std::min(1.0, double(l) / max_layers), "planning layers");
@@ -1136,7 +1119,10 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         f.allow[c] =
                             fl > -1e30 ? float(to_floor) : std::numeric_limits<float>::infinity();
                         f.last[c] = fl >= slab_bottom ? 1 : 0;  // the floor lies in this slab
-                        double need = cols.passes_to(c, std::max(fl, slab_bottom), de, dd);
+                        f.top_enamel[c] =
+                            cols.segments[cols.cursor[c]].tissue == Tissue::Enamel ? 1 : 0;
+                        double need =
+                            fl >= slab_bottom ? to_floor : cols.passes_to(c, slab_bottom, de, dd);
                         // A column whose target is its floor and that is within a pass of it is
                         // left alone: the previous layer's rounding put it there, and firing the
                         // noise would scatter one-pass pieces over the whole floor.
@@ -1162,6 +1148,13 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // neighbouring columns, and chasing column-scale roughness (a layer crossing from enamel
         // into dentine, which goes twice as fast, leaves some) makes the model's columns follow
         // commands that real ones, anywhere between them, do not.
+        // Then a groove reaches the columns within its radius, so a column gets no more passes
+        // than any neighbour within the radius can take before its floor (the dose there is an
+        // average of the counts around it). Else the blur of a steep need digs into the floor:
+        // at the foot of a wall, or where a layer crosses from enamel (4 um a pass) into dentine
+        // (9 um a pass) and neighbouring columns need twice the passes of each other.
+        // (The smoothing keeps a need >= 0.5 at >= 0.5 and the cap reads only `allow`, which it
+        // does not change: one pass applies both.)
         if (!act.empty()) {
             for_each_flagged(need_mask, act, threads, [&](int i, int j) {
                 const std::size_t c = g.index(i, j);
@@ -1180,16 +1173,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     }
                 f.need_capped[c] = float(sum / wsum);
             });
-            for_each_flagged(need_mask, act, threads, [&](int i, int j) {
-                f.need[g.index(i, j)] = f.need_capped[g.index(i, j)];
-            });
-        }
-        // A groove reaches the columns within its radius, so a column gets no more passes than
-        // any neighbour within the radius can take before its floor (the dose there is an
-        // average of the counts around it). Else the blur of a steep need digs into the floor:
-        // at the foot of a wall, or where a layer crosses from enamel (4 um a pass) into dentine
-        // (9 um a pass) and neighbouring columns need twice the passes of each other.
-        if (!act.empty()) {
             std::vector<std::pair<int, int>> disk;
             const int rc = int(std::ceil(clearance / g.pitch));
             for (int dj = -rc; dj <= rc; ++dj)
@@ -1198,18 +1181,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                         disk.push_back({di, dj});
             for_each_flagged(need_mask, act, threads, [&](int i, int j) {
                 const std::size_t c = g.index(i, j);
-                if (!(f.need[c] >= 0.5f)) return;
-                float lim = f.need[c];
-                for (const auto& [di, dj] : disk) {
-                    const int ni = i + di, nj = j + dj;
-                    if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
-                    lim = std::min(lim, f.allow[g.index(ni, nj)]);
-                }
-                f.need_capped[c] = lim;
-            });
-            for_each_flagged(need_mask, act, threads, [&](int i, int j) {
-                const std::size_t c = g.index(i, j);
-                if (f.need[c] >= 0.5f) f.need[c] = f.need_capped[c];
+                float lim = f.need_capped[c];
+                if (lim >= 0.5f)
+                    for (const auto& [di, dj] : disk) {
+                        const int ni = i + di, nj = j + dj;
+                        if (ni < 0 || nj < 0 || ni >= g.na || nj >= g.nb) continue;
+                        lim = std::min(lim, f.allow[g.index(ni, nj)]);
+                    }
+                f.need[c] = lim;
             });
         }
         if (act.empty()) {
@@ -1370,8 +1349,8 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             int cnt = 0;
             if (f.need[c] >= 0.5f && f.dist[c] >= clearance) {
                 // Passes the contour already gives, in the tissue on top.
-                const bool enamel_top =
-                    !cols.empty(c) && cols.segments[cols.cursor[c]].tissue == Tissue::Enamel;
+                // (need > 0: its top tissue was read this layer.)
+                const bool enamel_top = f.top_enamel[c] != 0;
                 const double done = enamel_top ? dose.enamel[c] / de : dose.dentine[c] / dd;
                 const double want = std::max(0.0, double(f.need[c]) - done);
                 // In a column's last layer round with a bias to less: the groove's
@@ -1445,13 +1424,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             os_hi = std::max(os_hi, ps);
         }
         const double half_spot = 0.5 * laser.spot_diameter_mm;
-        // Nearest column of a point (frame a, b); fast rounding (coordinates > -1e4 cells).
         const double inv_pitch = 1.0 / g.pitch;
-        const auto column_of = [&](const Eigen::Vector2d& p, int& i, int& j) {
-            i = int((p.x() - g.a0) * inv_pitch + 16384.5) - 16384;
-            j = int((p.y() - g.b0) * inv_pitch + 16384.5) - 16384;
-            return i >= hr.i0 && i <= hr.i1 && j >= hr.j0 && j <= hr.j1;
-        };
         // Overscan: a mark beyond the slab's material stays within half a spot of the tooth.
         // The distance from the column's centre (d_c, cached per overscan column with its
         // nearest triangle) bounds it for a sample p: d_c - |p - c| <= d(p) <= min(d_c + |p - c|,
@@ -1492,20 +1465,21 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         const int min_run = std::max(2, int(std::ceil(0.3 / sample)));
         // Per hatch line, its sampled values (passes of its set) after absorption: the planner's
         // dose model reads them back (a tent across the lines, linear along them).
+        // The samples of a line are its non-zero span [m0, m0 + size), at `begin` in its set's
+        // `values` (one buffer per set: the read-back walks neighbouring lines together).
         struct LineSamples {
             int m0 = 0;
-            std::vector<int> values;
+            std::uint32_t begin = 0, size = 0;
         };
         struct LineSet {
             double phase = 0.0;
             int k_lo = 0;
             std::vector<LineSamples> lines;
+            std::vector<int> values;
         };
         LineSet set_a, set_b;
         const auto build_strokes = [&](double phase, bool odd) {
             std::vector<Stroke> strokes;
-            std::vector<int> values;
-            std::vector<std::uint8_t> far_floor;
             std::vector<ValueRun> runs;
             const int k_lo = int(std::floor(on_lo / spacing - phase)) - 1;
             const int k_hi = int(std::ceil(on_hi / spacing - phase)) + 1;
@@ -1513,6 +1487,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             set.phase = phase;
             set.k_lo = k_lo;
             set.lines.assign(std::size_t(k_hi - k_lo + 1), LineSamples{});
+            set.values.clear();
             const auto value_of = [&](int cnt) { return odd ? (cnt + 1) / 2 : cnt / 2; };
             for (int k = k_lo; k <= k_hi; ++k) {
                 const Eigen::Vector2d base = o + ((k + phase) * spacing) * nrm;
@@ -1533,89 +1508,127 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 const int m0 = int(std::floor((s_lo - os_lo) / sample));
                 const int m1 = int(std::ceil((s_hi - os_lo) / sample));
                 const int count = m1 - m0 + 1;
+                const auto piece = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, int v) {
+                    return HatchPiece{a, b, odd ? 1 : 2, odd ? 2 * v - 1 : 2 * v};
+                };
+                // Values along the line, as runs of equal value from the first non-zero sample
+                // to the last; short runs that differ by one pass from a neighbour are absorbed
+                // where the design's floor is still two layers away (the next layers correct a
+                // pass either way), so noise does not cut the line to pieces.
+                runs.clear();
+                int open_value = -1;  // the run being sampled (-1: before the first non-zero)
+                std::size_t open_start = 0;
+                bool open_far = true;
+                const auto sampled = [&](int q, int v, bool floor_far) {
+                    if (v == open_value) {
+                        open_far = open_far && floor_far;
+                        return;
+                    }
+                    if (open_value >= 0) {
+                        const int r = int(runs.size());
+                        runs.push_back({open_value, open_far, open_start,
+                                        std::size_t(q) - open_start, r - 1, r + 1});
+                    } else if (v == 0) {
+                        return;  // leading zeros
+                    }
+                    open_value = v;
+                    open_start = std::size_t(q);
+                    open_far = floor_far;
+                };
+                const Eigen::Vector2d p0 = base + (os_lo + m0 * sample) * dir;
+                const Eigen::Vector2d step_vec = sample * dir;
+                const double px0 = p0.x(), py0 = p0.y(), sx = step_vec.x(), sy = step_vec.y();
+                // Samples from (px, py) on that stay inside the block of columns [c0, c0 +
+                // kBlock) x [d0, d0 + kBlock) (the current one included): a block without counts
+                // is skipped whole (its samples would all read zero).
+                const auto run_in_block = [&](double px, double py, int c0, int d0) {
+                    double t = std::numeric_limits<double>::infinity();
+                    if (std::abs(sx) >= 1e-15) {
+                        const double lo = g.a0 + (c0 - 0.5) * g.pitch;
+                        t = std::min(t, ((sx > 0 ? lo + kBlock * g.pitch : lo) - px) / sx);
+                    }
+                    if (std::abs(sy) >= 1e-15) {
+                        const double lo = g.b0 + (d0 - 0.5) * g.pitch;
+                        t = std::min(t, ((sy > 0 ? lo + kBlock * g.pitch : lo) - py) / sy);
+                    }
+                    return std::max(1, int(std::min(std::floor(t), double(count))));
+                };
+                for (int q = 0; q < count;) {
+                    // The sample's nearest column; fast rounding (coordinates > -1e4 cells).
+                    const double px = px0 + double(q) * sx, py = py0 + double(q) * sy;
+                    const int i = int((px - g.a0) * inv_pitch + 16384.5) - 16384;
+                    const int j = int((py - g.b0) * inv_pitch + 16384.5) - 16384;
+                    if (i < hr.i0 || i > hr.i1 || j < hr.j0 || j > hr.j1) {
+                        sampled(q, 0, true);
+                        ++q;
+                        continue;
+                    }
+                    // i, j >= 0 here: the block by shifts.
+                    const int bi = int(unsigned(i) / unsigned(kBlock)),
+                              bj = int(unsigned(j) / unsigned(kBlock));
+                    if (!hatch_mask.on[hatch_mask.block(bi, bj)]) {
+                        sampled(q, 0, true);
+                        q += run_in_block(px, py, bi * kBlock, bj * kBlock);
+                        continue;
+                    }
+                    const std::uint16_t code = f.code[g.index(i, j)];
+                    const int cnt = code & kCodeCount;
+                    int v = 0;
+                    if (cnt &&
+                        (!(code & kCodeOverscan) || overscan_ok(Eigen::Vector2d(px, py), i, j)))
+                        v = value_of(cnt);
+                    sampled(q, v, (code & kCodeFar) != 0);
+                    ++q;
+                }
+                sampled(count, 0, true);  // closes the last non-zero run
+                while (!runs.empty() && runs.back().value == 0) runs.pop_back();
+                if (runs.empty()) continue;
+                runs.back().next = int(runs.size());
+                absorb_short_runs(runs, min_run);
+                // The line's samples for the dose read-back, then its pieces: one per run, a
+                // value change at the middle between two samples, a stroke per run of non-zero
+                // runs from its first sample to its last.
+                const std::size_t q_first = runs.front().start;
+                std::size_t q_end = q_first;
+                LineSamples& samples = set.lines[std::size_t(k - k_lo)];
+                samples.m0 = m0 + int(q_first);
+                samples.begin = std::uint32_t(set.values.size());
+                const auto sv_of = [&](std::size_t q) { return os_lo + (m0 + int(q)) * sample; };
                 Stroke cur;
                 int prev = 0;
-                double s_prev = 0.0;
                 const auto close = [&]() {
+                    cur.pieces.back().b = base + sv_of(q_end - 1) * dir;
                     std::erase_if(cur.pieces, [](const HatchPiece& m) {
                         return !((m.b - m.a).squaredNorm() > 1e-14);
                     });
                     if (!cur.pieces.empty()) strokes.push_back(std::move(cur));
                     cur = Stroke{};
                 };
-                const auto piece = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, int v) {
-                    return HatchPiece{a, b, odd ? 1 : 2, odd ? 2 * v - 1 : 2 * v};
-                };
-                // Values along the line; short runs that differ by one pass from a neighbour
-                // are absorbed where the design's floor is still two layers away (the next
-                // layers correct a pass either way), so noise does not cut the line to pieces.
-                values.assign(std::size_t(count) + 1, 0);
-                far_floor.assign(std::size_t(count) + 1, 0);
-                bool any = false;
-                const Eigen::Vector2d p0 = base + (os_lo + m0 * sample) * dir;
-                const Eigen::Vector2d step_vec = sample * dir;
-                // Samples from q on that stay inside the block of columns [c0, c0 + kBlock) x
-                // [d0, d0 + kBlock) (the current one included): a block without counts is
-                // skipped whole (its samples would all read zero).
-                const auto run_in_block = [&](const Eigen::Vector2d& p, int c0, int d0) {
-                    double t = std::numeric_limits<double>::infinity();
-                    for (int ax = 0; ax < 2; ++ax) {
-                        const double sv = step_vec[ax];
-                        if (std::abs(sv) < 1e-15) continue;
-                        const double lo = (ax ? g.b0 : g.a0) + ((ax ? d0 : c0) - 0.5) * g.pitch;
-                        t = std::min(t, ((sv > 0 ? lo + kBlock * g.pitch : lo) - p[ax]) / sv);
-                    }
-                    return std::max(1, int(std::min(std::floor(t), double(count))));
-                };
-                for (int q = 0; q < count;) {
-                    const Eigen::Vector2d p = p0 + double(q) * step_vec;
-                    int i = 0, j = 0;
-                    if (!column_of(p, i, j)) {
-                        ++q;
-                        continue;
-                    }
-                    if (!hatch_mask.at(i, j)) {
-                        q += run_in_block(p, (i / kBlock) * kBlock, (j / kBlock) * kBlock);
-                        continue;
-                    }
-                    const std::uint16_t code = f.code[g.index(i, j)];
-                    const int cnt = code & kCodeCount;
-                    if (cnt && (!(code & kCodeOverscan) || overscan_ok(p, i, j))) {
-                        const int v = value_of(cnt);
-                        values[std::size_t(q)] = v;
-                        any |= v > 0;
-                        far_floor[std::size_t(q)] = (code & kCodeFar) ? 1 : 0;
-                    }
-                    ++q;
-                }
-                if (!any) continue;
-                absorb_short_runs(values, far_floor, min_run, runs);
-                for (int q = 0; q <= count; ++q) {
-                    const int v = values[std::size_t(q)];
-                    if (v == 0 && prev == 0) continue;  // between strokes
-                    const double sv = os_lo + (m0 + q) * sample;
+                for (int r = 0; r < int(runs.size()); r = runs[std::size_t(r)].next) {
+                    const ValueRun& run = runs[std::size_t(r)];
+                    set.values.insert(set.values.end(), run.len, run.value);
+                    const int v = run.value;
                     if (v > 0) {
+                        const double sv = sv_of(run.start);
                         if (prev == 0) {
-                            cur = Stroke{};
                             cur.line = k;
                             cur.s0 = sv;
                             cur.pieces.push_back(piece(base + sv * dir, base + sv * dir, v));
                         } else if (v != prev) {
-                            const Eigen::Vector2d mid = base + (0.5 * (sv + s_prev)) * dir;
+                            const Eigen::Vector2d mid =
+                                base + (0.5 * (sv + sv_of(run.start - 1))) * dir;
                             cur.pieces.back().b = mid;
                             cur.pieces.push_back(piece(mid, base + sv * dir, v));
-                        } else {
-                            cur.pieces.back().b = base + sv * dir;
                         }
-                        cur.s1 = sv;
+                        cur.s1 = sv_of(run.start + run.len - 1);
                     } else if (prev > 0) {
                         close();
                     }
                     prev = v;
-                    s_prev = sv;
+                    q_end = run.start + run.len;
                 }
-                if (!cur.pieces.empty()) close();
-                set.lines[std::size_t(k - k_lo)] = LineSamples{m0, std::move(values)};
+                if (prev > 0) close();
+                samples.size = std::uint32_t(set.values.size() - samples.begin);
             }
             return strokes;
         };
@@ -1704,6 +1717,20 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // column: a column with a count within two columns in its row (rows of the dilated
         // blocks; outside them the counts are zero), then within two rows of such a column.
         const BlockMask dose_mask = hatch_mask.dilated();
+        // A column's coordinates along and across the lines, (a, b) - o dotted with dir and nrm,
+        // as sums of per-row and per-column terms (the dot products' own order of operations).
+        along_i.resize(std::size_t(g.na));
+        across_i.resize(std::size_t(g.na));
+        along_j.resize(std::size_t(g.nb));
+        across_j.resize(std::size_t(g.nb));
+        for (int i = 0; i < g.na; ++i) {
+            along_i[std::size_t(i)] = (g.a(i) - o.x()) * dir.x();
+            across_i[std::size_t(i)] = (g.a(i) - o.x()) * nrm.x();
+        }
+        for (int j = 0; j < g.nb; ++j) {
+            along_j[std::size_t(j)] = (g.b(j) - o.y()) * dir.y();
+            across_j[std::size_t(j)] = (g.b(j) - o.y()) * nrm.y();
+        }
         for_each_flagged(dose_mask, hr, threads, [&](int i, int j) {
             bool marked = false;
             for (int ni = std::max(hr.i0, i - 2); ni <= std::min(hr.i1, i + 2) && !marked; ++ni)
@@ -1716,13 +1743,13 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             for (int nj = std::max(hr.j0, j - 2); nj <= std::min(hr.j1, j + 2) && !near; ++nj)
                 near = dose_mask.at(i, nj) && f.row_marked[g.index(i, nj)] != 0;
             if (!near) return;
-            const Eigen::Vector2d rel = Eigen::Vector2d(g.a(i), g.b(j)) - o;
-            const double sq = (rel.dot(dir) - os_lo) / sample;
+            const double sq = (along_i[std::size_t(i)] + along_j[std::size_t(j)] - os_lo) / sample;
+            const double across = across_i[std::size_t(i)] + across_j[std::size_t(j)];
             const int q0 = int(std::floor(sq));
             const double fq = sq - q0;
             double passes = 0.0;
             for (const LineSet* set : {&set_a, &set_b}) {
-                const double u = rel.dot(nrm) / spacing - set->phase;
+                const double u = across / spacing - set->phase;
                 const double fl = std::floor(u);
                 const double x = (u - fl) * kWeightBins;
                 const int bin = std::min(int(x), kWeightBins - 1);
@@ -1737,12 +1764,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     const int idx = int(fl) + d_lo + d - set->k_lo;
                     if (idx < 0 || idx >= int(set->lines.size())) continue;
                     const LineSamples& ls = set->lines[std::size_t(idx)];
-                    if (ls.values.empty()) continue;
+                    if (ls.size == 0) continue;
+                    const int* line_values = set->values.data() + ls.begin;
                     const auto value = [&](int q) {
-                        const int slot = q - ls.m0;
-                        return slot >= 0 && slot < int(ls.values.size())
-                                   ? double(ls.values[std::size_t(slot)])
-                                   : 0.0;
+                        const unsigned slot = unsigned(q - ls.m0);
+                        return slot < ls.size ? double(line_values[slot]) : 0.0;
                     };
                     sum += wgt * ((1 - fq) * value(q0) + fq * value(q0 + 1));
                 }
