@@ -73,13 +73,16 @@ Result<void> validate_path(const LaserPath& path) {
 
 PathTotals summarize_path(const LaserPath& path) {
     // Layers are independent (each pass's moves depend on its layer only): summed per layer in
-    // parallel, then in layer order (deterministic).
+    // parallel, then in layer order (deterministic). Worker w takes layers w, w + t, ...: the
+    // occlusal layers, with the most passes, are not all one worker's.
     const double delay = path.laser.jump_delay_s;
     std::vector<PathTotals> per(path.layers.size());
     const unsigned hw = std::thread::hardware_concurrency();
-    laser_detail::parallel_chunks(
-        path.layers.size(), hw ? int(hw) : 1, [&](std::size_t lb, std::size_t le) {
-            for (std::size_t l = lb; l < le; ++l) {
+    const std::size_t workers =
+        std::max<std::size_t>(1, std::min<std::size_t>(hw ? hw : 1, path.layers.size()));
+    laser_detail::parallel_chunks(workers, int(workers), [&](std::size_t wb, std::size_t we) {
+        for (std::size_t w = wb; w < we; ++w)
+            for (std::size_t l = w; l < path.layers.size(); l += workers) {
                 const PathLayer& layer = path.layers[l];
                 PathTotals& t = per[l];
                 // The first pass of a layer starts where the robot put the head: no jump
@@ -101,7 +104,7 @@ PathTotals summarize_path(const LaserPath& path) {
                     });
                 }
             }
-        });
+    });
     PathTotals t;
     for (std::size_t l = 0; l < per.size(); ++l) {
         if (l > 0) t.layer_change_time_s += path.laser.layer_change_s;

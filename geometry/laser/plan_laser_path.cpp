@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -482,24 +483,33 @@ struct BlockMask {
 };
 
 /// Calls f(bi, bj, ia, ib, ja, jb, chunk) for every flagged block meeting `r`, with the block's
-/// columns clipped to r (inclusive ranges); block rows are split among `threads` workers, so
-/// each column belongs to one worker (chunk: the worker's index).
+/// columns clipped to r (inclusive ranges); `threads` workers take block rows one at a time as
+/// they finish the last (a wall layer's ring or an occlusal blob loads rows unevenly), so each
+/// column belongs to one worker (chunk: the worker's index).
 template <class F>
 void for_each_block(const BlockMask& m, const Rect& r, int threads, F&& f) {
     if (r.empty()) return;
     const int bj0 = r.j0 / kBlock, bj1 = r.j1 / kBlock, bi0 = r.i0 / kBlock, bi1 = r.i1 / kBlock;
+    const int rows = bj1 - bj0 + 1;
+    const auto row = [&](int bj, std::size_t chunk) {
+        const int ja = std::max(r.j0, bj * kBlock), jb = std::min(r.j1, bj * kBlock + kBlock - 1);
+        for (int bi = bi0; bi <= bi1; ++bi) {
+            if (!m.on[m.block(bi, bj)]) continue;
+            f(bi, bj, std::max(r.i0, bi * kBlock), std::min(r.i1, bi * kBlock + kBlock - 1), ja, jb,
+              chunk);
+        }
+    };
+    const int workers = std::max(1, std::min(threads, rows));
+    if (workers == 1) {
+        for (int q = 0; q < rows; ++q) row(bj0 + q, 0);
+        return;
+    }
+    std::atomic<int> next{0};
     laser_detail::parallel_chunks_indexed(
-        std::size_t(bj1 - bj0 + 1), threads, [&](std::size_t b, std::size_t e, std::size_t chunk) {
-            for (std::size_t q = b; q < e; ++q) {
-                const int bj = bj0 + int(q);
-                const int ja = std::max(r.j0, bj * kBlock),
-                          jb = std::min(r.j1, bj * kBlock + kBlock - 1);
-                for (int bi = bi0; bi <= bi1; ++bi) {
-                    if (!m.on[m.block(bi, bj)]) continue;
-                    f(bi, bj, std::max(r.i0, bi * kBlock), std::min(r.i1, bi * kBlock + kBlock - 1),
-                      ja, jb, chunk);
-                }
-            }
+        std::size_t(workers), workers, [&](std::size_t, std::size_t, std::size_t chunk) {
+            for (int q = next.fetch_add(1, std::memory_order_relaxed); q < rows;
+                 q = next.fetch_add(1, std::memory_order_relaxed))
+                row(bj0 + q, chunk);
         });
 }
 
