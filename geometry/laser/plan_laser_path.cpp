@@ -18,7 +18,6 @@
 #include <limits>
 #include <numbers>
 #include <optional>
-#include <span>
 #include <sstream>
 #include <string>
 #include <unordered_map>
