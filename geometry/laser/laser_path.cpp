@@ -80,8 +80,8 @@ PathTotals summarize_path(const LaserPath& path) {
     const unsigned hw = std::thread::hardware_concurrency();
     const std::size_t workers =
         std::max<std::size_t>(1, std::min<std::size_t>(hw ? hw : 1, path.layers.size()));
-    laser_detail::parallel_chunks(workers, int(workers), [&](std::size_t wb, std::size_t we) {
-        for (std::size_t w = wb; w < we; ++w)
+    laser_detail::parallel_chunks_indexed(
+        workers, int(workers), [&](std::size_t, std::size_t, std::size_t w) {
             for (std::size_t l = w; l < path.layers.size(); l += workers) {
                 const PathLayer& layer = path.layers[l];
                 PathTotals& t = per[l];
@@ -104,7 +104,7 @@ PathTotals summarize_path(const LaserPath& path) {
                     });
                 }
             }
-    });
+        });
     PathTotals t;
     for (std::size_t l = 0; l < per.size(); ++l) {
         if (l > 0) t.layer_change_time_s += path.laser.layer_change_s;

@@ -499,10 +499,6 @@ void for_each_block(const BlockMask& m, const Rect& r, int threads, F&& f) {
         }
     };
     const int workers = std::max(1, std::min(threads, rows));
-    if (workers == 1) {
-        for (int q = 0; q < rows; ++q) row(bj0 + q, 0);
-        return;
-    }
     std::atomic<int> next{0};
     laser_detail::parallel_chunks_indexed(
         std::size_t(workers), workers, [&](std::size_t, std::size_t, std::size_t chunk) {
@@ -818,6 +814,10 @@ void absorb_short_runs(std::vector<ValueRun>& runs, int min_run) {
         r = run.next;
     }
 }
+
+// =============================================================================================
+// [SECTION] Order
+// =============================================================================================
 
 /// Serpentine order of strokes: from the current point, the nearest stroke end; then, line by
 /// line, the stroke on the adjacent line whose nearer end is closest (within `reach`), else
@@ -1551,14 +1551,14 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 // kBlock) x [d0, d0 + kBlock) (the current one included): a block without counts
                 // is skipped whole (its samples would all read zero).
                 const auto run_in_block = [&](double px, double py, int c0, int d0) {
+                    const double p[2] = {px, py}, sv[2] = {sx, sy}, origin[2] = {g.a0, g.b0};
+                    const int first[2] = {c0, d0};
                     double t = std::numeric_limits<double>::infinity();
-                    if (std::abs(sx) >= 1e-15) {
-                        const double lo = g.a0 + (c0 - 0.5) * g.pitch;
-                        t = std::min(t, ((sx > 0 ? lo + kBlock * g.pitch : lo) - px) / sx);
-                    }
-                    if (std::abs(sy) >= 1e-15) {
-                        const double lo = g.b0 + (d0 - 0.5) * g.pitch;
-                        t = std::min(t, ((sy > 0 ? lo + kBlock * g.pitch : lo) - py) / sy);
+                    for (int ax = 0; ax < 2; ++ax) {
+                        if (std::abs(sv[ax]) < 1e-15) continue;
+                        const double lo = origin[ax] + (first[ax] - 0.5) * g.pitch;
+                        t = std::min(t,
+                                     ((sv[ax] > 0 ? lo + kBlock * g.pitch : lo) - p[ax]) / sv[ax]);
                     }
                     return std::max(1, int(std::min(std::floor(t), double(count))));
                 };
@@ -1592,7 +1592,6 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 sampled(count, 0, true);  // closes the last non-zero run
                 while (!runs.empty() && runs.back().value == 0) runs.pop_back();
                 if (runs.empty()) continue;
-                runs.back().next = int(runs.size());
                 absorb_short_runs(runs, min_run);
                 // The line's samples for the dose read-back, then its pieces: one per run, a
                 // value change at the middle between two samples, a stroke per run of non-zero
