@@ -63,9 +63,22 @@ Result<void> validate_path(const LaserPath& path) {
             if (pl.points.size() < (pl.laser ? 2u : 1u))
                 return fail(at + ": has " + std::to_string(pl.points.size()) +
                             " point(s); a marked polyline needs 2");
-            for (std::size_t p = 0; p < pl.points.size(); ++p)
+            for (std::size_t p = 0; p < pl.points.size(); ++p) {
                 if (!pl.points[p].allFinite())
                     return fail(at + ", point " + std::to_string(p) + ": not finite");
+                // A scanner's field is centimetres across: a point a metre off the layer's
+                // focus is a broken file, and would make every time and grid downstream
+                // overflow (the simulator sized its grid from it).
+                const double off = (pl.points[p] - layer.focus).norm();
+                if (!(off <= kMaxPointOffsetMm)) {
+                    std::ostringstream msg;
+                    const Eigen::Vector3d& q = pl.points[p];
+                    msg << at << ", point " << p << " (" << q.x() << ", " << q.y() << ", " << q.z()
+                        << ") lies more than " << kMaxPointOffsetMm
+                        << " mm from the layer's focus: not a dental job";
+                    return fail(msg.str());
+                }
+            }
         }
     }
     return {};

@@ -91,10 +91,14 @@ struct LaserPath {
     PathTotals totals;  ///< summarize_path(*this), filled by the planner and the JSON reader
 };
 
+/// How far a path's point may lie from its layer's focus (mm): a scanner's field is centimetres.
+inline constexpr double kMaxPointOffsetMm = 1000.0;
+
 /// Structural checks: parameters valid, every layer's direction unit and equal to the path's
-/// (one beam direction per job), passes >= 1, pass ranges inside [1, passes], points finite,
-/// each polyline >= 2 points (laser on) or >= 1, speeds > 0.
-/// Errors: InvalidInput naming the layer and polyline.
+/// (one beam direction per job), passes >= 1, pass ranges inside [1, passes], points finite and
+/// within kMaxPointOffsetMm of the layer's focus, each polyline >= 2 points (laser on) or >= 1,
+/// speeds > 0.
+/// Errors: InvalidInput naming the layer, polyline and point.
 [[nodiscard]] Result<void> validate_path(const LaserPath& path);
 
 /// Times and lengths under the execution model. \pre validate_path passed.

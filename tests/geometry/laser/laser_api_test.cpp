@@ -328,6 +328,15 @@ TEST(LaserApi, SimulatorBadInputIsAnError) {
     auto broken = std::make_shared<LaserPath>(*path);
     broken->layers[0].passes = 0;
     EXPECT_EQ(code(AblationSimulator::create(small_original(), broken)), ErrorCode::InvalidInput);
+    // A point a kilometre away (a hand-edited or corrupted PATH.json): refused by name, not a
+    // grid sized to it or a time that overflows.
+    auto far = std::make_shared<LaserPath>(*path);
+    far->layers[0].polylines[0].points[0].x() = 1e6;
+    auto far_sim = AblationSimulator::create(small_original(), far);
+    ASSERT_FALSE(far_sim);
+    EXPECT_EQ(far_sim.error().code, ErrorCode::InvalidInput);
+    EXPECT_NE(far_sim.error().message.find("layer 0, polyline 0, point 0"), std::string::npos)
+        << far_sim.error().message;
     auto sim = AblationSimulator::create(small_original(), path);
     ASSERT_TRUE(sim);
     EXPECT_EQ(code(sim->compare(TriMesh{})), ErrorCode::InvalidInput);
