@@ -351,9 +351,9 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
                      " beam column(s) crossed the prepared tooth an odd number of times (is it "
                      "closed?)");
     im.floor = floors_of(*P, grid->size());
+    auto T = laser_detail::cast_columns(m.original, im.frame, *grid);
+    if (!T) return T.error();
     {
-        auto T = laser_detail::cast_columns(m.original, im.frame, *grid);
-        if (!T) return T.error();
         const ReachStats fine = reach_stats(*T, *P, *grid);
         im.removal_mm3 = fine.removal_mm3;
         im.unreachable_mm3 = fine.unreachable_mm3;
@@ -383,7 +383,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
         tissue.core = &**core;
     }
     auto cols = laser_detail::build_material_columns(m.original, &original, im.frame, *grid, tissue,
-                                                     report, progress);
+                                                     report, progress, &*T);
     if (!cols) return cols.error();
     im.columns = std::move(*cols);
     if (options.junction_guard_cells > 0)

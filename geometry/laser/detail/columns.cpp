@@ -258,9 +258,16 @@ void split_interval(float top, float bottom, const ColumnIntervals& cut, std::si
 Result<MaterialColumns> build_material_columns(const MeshArrays& tooth, const TriMesh* tooth_mesh,
                                                const BeamFrame& frame, const ColumnGrid& grid,
                                                const TissueSource& tissue, Report* report,
-                                               const Progress& progress) {
-    auto T = cast_columns(tooth, frame, grid, progress);
-    if (!T) return T.error();
+                                               const Progress& progress,
+                                               const ColumnIntervals* tooth_columns) {
+    ColumnIntervals cast;
+    const ColumnIntervals* T = tooth_columns;
+    if (!T) {
+        auto c = cast_columns(tooth, frame, grid, progress);
+        if (!c) return c.error();
+        cast = std::move(*c);
+        T = &cast;
+    }
     if (T->odd_columns && report)
         report->warn(std::to_string(T->odd_columns) +
                      " beam column(s) crossed the tooth surface an odd number of times (is the "

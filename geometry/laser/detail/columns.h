@@ -138,11 +138,12 @@ struct TissueSource {
 };
 
 /// Builds material columns of `tooth` on `grid`. Errors: those of cast_columns, InvalidInput.
-/// `tooth_mesh` is the same tooth as a TriMesh (for the signed distance field of the core).
+/// `tooth_mesh` is the same tooth as a TriMesh (for the signed distance field of the core);
+/// `tooth_columns`, when the caller has it, is cast_columns(tooth, frame, grid) (not cast again).
 [[nodiscard]] Result<MaterialColumns> build_material_columns(
     const MeshArrays& tooth, const TriMesh* tooth_mesh, const BeamFrame& frame,
     const ColumnGrid& grid, const TissueSource& tissue, Report* report = nullptr,
-    const Progress& progress = {});
+    const Progress& progress = {}, const ColumnIntervals* tooth_columns = nullptr);
 
 /// The dentine core of `tooth`: {p : distance to the surface > thickness} as a closed mesh, from
 /// a signed distance field on a grid aligned with `frame` covering heights [h_min, h_max]; empty
