@@ -971,10 +971,20 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
     const ColumnGrid& g = im.columns.grid;
     const double spacing = line_spacing_mm(laser);
     if (spacing < 0.5 * g.pitch) {
+        // Said in the laser's terms, what a slider or a flag changes (an API caller can also
+        // create the planner with grid_mm <= 2 x spacing, see the header).
+        const double max_overlap = 1.0 - 0.5 * g.pitch / laser.spot_diameter_mm;
         std::ostringstream msg;
-        msg << "laser planner: line spacing " << spacing * 1000
-            << " um is below half the planner's " << g.pitch * 1000
-            << " um column pitch; create the planner with grid_mm <= " << spacing;
+        msg.precision(3);
+        msg << "laser planner: a " << laser.spot_diameter_mm * 1000 << " um spot at "
+            << laser.overlap << " overlap puts the hatch lines " << spacing * 1000
+            << " um apart, closer than the " << 0.5 * g.pitch * 1000
+            << " um the planner resolves (half its " << g.pitch * 1000 << " um column pitch): ";
+        if (max_overlap > 0)
+            msg << "use an overlap of at most " << std::floor(max_overlap * 100 + 1e-9) / 100
+                << " or a wider spot";
+        else
+            msg << "use a wider spot";
         return Error{ErrorCode::InvalidInput, msg.str()};
     }
     const int threads = laser_detail::worker_count(im.options.threads);

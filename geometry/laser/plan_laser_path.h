@@ -103,7 +103,9 @@ class LaserPlanner {
                                                      const Progress& progress = {});
 
     /// Plans the job. Errors: InvalidInput (invalid parameters, fluence below an ablation
-    /// threshold, line spacing below half the planner's pitch), Cancelled.
+    /// threshold, line spacing below half the planner's pitch: the message gives the largest
+    /// overlap the spot allows; finer lines need a planner created with grid_mm <= 2 x the
+    /// spacing), Cancelled.
     [[nodiscard]] Result<LaserPath> plan(const LaserParameters& laser, Report* report = nullptr,
                                          const Progress& progress = {}) const;
 

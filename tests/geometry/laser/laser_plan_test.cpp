@@ -353,7 +353,14 @@ TEST(LaserPlan, BadInputIsAnError) {
     laser.spot_diameter_mm = 0.01;  // 5 um spacing < half the 19 um planner pitch
     r = planner->plan(laser);
     ASSERT_FALSE(r);
-    EXPECT_NE(r.error().message.find("grid_mm"), std::string::npos);
+    EXPECT_NE(r.error().message.find("wider spot"), std::string::npos) << r.error().message;
+    // Said as what a user changes: the largest overlap the planner takes with this spot.
+    laser = {};
+    laser.overlap = 0.8;  // 7.6 um between lines: 0.75 is the most a 38 um spot allows
+    r = planner->plan(laser);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("overlap of at most 0.75"), std::string::npos)
+        << r.error().message;
     LaserPlanOptions opt;
     opt.material.enamel.threshold_fluence_j_cm2 = -1;
     auto bad_material = LaserPlanner::create(o, p, axis, opt);
