@@ -177,6 +177,7 @@ class DesignTool final : public Tool {
     void panel(ToolContext& ctx) override {
         ui::hint(help());
         const auto& presets = app::presets(app::PresetKind::Design);
+        ui::width_beside_label("Preset");
         if (ImGui::BeginCombo("Preset", preset_label_.c_str())) {
             for (const auto& p : presets)
                 if (ImGui::Selectable(p.label.c_str())) (void)apply(ctx, p.key);
@@ -205,8 +206,10 @@ class DesignTool final : public Tool {
         ImGui::Checkbox("Original translucent", &ghost_);
         ImGui::SameLine();
         ImGui::Checkbox("Section", &show_section_);
-        if (show_section_)
+        if (show_section_) {
+            ui::width_beside_label("Section angle");
             ImGui::SliderFloat("Section angle", &section_deg_, 0.0f, 360.0f, "%.0f deg");
+        }
         ui::colour_map_choice("design", map_);
 
         auto prep = ctx.plan().output<app::PreparationOutput>();
@@ -239,8 +242,11 @@ class DesignTool final : public Tool {
             const ImVec4 c = p.min_thickness_mm < p.warning_threshold_mm
                                  ? ImVec4(0.95f, 0.4f, 0.3f, 1)
                                  : ImVec4(0.4f, 0.85f, 0.5f, 1);
-            ImGui::TextColored(c, "Dentine over the pulp %.2f mm (%s)", p.min_thickness_mm,
+            // Wrapped: the place ("at azimuth 133° …") runs past the panel's width.
+            ImGui::PushStyleColor(ImGuiCol_Text, c);
+            ImGui::TextWrapped("Dentine over the pulp %.2f mm (%s)", p.min_thickness_mm,
                                p.place.c_str());
+            ImGui::PopStyleColor();
         }
         if (prep->design)
             for (const auto& w : prep->design->report.warnings)

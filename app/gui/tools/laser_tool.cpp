@@ -304,6 +304,7 @@ class LaserTool final : public Tool {
     void panel(ToolContext& ctx) override {
         ui::hint(help());
         const auto& presets = app::presets(app::PresetKind::Laser);
+        ui::width_beside_label("Laser preset");
         if (ImGui::BeginCombo("Laser preset", "(choose)")) {
             for (const auto& p : presets)
                 if (ImGui::Selectable(p.label.c_str()))
@@ -332,8 +333,8 @@ class LaserTool final : public Tool {
                          ? "Enamel from the CBCT (ablates at half dentine's depth)"
                          : "Enamel: a fixed thickness (none found in a CBCT)");
             // The marked length over all passes: kilometres for a molar (each pass retraces it).
-            ImGui::Text("Marked %.2f km over all passes, beam tilt %.1f deg",
-                        path->length_mm * 1e-6, path->tilt_deg);
+            ImGui::TextWrapped("Marked %.2f km over all passes, beam tilt %.1f deg",
+                               path->length_mm * 1e-6, path->tilt_deg);
             if (path->unreachable_mm3 > 1e-3)
                 ImGui::TextColored(ImVec4(0.95f, 0.6f, 0.3f, 1), "%.3f mm3 the beam cannot reach",
                                    path->unreachable_mm3);
@@ -364,6 +365,7 @@ class LaserTool final : public Tool {
             if (ImGui::Button("Stop")) stop(ctx);
             if (!schedule_) return;
             float minutes = static_cast<float>(pb.time() / 60.0);
+            ui::width_beside_label("Job time");
             if (ImGui::SliderFloat("Job time", &minutes, 0.0f,
                                    static_cast<float>(pb.duration() / 60.0), "%.2f min"))
                 pb.seek(minutes * 60.0);
@@ -371,6 +373,7 @@ class LaserTool final : public Tool {
             // A speed a script asked for (animate SPEED) shows as itself.
             char custom[32];
             std::snprintf(custom, sizeof custom, "x %.0f", speed_);
+            ui::width_beside_label("Speed");
             if (ImGui::BeginCombo("Speed", speed_index_ >= 0 ? speeds[speed_index_] : custom)) {
                 for (int k = 0; k < 4; ++k)
                     if (ImGui::Selectable(speeds[k], k == speed_index_)) {

@@ -2,6 +2,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -29,6 +30,12 @@ bool wide_button(const char* label, bool enabled) {
     const bool pressed = ImGui::Button(label, ImVec2(-1, 0));
     if (!enabled) ImGui::EndDisabled();
     return pressed;
+}
+
+void width_beside_label(const char* label) {
+    const float text = ImGui::CalcTextSize(label, nullptr, true).x;
+    ImGui::SetNextItemWidth(std::max(
+        1.0f, ImGui::GetContentRegionAvail().x - text - ImGui::GetStyle().ItemInnerSpacing.x));
 }
 
 void stage_line(ToolContext& ctx, app::StageId s) {

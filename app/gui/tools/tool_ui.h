@@ -22,6 +22,9 @@ void heading(const char* text);
 void hint(const char* text);
 /// A full-width button; disabled when !enabled.
 bool wide_button(const char* label, bool enabled = true);
+/// Sizes the next widget so that it and its label `label` fill the panel's width exactly (the
+/// default width is the window's, which clips the label once a scrollbar appears).
+void width_beside_label(const char* label);
 /// "Margin: current (0.4 ms)", "running 42 % cutting...", "stale", the error in red.
 void stage_line(ToolContext& ctx, app::StageId stage);
 /// A slider for parameter `id` (range, unit and format from the table); a drag is one undo step.
