@@ -52,20 +52,21 @@ Result<void> validate_path(const LaserPath& path) {
             return fail(where + ": speeds must be finite and > 0");
         for (std::size_t i = 0; i < layer.polylines.size(); ++i) {
             const PathPolyline& pl = layer.polylines[i];
-            const std::string at = where + ", polyline " + std::to_string(i);
+            // The place, spelled out only for an error (a molar's job has a million polylines).
+            const auto at = [&] { return where + ", polyline " + std::to_string(i); };
             if (pl.pass_step < 1 || pl.pass_step > layer.passes)
-                return fail(at + ": pass step " + std::to_string(pl.pass_step) +
+                return fail(at() + ": pass step " + std::to_string(pl.pass_step) +
                             " is outside [1, passes]");
             if (pl.first_pass < 1 || pl.last_pass < pl.first_pass || pl.last_pass > layer.passes)
-                return fail(at + ": pass range [" + std::to_string(pl.first_pass) + ", " +
+                return fail(at() + ": pass range [" + std::to_string(pl.first_pass) + ", " +
                             std::to_string(pl.last_pass) + "] is not inside [1, " +
                             std::to_string(layer.passes) + "]");
             if (pl.points.size() < (pl.laser ? 2u : 1u))
-                return fail(at + ": has " + std::to_string(pl.points.size()) +
+                return fail(at() + ": has " + std::to_string(pl.points.size()) +
                             " point(s); a marked polyline needs 2");
             for (std::size_t p = 0; p < pl.points.size(); ++p) {
                 if (!pl.points[p].allFinite())
-                    return fail(at + ", point " + std::to_string(p) + ": not finite");
+                    return fail(at() + ", point " + std::to_string(p) + ": not finite");
                 // A scanner's field is centimetres across: a point a metre off the layer's
                 // focus is a broken file, and would make every time and grid downstream
                 // overflow (the simulator sized its grid from it).
@@ -73,8 +74,8 @@ Result<void> validate_path(const LaserPath& path) {
                 if (!(off <= kMaxPointOffsetMm)) {
                     std::ostringstream msg;
                     const Eigen::Vector3d& q = pl.points[p];
-                    msg << at << ", point " << p << " (" << q.x() << ", " << q.y() << ", " << q.z()
-                        << ") lies more than " << kMaxPointOffsetMm
+                    msg << at() << ", point " << p << " (" << q.x() << ", " << q.y() << ", "
+                        << q.z() << ") lies more than " << kMaxPointOffsetMm
                         << " mm from the layer's focus: not a dental job";
                     return fail(msg.str());
                 }

@@ -121,6 +121,10 @@ Result<std::vector<std::uint8_t>> voxelize_mesh(const TriMesh& mesh, const Eigen
     return voxelize_placed(*placed, grid, report);
 }
 
+double signed_distance_band_mm(const VoxelGrid& grid, const SignedDistanceOptions& options) {
+    return options.band_mm > 0 ? options.band_mm : 1.5 * grid.spacing_mm.minCoeff();
+}
+
 Result<std::vector<float>> signed_distance_field(const TriMesh& mesh, const Eigen::Isometry3d& mesh_to_patient,
                                                  const VoxelGrid& grid, const SignedDistanceOptions& options,
                                                  Report* report) {
@@ -133,15 +137,20 @@ Result<std::vector<float>> signed_distance_field(const TriMesh& mesh, const Eige
     const std::size_t n = mask.size();
 
     const double h = grid.spacing_mm.minCoeff();
-    const double band = options.band_mm > 0 ? options.band_mm : 1.5 * h;
-    auto out_d2 = squared_distance_transform(mask, grid.dims, grid.spacing_mm);
-    if (!out_d2) return out_d2.error();
+    const double band = signed_distance_band_mm(grid, options);
     std::vector<std::uint8_t> outside(n);
     for (std::size_t t = 0; t < n; ++t) outside[t] = mask[t] ? 0 : 1;
     auto in_d2 = squared_distance_transform(outside, grid.dims, grid.spacing_mm);
     if (!in_d2) return in_d2.error();
-
     std::vector<float> sd(n);
+    if (options.inside_depth_only) {
+        for (std::size_t t = 0; t < n; ++t)
+            sd[t] = mask[t] ? -float(std::max(std::sqrt((*in_d2)[t]) - 0.5 * h, 0.0)) : float(0.5 * h);
+        return sd;
+    }
+    auto out_d2 = squared_distance_transform(mask, grid.dims, grid.spacing_mm);
+    if (!out_d2) return out_d2.error();
+
     std::vector<std::uint8_t> in_band(n, 0);
     for (std::size_t t = 0; t < n; ++t) {
         const double d = std::sqrt(mask[t] ? (*in_d2)[t] : (*out_d2)[t]);

@@ -30,7 +30,15 @@ struct SignedDistanceOptions {
     /// Voxels whose approximate distance is within this band (mm) get the exact point-to-triangle
     /// distance; <= 0 picks 1.5 voxels.
     double band_mm = 0;
+    /// Only the depth inside: neither the outside's distance transform nor the band's exact
+    /// distances are computed (nine tenths of the cost). Inside voxels get the transform's value at
+    /// every depth, outside voxels +half a voxel (their sign only). Wherever this value lies deeper
+    /// inside than the band it equals the full field's (e.g. an offset surface far inside).
+    bool inside_depth_only = false;
 };
+
+/// The width (mm) of the exact band signed_distance_field uses on `grid` with `options`.
+double signed_distance_band_mm(const VoxelGrid& grid, const SignedDistanceOptions& options);
 
 /// Signed distance (mm; negative inside) from every voxel centre to the mesh surface. Exact
 /// (closest point on the triangles) within `band_mm` of the surface; farther out, the distance to

@@ -7,7 +7,6 @@
 #include <thread>
 #include <type_traits>
 
-#include "geometry/volume/distance_transform.h"
 #include "geometry/volume/iso_surface.h"
 #include "geometry/volume/triangle_columns.h"
 #include "geometry/volume/voxelize.h"
@@ -198,33 +197,16 @@ Result<MeshArrays> dentine_core(const TriMesh& tooth, const BeamFrame& frame, do
         g.dims[std::size_t(a)] = int(std::lround((hi[a] - lo[a]) / pitch)) + 1;
     }
     g.origin_mm = frame.to_world(lo.x(), lo.y(), lo.z());
-    // Depth inside the tooth, positive: the core is f >= thickness. The cells that straddle
-    // that level have every corner inside, within a voxel diagonal of it. Where that is beyond
-    // the signed distance field's exact band, those corners' values are its distance transform
-    // (the distance to the nearest outside voxel centre less half a voxel), and that transform
-    // alone gives them: the outside's transform and the band's exact point-to-triangle
-    // distances (nine tenths of the field's cost) change no straddling value. A thinner shell
-    // takes the whole field.
-    const double h = pitch;
-    const double band = 1.5 * h;  // signed_distance_field's default exact band
-    std::vector<float> f;
-    if (thickness - std::sqrt(3.0) * h > band + h) {
-        auto mask = voxelize_mesh(tooth, Eigen::Isometry3d::Identity(), g);
-        if (!mask) return mask.error();
-        std::vector<std::uint8_t> outside(mask->size());
-        for (std::size_t t = 0; t < outside.size(); ++t) outside[t] = (*mask)[t] ? 0 : 1;
-        auto d2 = squared_distance_transform(outside, g.dims, g.spacing_mm);
-        if (!d2) return d2.error();
-        f.resize(outside.size());
-        for (std::size_t t = 0; t < f.size(); ++t)
-            f[t] =
-                (*mask)[t] ? float(std::max(std::sqrt((*d2)[t]) - 0.5 * h, 0.0)) : float(-0.5 * h);
-    } else {
-        auto sd = signed_distance_field(tooth, Eigen::Isometry3d::Identity(), g);
-        if (!sd) return sd.error();
-        f = std::move(*sd);
-        for (float& x : f) x = -x;
-    }
+    // The cells that straddle the core's surface have every corner inside, within a voxel
+    // diagonal of depth `thickness`. Where that is deeper than the field's exact band, the
+    // inside's depth alone gives them their values (a thinner shell takes the whole field).
+    SignedDistanceOptions sdo;
+    sdo.inside_depth_only =
+        thickness - std::sqrt(3.0) * pitch > signed_distance_band_mm(g, sdo) + pitch;
+    auto sd = signed_distance_field(tooth, Eigen::Isometry3d::Identity(), g, sdo);
+    if (!sd) return sd.error();
+    std::vector<float>& f = *sd;
+    for (float& x : f) x = -x;  // inside the tooth positive: the core is f >= thickness
     IsoSurfaceOptions iso;
     iso.threads = 1;
     return extract_iso_surface(g, f, thickness, iso);

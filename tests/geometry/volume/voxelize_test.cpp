@@ -81,6 +81,31 @@ TEST(Voxelize, TransformedMeshAndRotatedGrid) {
     EXPECT_EQ(wrong, 0);
 }
 
+// The depth-only field skips the outside and the exact band: where it is deeper inside than the
+// band it is the full field, voxel for voxel; elsewhere it keeps the sign.
+TEST(SignedDistance, InsideDepthOnlyIsTheFullFieldDeeperThanTheBand) {
+    const double r = 3.0, h = 0.25;
+    const auto sphere = icosphere(4, r);
+    const auto g = cube_grid(h, 34, Eigen::Vector3d::Constant(-4.125));
+    auto full = geo::signed_distance_field(sphere, Eigen::Isometry3d::Identity(), g);
+    geo::SignedDistanceOptions o;
+    o.inside_depth_only = true;
+    auto depth = geo::signed_distance_field(sphere, Eigen::Isometry3d::Identity(), g, o);
+    ASSERT_TRUE(full && depth);
+    const double band = geo::signed_distance_band_mm(g, o);
+    EXPECT_DOUBLE_EQ(band, 1.5 * h);
+    int deep = 0;
+    for (std::size_t t = 0; t < full->size(); ++t) {
+        const float a = (*full)[t], b = (*depth)[t];
+        EXPECT_EQ(a < 0, b < 0) << t;  // the same sign everywhere
+        if (b < -band) {
+            EXPECT_EQ(a, b) << t;
+            ++deep;
+        }
+    }
+    EXPECT_GT(deep, 1000);
+}
+
 TEST(SignedDistance, ExactNearTheSurface) {
     const double r = 3.0, h = 0.25;
     const auto sphere = icosphere(5, r);  // facet sagitta < 0.002 mm
