@@ -14,8 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)app::stages::read_axis_file(path);
     geo::Report report;
     (void)geo::read_design_json(path, &report);
-    // `ablate --path` parses the file as JSON first, then hands the text to path_from_json.
+    // `ablate --path` and a saved case's laser_path.json: the pull reader on the raw bytes, and on
+    // the same document as nlohmann writes it back (other spacing and escapes).
+    (void)geo::read_path_file(path);
     if (auto j = app::stages::read_json_file(path)) (void)geo::path_from_json(j->dump());
-    (void)geo::path_from_json(fuzz::as_text(data, size));
     return 0;
 }

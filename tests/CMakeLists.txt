@@ -92,4 +92,6 @@ if(CROWNPREP_BUILD_BENCHMARKS)
     endforeach()
     # The DICOM benchmark times GDCM's plain gdcm::ImageReader loop beside our reader.
     target_link_libraries(dicom_read_bench PRIVATE gdcmMSFF)
+    # The laser benchmark times nlohmann's DOM parse of PATH.json beside our pull reader.
+    target_link_libraries(laser_bench PRIVATE nlohmann_json::nlohmann_json)
 endif()

@@ -1,12 +1,15 @@
 #include "geometry/laser/path_json.h"
 
-#include <nlohmann/json.hpp>
-
+#include <array>
 #include <charconv>
-#include <fstream>
-#include <system_error>
 #include <cmath>
+#include <fstream>
+#include <limits>
 #include <string>
+#include <system_error>
+#include <vector>
+
+#include "geometry/io/json_reader.h"
 
 namespace crownprep::geo {
 
@@ -69,55 +72,348 @@ void write_tissue(Writer& w, std::string_view name, const TissueAblation& t) {
     w.raw("},");
 }
 
-// ---- reading ----
-using nlohmann::json;
+// ---- reading: a pull reader (JsonReader), so a 10^6-polyline path builds no DOM either ----
+// Members may come in any order: what depends on another member (a layer's default speeds on the
+// parameters, a polyline's passes on its layer's) is settled once both are read. A place is
+// spelled out ("layers[3].polylines[5].points[2]") only for an error.
+class PathReader {
+  public:
+    explicit PathReader(std::string_view text) : in_(text) {}
 
-struct Reader {
-    std::string error;
+    Result<LaserPath> read() {
+        LaserPath path;
+        if (!read_document(path)) return Error{ErrorCode::InvalidInput, error_};
+        if (!have_direction_ && !path.layers.empty())
+            path.direction = path.layers.front().direction;
+        if (const double n = path.direction.norm(); n > 1e-9) path.direction /= n;
+        for (PathLayer& layer : path.layers) {
+            if (std::isnan(layer.mark_speed_mm_s))
+                layer.mark_speed_mm_s = path.laser.scan_speed_mm_s;
+            if (std::isnan(layer.jump_speed_mm_s))
+                layer.jump_speed_mm_s = path.laser.jump_speed_mm_s;
+        }
+        if (auto ok = validate_path(path); !ok) return ok.error();
+        path.totals = summarize_path(path);
+        return path;
+    }
 
-    bool fail(const std::string& where, const std::string& what) {
-        if (error.empty()) error = "PATH.json: " + where + ": " + what;
+  private:
+    using Kind = JsonReader::Kind;
+    static constexpr long long kMaxPasses = 100000;
+
+    bool fail(const std::string& where, std::string_view what) {
+        if (error_.empty()) {
+            error_ = "PATH.json: ";
+            if (!where.empty()) error_ += where + ": ";
+            error_.append(what);
+        }
         return false;
     }
-    bool number(const json& j, const std::string& where, double& out) {
-        if (!j.is_number()) return fail(where, "expected a number");
-        out = j.get<double>();
-        if (!std::isfinite(out)) return fail(where, "not finite");
+    bool not_json(const std::string& where) {
+        return fail(where, "not valid JSON (" + in_.error() + ")");
+    }
+    /// Whether the next value is of kind `k`; else a failure at where() saying `what`.
+    template <class Where>
+    bool is(Kind k, const Where& where, std::string_view what) {
+        const Kind got = in_.peek();
+        if (got == k) return true;
+        return got == Kind::Invalid ? not_json(where()) : fail(where(), what);
+    }
+    /// Calls on_member(key) for each member of the object at where(); on_member reads the value.
+    template <class Where, class OnMember>
+    bool object(const Where& where, std::string_view what, OnMember&& on_member) {
+        if (!is(Kind::Object, where, what)) return false;
+        in_.begin_object();
+        std::string_view key;
+        while (in_.next_key(key))
+            if (!on_member(key)) return false;
+        return in_.ok() || not_json(where());
+    }
+    /// Calls on_element(index) for each element of the array at where().
+    template <class Where, class OnElement>
+    bool array(const Where& where, std::string_view what, OnElement&& on_element) {
+        if (!is(Kind::Array, where, what)) return false;
+        in_.begin_array();
+        for (std::size_t i = 0; in_.next_element(); ++i)
+            if (!on_element(i)) return false;
+        return in_.ok() || not_json(where());
+    }
+    bool skip(const std::string& where) { return in_.skip_value() || not_json(where); }
+    template <class Where>
+    bool number(const Where& where, double& out) {
+        if (!is(Kind::Number, where, "expected a number")) return false;
+        return in_.read_number(out) || not_json(where());
+    }
+    template <class Where>
+    bool integer(const Where& where, long long lo, long long hi, long long& out) {
+        if (!is(Kind::Number, where, "expected an integer")) return false;
+        double v = 0;
+        bool integral = false;
+        if (!in_.read_number(v, &integral)) return not_json(where());
+        if (!integral) return fail(where(), "expected an integer");
+        if (v < double(lo) || v > double(hi)) {
+            char buf[32];
+            const auto r = std::to_chars(buf, buf + sizeof buf, v);
+            return fail(where(), std::string(buf, r.ptr) + " is outside [" + std::to_string(lo) +
+                                     ", " + std::to_string(hi) + "]");
+        }
+        out = static_cast<long long>(v);
         return true;
     }
-    /// Reads obj[key] into out when present.
-    bool optional_number(const json& obj, const char* key, const std::string& where, double& out) {
-        const auto it = obj.find(key);
-        if (it == obj.end()) return true;
-        return number(*it, where + "." + key, out);
+    template <class Where>
+    bool boolean(const Where& where, bool& out) {
+        if (!is(Kind::Bool, where, "expected true or false")) return false;
+        return in_.read_bool(out) || not_json(where());
     }
-    bool integer(const json& j, const std::string& where, long long lo, long long hi,
-                 long long& out) {
-        if (!j.is_number_integer() && !j.is_number_unsigned())
-            return fail(where, "expected an integer");
-        out = j.get<long long>();
-        if (out < lo || out > hi)
-            return fail(where, std::to_string(out) + " is outside [" + std::to_string(lo) + ", " +
-                                   std::to_string(hi) + "]");
-        return true;
+    template <class Where>
+    bool point(const Where& where, Eigen::Vector3d& out) {
+        int n = 0;
+        return array(where, "expected [x, y, z]",
+                     [&](std::size_t a) {
+                         if (a >= 3) return fail(where(), "expected [x, y, z]");
+                         ++n;
+                         return number([&] { return where() + "[" + std::to_string(a) + "]"; },
+                                       out[int(a)]);
+                     }) &&
+               (n == 3 || fail(where(), "expected [x, y, z]"));
     }
-    bool point(const json& j, const std::string& where, Eigen::Vector3d& out) {
-        if (!j.is_array() || j.size() != 3) return fail(where, "expected [x, y, z]");
-        for (int a = 0; a < 3; ++a)
-            if (!number(j[std::size_t(a)], where + "[" + std::to_string(a) + "]", out[a]))
-                return false;
-        return true;
+    /// obj.key's place, for a member of an object at `at`.
+    static std::string member(const std::string& at, std::string_view key) {
+        return at.empty() ? std::string(key) : at + "." + std::string(key);
     }
-    bool tissue(const json& obj, const char* key, const std::string& where, TissueAblation& t) {
-        const auto it = obj.find(key);
-        if (it == obj.end()) return true;
-        if (!it->is_object()) return fail(where + "." + key, "expected an object");
-        const std::string at = where + "." + key;
-        return optional_number(*it, "threshold_fluence_j_cm2", at, t.threshold_fluence_j_cm2) &&
-               optional_number(*it, "penetration_depth_mm", at, t.penetration_depth_mm);
-    }
-};
 
+    bool read_document(LaserPath& path) {
+        const auto top = [] { return std::string(); };
+        if (in_.peek() == Kind::Invalid) return not_json("");
+        if (in_.peek() != Kind::Object) return fail("", "the top level is not an object");
+        bool have_layers = false;
+        const bool ok = object(top, "", [&](std::string_view key) {
+            if (key == "format") {
+                std::string format;
+                if (in_.peek() != Kind::String) {
+                    if (in_.peek() == Kind::Invalid) return not_json("format");
+                    return fail("", std::string("format is not \"") + kFormat + "\"");
+                }
+                if (!in_.read_string(format)) return not_json("format");
+                return format == kFormat ||
+                       fail("", std::string("format is not \"") + kFormat + "\"");
+            }
+            if (key == "version") {
+                long long version = 0;
+                return integer([] { return std::string("version"); }, 1, kVersion, version);
+            }
+            if (key == "parameters") return parameters(path);
+            if (key == "volume_mm3")
+                return number([] { return std::string("volume_mm3"); }, path.volume_mm3);
+            if (key == "unreachable_mm3")
+                return number([] { return std::string("unreachable_mm3"); }, path.unreachable_mm3);
+            if (key == "predicted_residual_mm3")
+                return number([] { return std::string("predicted_residual_mm3"); },
+                              path.predicted_residual_mm3);
+            if (key == "direction") {
+                have_direction_ = true;
+                return point([] { return std::string("direction"); }, path.direction);
+            }
+            if (key == "layers") {
+                have_layers = true;
+                path.layers.clear();  // a repeated member: the last one counts
+                return array([] { return std::string("layers"); }, "\"layers\" is not an array",
+                             [&](std::size_t l) {
+                                 path.layers.emplace_back();
+                                 return layer(l, path.layers.back());
+                             });
+            }
+            return skip(std::string(key));
+        });
+        if (!ok) return false;
+        if (!in_.end()) return not_json("");
+        if (!have_layers) return fail("", "\"layers\" is missing");
+        return true;
+    }
+
+    bool parameters(LaserPath& path) {
+        LaserParameters& p = path.laser;
+        const auto at = [] { return std::string("parameters"); };
+        const std::pair<const char*, double*> fields[] = {
+            {"wavelength_nm", &p.wavelength_nm},
+            {"pulse_duration_ps", &p.pulse_duration_ps},
+            {"repetition_rate_khz", &p.repetition_rate_khz},
+            {"average_power_w", &p.average_power_w},
+            {"spot_diameter_mm", &p.spot_diameter_mm},
+            {"beam_quality_m2", &p.beam_quality_m2},
+            {"scan_speed_mm_s", &p.scan_speed_mm_s},
+            {"overlap", &p.overlap},
+            {"layer_step_mm", &p.layer_step_mm},
+            {"jump_speed_mm_s", &p.jump_speed_mm_s},
+            {"jump_delay_s", &p.jump_delay_s},
+            {"layer_change_s", &p.layer_change_s},
+            {"hatch_rotation_rad", &p.hatch_rotation_rad}};
+        return object(at, "expected an object", [&](std::string_view key) {
+            const std::string where = member("parameters", key);
+            for (const auto& [name, value] : fields)
+                if (key == name) return number([&] { return where; }, *value);
+            if (key == "material") return material(path.material);
+            return skip(where);
+        });
+    }
+
+    bool material(MaterialModel& m) {
+        const std::string at = "parameters.material";
+        return object([&] { return at; }, "expected an object",
+                      [&](std::string_view key) {
+                          const std::string where = member(at, key);
+                          if (key == "enamel") return tissue(where, m.enamel);
+                          if (key == "dentine") return tissue(where, m.dentine);
+                          if (key == "enamel_thickness_mm")
+                              return number([&] { return where; }, m.enamel_thickness_mm);
+                          return skip(where);
+                      });
+    }
+
+    bool tissue(const std::string& at, TissueAblation& t) {
+        return object([&] { return at; }, "expected an object",
+                      [&](std::string_view key) {
+                          const std::string where = member(at, key);
+                          if (key == "threshold_fluence_j_cm2")
+                              return number([&] { return where; }, t.threshold_fluence_j_cm2);
+                          if (key == "penetration_depth_mm")
+                              return number([&] { return where; }, t.penetration_depth_mm);
+                          return skip(where);
+                      });
+    }
+
+    bool layer(std::size_t l, PathLayer& layer) {
+        const std::string at = "layers[" + std::to_string(l) + "]";
+        const auto where = [&] { return at; };
+        layer.index = int(l);
+        // Unset until the end: they default to the parameters' speeds, which may come later.
+        layer.mark_speed_mm_s = std::numeric_limits<double>::quiet_NaN();
+        layer.jump_speed_mm_s = std::numeric_limits<double>::quiet_NaN();
+        bool have_focus = false, have_direction = false, have_polylines = false;
+        // Each polyline's passes as written, checked against the layer's once it is known.
+        std::vector<std::array<long long, 3>> passes;
+        const bool ok = object(where, "expected an object", [&](std::string_view key) {
+            if (key == "index") {
+                long long v = 0;
+                if (!integer([&] { return at + ".index"; }, 0, 10000000, v)) return false;
+                layer.index = int(v);
+                return true;
+            }
+            if (key == "focus") {
+                have_focus = true;
+                return point([&] { return at + ".focus"; }, layer.focus);
+            }
+            if (key == "direction") {
+                have_direction = true;
+                return point([&] { return at + ".direction"; }, layer.direction);
+            }
+            if (key == "passes") {
+                long long v = 0;
+                if (!integer([&] { return at + ".passes"; }, 1, kMaxPasses, v)) return false;
+                layer.passes = int(v);
+                return true;
+            }
+            if (key == "hatch_angle_rad")
+                return number([&] { return at + ".hatch_angle_rad"; }, layer.hatch_angle_rad);
+            if (key == "mark_speed_mm_s")
+                return number([&] { return at + ".mark_speed_mm_s"; }, layer.mark_speed_mm_s);
+            if (key == "jump_speed_mm_s")
+                return number([&] { return at + ".jump_speed_mm_s"; }, layer.jump_speed_mm_s);
+            if (key == "polylines") {
+                have_polylines = true;
+                layer.polylines.clear();
+                passes.clear();
+                return array([&] { return at + ".polylines"; }, "\"polylines\" is not an array",
+                             [&](std::size_t i) {
+                                 layer.polylines.emplace_back();
+                                 passes.push_back({0, 0, 1});
+                                 return polyline(l, i, layer.polylines.back(), passes.back());
+                             });
+            }
+            return skip(member(at, key));
+        });
+        if (!ok) return false;
+        if (!have_focus) return fail(at, "\"focus\" is missing");
+        if (!have_direction) return fail(at, "\"direction\" is missing");
+        if (!have_polylines) return fail(at, "\"polylines\" is missing");
+        const double norm = layer.direction.norm();
+        if (!(norm > 1e-9)) return fail(at + ".direction", "zero vector");
+        layer.direction /= norm;
+        const long long last = layer.passes;
+        for (std::size_t i = 0; i < layer.polylines.size(); ++i) {
+            PathPolyline& pl = layer.polylines[i];
+            const auto& [first, final_pass, step] = passes[i];
+            if (first == 0) {  // no "passes": every pass of the layer
+                pl.first_pass = 1;
+                pl.last_pass = layer.passes;
+                continue;
+            }
+            const auto range = [&](int k, long long v, long long lo, long long hi) {
+                return (v >= lo && v <= hi) ||
+                       fail(at + ".polylines[" + std::to_string(i) + "].passes[" +
+                                std::to_string(k) + "]",
+                            std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]");
+            };
+            if (!range(0, first, 1, last) || !range(1, final_pass, first, last) ||
+                !range(2, step, 1, last))
+                return false;
+            pl.first_pass = int(first);
+            pl.last_pass = int(final_pass);
+            pl.pass_step = int(step);
+        }
+        return true;
+    }
+
+    bool polyline(std::size_t l, std::size_t i, PathPolyline& pl,
+                  std::array<long long, 3>& passes) {
+        const auto at = [&] {
+            return "layers[" + std::to_string(l) + "].polylines[" + std::to_string(i) + "]";
+        };
+        bool have_points = false;
+        const bool ok = object(at, "expected an object", [&](std::string_view key) {
+            if (key == "laser") return boolean([&] { return at() + ".laser"; }, pl.laser);
+            if (key == "contour") return boolean([&] { return at() + ".contour"; }, pl.contour);
+            if (key == "passes") {
+                const auto where = [&] { return at() + ".passes"; };
+                constexpr const char* kShape = "expected [first, last] or [first, last, step]";
+                int n = 0;
+                passes = {0, 0, 1};
+                return array(where, kShape,
+                             [&](std::size_t k) {
+                                 if (k >= 3) return fail(where(), kShape);
+                                 ++n;
+                                 return integer(
+                                     [&] { return where() + "[" + std::to_string(k) + "]"; }, 1,
+                                     kMaxPasses, passes[k]);
+                             }) &&
+                       (n >= 2 || fail(where(), kShape));
+            }
+            if (key == "points") {
+                have_points = true;
+                // Into a scratch list first, so each polyline's points take one allocation.
+                points_.clear();
+                const auto where = [&] { return at() + ".points"; };
+                return array(where, "\"points\" is not an array",
+                             [&](std::size_t q) {
+                                 points_.emplace_back();
+                                 return point(
+                                     [&] { return where() + "[" + std::to_string(q) + "]"; },
+                                     points_.back());
+                             }) &&
+                       (pl.points.assign(points_.begin(), points_.end()), true);
+            }
+            return skip(member(at(), key));
+        });
+        if (!ok) return false;
+        return have_points || fail(at(), "\"points\" is missing");
+    }
+
+    JsonReader in_;
+    std::string error_;
+    bool have_direction_ = false;  ///< the job's direction was written (else the first layer's)
+    std::vector<Eigen::Vector3d> points_;
+};
 }  // namespace
 
 std::string path_to_json(const LaserPath& path) {
@@ -219,166 +515,7 @@ std::string path_to_json(const LaserPath& path) {
 }
 
 Result<LaserPath> path_from_json(std::string_view text) {
-    json doc;
-    try {
-        doc = json::parse(text.begin(), text.end());
-    } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too big
-        return Error{ErrorCode::InvalidInput,
-                     std::string("PATH.json: not valid JSON (") + e.what() + ")"};
-    }
-    Reader r;
-    const auto bad = [&]() { return Error{ErrorCode::InvalidInput, r.error}; };
-    if (!doc.is_object())
-        return Error{ErrorCode::InvalidInput, "PATH.json: the top level is not an object"};
-    if (const auto f = doc.find("format"); f != doc.end() && !(f->is_string() && *f == kFormat))
-        return Error{ErrorCode::InvalidInput,
-                     std::string("PATH.json: format is not \"") + kFormat + "\""};
-    if (const auto v = doc.find("version"); v != doc.end()) {
-        long long version = 0;
-        if (!r.integer(*v, "version", 1, kVersion, version)) return bad();
-    }
-    LaserPath path;
-    if (const auto it = doc.find("parameters"); it != doc.end()) {
-        if (!it->is_object())
-            return Error{ErrorCode::InvalidInput, "PATH.json: parameters: expected an object"};
-        const json& pj = *it;
-        LaserParameters& p = path.laser;
-        const std::string at = "parameters";
-        const bool ok = r.optional_number(pj, "wavelength_nm", at, p.wavelength_nm) &&
-                        r.optional_number(pj, "pulse_duration_ps", at, p.pulse_duration_ps) &&
-                        r.optional_number(pj, "repetition_rate_khz", at, p.repetition_rate_khz) &&
-                        r.optional_number(pj, "average_power_w", at, p.average_power_w) &&
-                        r.optional_number(pj, "spot_diameter_mm", at, p.spot_diameter_mm) &&
-                        r.optional_number(pj, "beam_quality_m2", at, p.beam_quality_m2) &&
-                        r.optional_number(pj, "scan_speed_mm_s", at, p.scan_speed_mm_s) &&
-                        r.optional_number(pj, "overlap", at, p.overlap) &&
-                        r.optional_number(pj, "layer_step_mm", at, p.layer_step_mm) &&
-                        r.optional_number(pj, "jump_speed_mm_s", at, p.jump_speed_mm_s) &&
-                        r.optional_number(pj, "jump_delay_s", at, p.jump_delay_s) &&
-                        r.optional_number(pj, "layer_change_s", at, p.layer_change_s) &&
-                        r.optional_number(pj, "hatch_rotation_rad", at, p.hatch_rotation_rad);
-        if (!ok) return bad();
-        if (const auto m = pj.find("material"); m != pj.end()) {
-            if (!m->is_object())
-                return Error{ErrorCode::InvalidInput,
-                             "PATH.json: parameters.material: expected an object"};
-            const std::string mat = "parameters.material";
-            if (!r.tissue(*m, "enamel", mat, path.material.enamel) ||
-                !r.tissue(*m, "dentine", mat, path.material.dentine) ||
-                !r.optional_number(*m, "enamel_thickness_mm", mat,
-                                   path.material.enamel_thickness_mm))
-                return bad();
-        }
-    }
-    if (!r.optional_number(doc, "volume_mm3", "", path.volume_mm3) ||
-        !r.optional_number(doc, "unreachable_mm3", "", path.unreachable_mm3) ||
-        !r.optional_number(doc, "predicted_residual_mm3", "", path.predicted_residual_mm3))
-        return bad();
-    const auto layers = doc.find("layers");
-    if (layers == doc.end() || !layers->is_array())
-        return Error{ErrorCode::InvalidInput, "PATH.json: \"layers\" is missing or not an array"};
-    bool have_direction = false;
-    if (const auto d = doc.find("direction"); d != doc.end()) {
-        if (!r.point(*d, "direction", path.direction)) return bad();
-        have_direction = true;
-    }
-    path.layers.reserve(layers->size());
-    for (std::size_t l = 0; l < layers->size(); ++l) {
-        const json& lj = (*layers)[l];
-        const std::string at = "layers[" + std::to_string(l) + "]";
-        if (!lj.is_object())
-            return Error{ErrorCode::InvalidInput, "PATH.json: " + at + ": expected an object"};
-        PathLayer layer;
-        layer.index = int(l);
-        layer.mark_speed_mm_s = path.laser.scan_speed_mm_s;
-        layer.jump_speed_mm_s = path.laser.jump_speed_mm_s;
-        long long v = 0;
-        if (const auto it = lj.find("index"); it != lj.end()) {
-            if (!r.integer(*it, at + ".index", 0, 10000000, v)) return bad();
-            layer.index = int(v);
-        }
-        const auto focus = lj.find("focus");
-        if (focus == lj.end())
-            return Error{ErrorCode::InvalidInput, "PATH.json: " + at + ": \"focus\" is missing"};
-        if (!r.point(*focus, at + ".focus", layer.focus)) return bad();
-        const auto dir = lj.find("direction");
-        if (dir == lj.end())
-            return Error{ErrorCode::InvalidInput,
-                         "PATH.json: " + at + ": \"direction\" is missing"};
-        if (!r.point(*dir, at + ".direction", layer.direction)) return bad();
-        const double norm = layer.direction.norm();
-        if (!(norm > 1e-9))
-            return Error{ErrorCode::InvalidInput, "PATH.json: " + at + ".direction: zero vector"};
-        layer.direction /= norm;
-        if (!have_direction) {
-            path.direction = layer.direction;
-            have_direction = true;
-        }
-        if (const auto it = lj.find("passes"); it != lj.end()) {
-            if (!r.integer(*it, at + ".passes", 1, 100000, v)) return bad();
-            layer.passes = int(v);
-        }
-        if (!r.optional_number(lj, "hatch_angle_rad", at, layer.hatch_angle_rad) ||
-            !r.optional_number(lj, "mark_speed_mm_s", at, layer.mark_speed_mm_s) ||
-            !r.optional_number(lj, "jump_speed_mm_s", at, layer.jump_speed_mm_s))
-            return bad();
-        const auto pls = lj.find("polylines");
-        if (pls == lj.end() || !pls->is_array())
-            return Error{ErrorCode::InvalidInput,
-                         "PATH.json: " + at + ": \"polylines\" is missing or not an array"};
-        layer.polylines.reserve(pls->size());
-        for (std::size_t i = 0; i < pls->size(); ++i) {
-            const json& pj = (*pls)[i];
-            const std::string pat = at + ".polylines[" + std::to_string(i) + "]";
-            if (!pj.is_object())
-                return Error{ErrorCode::InvalidInput, "PATH.json: " + pat + ": expected an object"};
-            PathPolyline pl;
-            pl.first_pass = 1;
-            pl.last_pass = layer.passes;
-            if (const auto it = pj.find("laser"); it != pj.end()) {
-                if (!it->is_boolean())
-                    return Error{ErrorCode::InvalidInput,
-                                 "PATH.json: " + pat + ".laser: expected true or false"};
-                pl.laser = it->get<bool>();
-            }
-            if (const auto it = pj.find("contour"); it != pj.end()) {
-                if (!it->is_boolean())
-                    return Error{ErrorCode::InvalidInput,
-                                 "PATH.json: " + pat + ".contour: expected true or false"};
-                pl.contour = it->get<bool>();
-            }
-            if (const auto it = pj.find("passes"); it != pj.end()) {
-                long long a = 0, b = 0, st = 1;
-                if (!it->is_array() || (it->size() != 2 && it->size() != 3))
-                    return Error{ErrorCode::InvalidInput,
-                                 "PATH.json: " + pat +
-                                     ".passes: expected [first, last] or [first, last, step]"};
-                if (!r.integer((*it)[0], pat + ".passes[0]", 1, layer.passes, a) ||
-                    !r.integer((*it)[1], pat + ".passes[1]", a, layer.passes, b))
-                    return bad();
-                if (it->size() == 3 &&
-                    !r.integer((*it)[2], pat + ".passes[2]", 1, layer.passes, st))
-                    return bad();
-                pl.first_pass = int(a);
-                pl.last_pass = int(b);
-                pl.pass_step = int(st);
-            }
-            const auto pts = pj.find("points");
-            if (pts == pj.end() || !pts->is_array())
-                return Error{ErrorCode::InvalidInput,
-                             "PATH.json: " + pat + ": \"points\" is missing or not an array"};
-            pl.points.resize(pts->size());
-            for (std::size_t q = 0; q < pts->size(); ++q)
-                if (!r.point((*pts)[q], pat + ".points[" + std::to_string(q) + "]", pl.points[q]))
-                    return bad();
-            layer.polylines.push_back(std::move(pl));
-        }
-        path.layers.push_back(std::move(layer));
-    }
-    if (const double n = path.direction.norm(); n > 1e-9) path.direction /= n;
-    if (auto ok = validate_path(path); !ok) return ok.error();
-    path.totals = summarize_path(path);
-    return path;
+    return PathReader(text).read();
 }
 
 Result<LaserPath> read_path_file(const std::filesystem::path& file) {

@@ -5,6 +5,7 @@
 // <= 1 s, full simulation <= 10 s on 2 cores. Counters: the simulator's own bytes and the
 // process's peak resident set (VmHWM, so it includes everything run before in the process).
 //
+// Also: reading the job's PATH.json back, beside nlohmann's DOM parse of the same text.
 // Run: build/tests/laser_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
@@ -17,7 +18,10 @@
 #include <vector>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "geometry/laser/ablation_simulator.h"
+#include "geometry/laser/path_json.h"
 #include "geometry/laser/plan_laser_path.h"
 #include "geometry/laser/prep_fixture.h"
 #include "geometry/sample/molar.h"
@@ -178,8 +182,35 @@ void BM_LaserSimulateAnimationFrame(benchmark::State& state) {
     }
 }
 
+/// Reading the molar's PATH.json back (what reopening a saved case does): path_from_json, a pull
+/// reader building the LaserPath, beside the peer, nlohmann's DOM parse of the same text alone
+/// (the reader this replaced; building the path from the DOM cost more on top).
+void BM_LaserPathJsonRead(benchmark::State& state) {
+    static const std::string text = path_to_json(*molar_path());
+    for (auto _ : state) {
+        auto path = path_from_json(text);
+        if (!path) {
+            state.SkipWithError(path.error().message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(path->layers.size());
+    }
+    state.counters["MB"] = double(text.size()) / 1e6;
+}
+
+void BM_LaserPathJsonReadNlohmannDom(benchmark::State& state) {
+    static const std::string text = path_to_json(*molar_path());
+    for (auto _ : state) {
+        auto doc = nlohmann::json::parse(text);
+        benchmark::DoNotOptimize(doc.size());
+    }
+    state.counters["MB"] = double(text.size()) / 1e6;
+}
+
 BENCHMARK(BM_LaserPlanSampleMolar)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_LaserPlanLayersOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_LaserPathJsonRead)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_LaserPathJsonReadNlohmannDom)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_LaserSimulateSampleMolar)
     ->Arg(20)
     ->Arg(10)

@@ -16,6 +16,8 @@
 #include <string>
 #include <tuple>
 
+#include <nlohmann/json.hpp>
+
 #include "fixtures/fixtures.h"
 #include "geometry/core/mesh_info.h"
 #include "geometry/core/primitives.h"
@@ -147,6 +149,108 @@ TEST(LaserApi, PathJsonBadInputNamesThePlace) {
         passes.replace(pa, std::string("\"passes\": [").size(), "\"passes\": [999, ");
         EXPECT_FALSE(fails(passes).empty());
     }
+}
+
+/// The same document with every object's members in reverse order.
+nlohmann::ordered_json reversed_members(const nlohmann::ordered_json& j) {
+    if (j.is_array()) {
+        nlohmann::ordered_json out = nlohmann::ordered_json::array();
+        for (const auto& e : j) out.push_back(reversed_members(e));
+        return out;
+    }
+    if (!j.is_object()) return j;
+    std::vector<std::pair<std::string, nlohmann::ordered_json>> members;
+    for (auto it = j.begin(); it != j.end(); ++it)
+        members.emplace_back(it.key(), reversed_members(it.value()));
+    nlohmann::ordered_json out = nlohmann::ordered_json::object();
+    for (auto it = members.rbegin(); it != members.rend(); ++it) out[it->first] = it->second;
+    return out;
+}
+
+// JSON members have no order: a file written elsewhere may give the layers before the parameters
+// and a polyline's points before its passes. What depends on another member (a layer's default
+// speed on the parameters, a polyline's pass range on its layer's passes) still comes out right,
+// and an out-of-range pass range found only at the layer's end still names its polyline.
+TEST(LaserApi, PathJsonMembersMayComeInAnyOrder) {
+    const LaserPath& a = *small_path();
+    auto doc = nlohmann::ordered_json::parse(path_to_json(a));
+    // A layer without its own speed takes the parameters' (here a changed one, written last).
+    doc["parameters"]["scan_speed_mm_s"] = 1234.0;
+    doc["layers"][0].erase("mark_speed_mm_s");
+    auto back = path_from_json(reversed_members(doc).dump());
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(nlohmann::ordered_json::parse(path_to_json(a)).begin().key(), "format");
+    ASSERT_EQ(back->layers.size(), a.layers.size());
+    EXPECT_DOUBLE_EQ(back->layers[0].mark_speed_mm_s, 1234.0);
+    EXPECT_DOUBLE_EQ(back->layers[1].mark_speed_mm_s, a.layers[1].mark_speed_mm_s);
+    for (std::size_t l = 0; l < a.layers.size(); ++l) {
+        ASSERT_EQ(back->layers[l].polylines.size(), a.layers[l].polylines.size());
+        EXPECT_EQ(back->layers[l].passes, a.layers[l].passes);
+        for (std::size_t k = 0; k < a.layers[l].polylines.size(); ++k) {
+            const PathPolyline &pa = a.layers[l].polylines[k], &pb = back->layers[l].polylines[k];
+            EXPECT_EQ(std::tie(pa.first_pass, pa.last_pass, pa.pass_step, pa.laser, pa.contour),
+                      std::tie(pb.first_pass, pb.last_pass, pb.pass_step, pb.laser, pb.contour));
+            ASSERT_EQ(pa.points.size(), pb.points.size());
+        }
+    }
+    // A pass range beyond its layer's passes, which are read after it.
+    auto bad = doc;
+    const int passes = bad["layers"][0]["passes"].get<int>();
+    bad["layers"][0]["polylines"][1]["passes"] = {1, passes + 1};
+    auto refused = path_from_json(reversed_members(bad).dump());
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().message.find("layers[0].polylines[1].passes[1]"), std::string::npos)
+        << refused.error().message;
+    EXPECT_NE(refused.error().message.find("is outside [1, " + std::to_string(passes) + "]"),
+              std::string::npos)
+        << refused.error().message;
+    // A repeated member: the last one counts, as in nlohmann's reading (each must be valid).
+    const std::string twice =
+        R"({"layers": [{"focus": [0,0,0], "direction": [0,0,-1], "polylines": []}], "layers": []})";
+    auto last = path_from_json(twice);
+    ASSERT_TRUE(last) << last.error().message;
+    EXPECT_TRUE(last->layers.empty());
+}
+
+// Each kind of damage names its place and says what was expected.
+TEST(LaserApi, PathJsonErrorsNameThePlaceAndTheFault) {
+    const std::string good = path_to_json(*small_path());
+    const auto message = [](const std::string& text) {
+        auto r = path_from_json(text);
+        EXPECT_FALSE(r) << text.substr(0, 120);
+        return r ? std::string() : r.error().message;
+    };
+    const auto contains = [](const std::string& msg, const std::string& part) {
+        EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nwanted: " << part;
+    };
+    auto doc = nlohmann::ordered_json::parse(good);
+    auto with = [&](auto&& edit) {
+        auto d = doc;
+        edit(d);
+        return d.dump();
+    };
+    contains(message(with([](auto& d) { d["layers"][2]["polylines"][3]["points"][1][2] = "x"; })),
+             "layers[2].polylines[3].points[1][2]: expected a number");
+    contains(message(with([](auto& d) { d["layers"][1]["passes"] = 2.5; })),
+             "layers[1].passes: expected an integer");
+    contains(message(with([](auto& d) { d["layers"][1]["polylines"][0]["laser"] = 1; })),
+             "layers[1].polylines[0].laser: expected true or false");
+    contains(message(with([](auto& d) { d["layers"][0]["polylines"][0]["passes"] = {1}; })),
+             "layers[0].polylines[0].passes: expected [first, last] or [first, last, step]");
+    contains(message(with([](auto& d) { d["layers"][0].erase("focus"); })),
+             "layers[0]: \"focus\" is missing");
+    contains(message(with([](auto& d) { d["parameters"]["material"]["enamel"] = 3; })),
+             "parameters.material.enamel: expected an object");
+    contains(message(with([](auto& d) { d.erase("layers"); })), "\"layers\" is missing");
+    contains(message(with([](auto& d) { d["version"] = 2; })), "version: 2 is outside [1, 1]");
+    // Broken JSON inside a polyline: the place, and the line and column of the fault.
+    std::string broken = good;
+    const auto at = broken.find("],[", broken.find("\"points\""));
+    ASSERT_NE(at, std::string::npos);
+    broken[at + 1] = ';';
+    const std::string msg = message(broken);
+    contains(msg, "layers[0].polylines[0].points: not valid JSON (line ");
+    contains(msg, "expected ',' or ']' after an array element");
 }
 
 TEST(LaserApi, SteppingByPassesLayersAndTimeGivesWhatOneRunGives) {
