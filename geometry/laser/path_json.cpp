@@ -394,14 +394,13 @@ class PathReader {
                 // Into a scratch list first, so each polyline's points take one allocation.
                 points_.clear();
                 const auto where = [&] { return at() + ".points"; };
-                return array(where, "\"points\" is not an array",
-                             [&](std::size_t q) {
-                                 points_.emplace_back();
-                                 return point(
-                                     [&] { return where() + "[" + std::to_string(q) + "]"; },
-                                     points_.back());
-                             }) &&
-                       (pl.points.assign(points_.begin(), points_.end()), true);
+                const bool read = array(where, "\"points\" is not an array", [&](std::size_t q) {
+                    points_.emplace_back();
+                    return point([&] { return where() + "[" + std::to_string(q) + "]"; },
+                                 points_.back());
+                });
+                if (read) pl.points.assign(points_.begin(), points_.end());
+                return read;
             }
             return skip(member(at(), key));
         });
