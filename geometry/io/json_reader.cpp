@@ -13,6 +13,14 @@ bool is_digit(char c) {
     return c >= '0' && c <= '9';
 }
 
+/// A character for a message: 'x' when printable, else its byte ("byte 0x9C").
+std::string describe(char c) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7F) return std::string("'") + c + "'";
+    static const char* hex = "0123456789ABCDEF";
+    return std::string("byte 0x") + hex[u >> 4] + hex[u & 15];
+}
+
 int hex_value(char c) {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -119,7 +127,7 @@ JsonReader::Kind JsonReader::peek() {
             return Kind::Null;
         default:
             if (text_[pos_] == '-' || is_digit(text_[pos_])) return Kind::Number;
-            fail(std::string("'") + text_[pos_] + "' cannot start a value");
+            fail(describe(text_[pos_]) + " cannot start a value");
             return Kind::Invalid;
     }
 }
@@ -196,10 +204,12 @@ bool JsonReader::scan_number(std::size_t& begin, std::size_t& end, bool& integra
     std::size_t i = pos_;
     const std::size_t n = text_.size();
     if (i < n && text_[i] == '-') ++i;
-    if (i >= n || !is_digit(text_[i])) {
+    // A file cut short most often ends inside a number: say so rather than what digit is missing.
+    const auto missing_digit = [&](const char* what) {
         pos_ = i;
-        return fail("a number needs a digit here");
-    }
+        return fail(i >= n ? "the text ends inside a number" : what);
+    };
+    if (i >= n || !is_digit(text_[i])) return missing_digit("a number needs a digit here");
     if (text_[i] == '0') {
         ++i;
     } else {
@@ -209,27 +219,23 @@ bool JsonReader::scan_number(std::size_t& begin, std::size_t& end, bool& integra
     if (i < n && text_[i] == '.') {
         integral = false;
         ++i;
-        if (i >= n || !is_digit(text_[i])) {
-            pos_ = i;
-            return fail("a number needs a digit after its '.'");
-        }
+        if (i >= n || !is_digit(text_[i]))
+            return missing_digit("a number needs a digit after its '.'");
         while (i < n && is_digit(text_[i])) ++i;
     }
     if (i < n && (text_[i] == 'e' || text_[i] == 'E')) {
         integral = false;
         ++i;
         if (i < n && (text_[i] == '+' || text_[i] == '-')) ++i;
-        if (i >= n || !is_digit(text_[i])) {
-            pos_ = i;
-            return fail("a number needs a digit in its exponent");
-        }
+        if (i >= n || !is_digit(text_[i]))
+            return missing_digit("a number needs a digit in its exponent");
         while (i < n && is_digit(text_[i])) ++i;
     }
     // "01" or "1x": a value may be followed only by a delimiter or whitespace.
     if (i < n && (is_digit(text_[i]) || text_[i] == '.' || text_[i] == '-' || text_[i] == '+' ||
                   (text_[i] >= 'a' && text_[i] <= 'z') || (text_[i] >= 'A' && text_[i] <= 'Z'))) {
         pos_ = i;
-        return fail("a number runs on into '" + std::string(1, text_[i]) + "'");
+        return fail("a number runs on into " + describe(text_[i]));
     }
     end = i;
     pos_ = i;
@@ -272,7 +278,7 @@ bool JsonReader::expect_literal(std::string_view word) {
     pos_ += word.size();
     const char c = pos_ < text_.size() ? text_[pos_] : ' ';
     if ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || is_digit(c))
-        return fail("'" + std::string(word) + "' runs on into '" + std::string(1, c) + "'");
+        return fail("'" + std::string(word) + "' runs on into " + describe(c));
     return true;
 }
 

@@ -155,6 +155,13 @@ TEST(JsonReader, SaysWhereTheTextBreaks) {
     ASSERT_FALSE(accepts(text, &error));
     EXPECT_NE(error.find("line 2, column 10"), std::string::npos) << error;
     EXPECT_NE(error.find("expected ',' or ']'"), std::string::npos) << error;
+    // A file cut inside a number says so; a byte that is not text is shown by its value.
+    ASSERT_FALSE(accepts("[1.", &error));
+    EXPECT_NE(error.find("the text ends inside a number"), std::string::npos) << error;
+    ASSERT_FALSE(accepts("[1.x]", &error));
+    EXPECT_NE(error.find("needs a digit after its '.'"), std::string::npos) << error;
+    ASSERT_FALSE(accepts("\x9c\x01", &error));
+    EXPECT_NE(error.find("byte 0x9C cannot start a value"), std::string::npos) << error;
     // A failed reader stays failed: the first error is the one kept.
     JsonReader in("[1 2]");
     in.begin_array();
