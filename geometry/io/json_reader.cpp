@@ -132,9 +132,9 @@ JsonReader::Kind JsonReader::peek() {
     }
 }
 
-bool JsonReader::begin_object() {
+bool JsonReader::enter(Kind kind, const char* expected) {
     const Kind k = peek();
-    if (k != Kind::Object) return k == Kind::Invalid ? false : fail("expected an object");
+    if (k != kind) return k == Kind::Invalid ? false : fail(expected);
     if (int(first_.size()) >= max_depth_)
         return fail("nested deeper than " + std::to_string(max_depth_) + " levels");
     ++pos_;
@@ -142,14 +142,12 @@ bool JsonReader::begin_object() {
     return true;
 }
 
+bool JsonReader::begin_object() {
+    return enter(Kind::Object, "expected an object");
+}
+
 bool JsonReader::begin_array() {
-    const Kind k = peek();
-    if (k != Kind::Array) return k == Kind::Invalid ? false : fail("expected an array");
-    if (int(first_.size()) >= max_depth_)
-        return fail("nested deeper than " + std::to_string(max_depth_) + " levels");
-    ++pos_;
-    first_.push_back(1);
-    return true;
+    return enter(Kind::Array, "expected an array");
 }
 
 bool JsonReader::next_key(std::string_view& key) {
@@ -337,68 +335,47 @@ bool JsonReader::scan_string(std::string_view& out, std::string& buffer) {
         }
         const char e = text_[i + 1];
         i += 2;
-        switch (e) {
-            case '"':
-                buffer.push_back('"');
-                break;
-            case '\\':
-                buffer.push_back('\\');
-                break;
-            case '/':
-                buffer.push_back('/');
-                break;
-            case 'b':
-                buffer.push_back('\b');
-                break;
-            case 'f':
-                buffer.push_back('\f');
-                break;
-            case 'n':
-                buffer.push_back('\n');
-                break;
-            case 'r':
-                buffer.push_back('\r');
-                break;
-            case 't':
-                buffer.push_back('\t');
-                break;
-            case 'u': {
-                const auto hex4 = [&](std::size_t at, std::uint32_t& v) {
-                    if (at + 4 > n) return false;
-                    v = 0;
-                    for (std::size_t k = 0; k < 4; ++k) {
-                        const int h = hex_value(text_[at + k]);
-                        if (h < 0) return false;
-                        v = v * 16 + std::uint32_t(h);
-                    }
-                    return true;
-                };
-                std::uint32_t cp = 0;
-                if (!hex4(i, cp)) {
-                    pos_ = i;
-                    return fail("\\u needs four hex digits");
-                }
-                i += 4;
-                if (cp >= 0xD800 && cp <= 0xDBFF) {  // a high surrogate needs its low half
-                    std::uint32_t lo = 0;
-                    if (i + 1 >= n || text_[i] != '\\' || text_[i + 1] != 'u' || !hex4(i + 2, lo) ||
-                        lo < 0xDC00 || lo > 0xDFFF) {
-                        pos_ = i;
-                        return fail("a \\u surrogate without its pair");
-                    }
-                    i += 6;
-                    cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
-                } else if (cp >= 0xDC00 && cp <= 0xDFFF) {
-                    pos_ = i;
-                    return fail("a \\u surrogate without its pair");
-                }
-                append_utf8(buffer, cp);
-                break;
-            }
-            default:
-                pos_ = i - 1;
-                return fail(std::string("unknown escape '\\") + e + "'");
+        // The one-letter escapes and what they stand for.
+        constexpr std::string_view kEscaped = "\"\\/bfnrt", kMeaning = "\"\\/\b\f\n\r\t";
+        if (const auto one = kEscaped.find(e); one != std::string_view::npos) {
+            buffer.push_back(kMeaning[one]);
+            run = i;
+            continue;
         }
+        if (e != 'u') {
+            pos_ = i - 1;
+            return fail(std::string("unknown escape '\\") + e + "'");
+        }
+        const auto hex4 = [&](std::size_t at, std::uint32_t& v) {
+            if (at + 4 > n) return false;
+            v = 0;
+            for (std::size_t k = 0; k < 4; ++k) {
+                const int h = hex_value(text_[at + k]);
+                if (h < 0) return false;
+                v = v * 16 + std::uint32_t(h);
+            }
+            return true;
+        };
+        std::uint32_t cp = 0;
+        if (!hex4(i, cp)) {
+            pos_ = i;
+            return fail("\\u needs four hex digits");
+        }
+        i += 4;
+        if (cp >= 0xD800 && cp <= 0xDBFF) {  // a high surrogate needs its low half
+            std::uint32_t lo = 0;
+            if (i + 1 >= n || text_[i] != '\\' || text_[i + 1] != 'u' || !hex4(i + 2, lo) ||
+                lo < 0xDC00 || lo > 0xDFFF) {
+                pos_ = i;
+                return fail("a \\u surrogate without its pair");
+            }
+            i += 6;
+            cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+        } else if (cp >= 0xDC00 && cp <= 0xDFFF) {
+            pos_ = i;
+            return fail("a \\u surrogate without its pair");
+        }
+        append_utf8(buffer, cp);
         run = i;
     }
     if (escaped) {

@@ -71,6 +71,8 @@ class JsonReader {
 
   private:
     bool fail(std::string_view what);
+    /// Consumes the '{' or '[' of a value of `kind` and opens it; else `expected` as the error.
+    bool enter(Kind kind, const char* expected);
     void skip_whitespace();
     /// Scans a number's extent at pos_; integral: no fraction and no exponent.
     bool scan_number(std::size_t& begin, std::size_t& end, bool& integral);

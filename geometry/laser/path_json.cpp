@@ -63,6 +63,22 @@ class Writer {
     }
 };
 
+/// LaserParameters' fields as PATH.json names them, in the order they are written (and read).
+constexpr std::pair<const char*, double LaserParameters::*> kParameterFields[] = {
+    {"wavelength_nm", &LaserParameters::wavelength_nm},
+    {"pulse_duration_ps", &LaserParameters::pulse_duration_ps},
+    {"repetition_rate_khz", &LaserParameters::repetition_rate_khz},
+    {"average_power_w", &LaserParameters::average_power_w},
+    {"spot_diameter_mm", &LaserParameters::spot_diameter_mm},
+    {"beam_quality_m2", &LaserParameters::beam_quality_m2},
+    {"scan_speed_mm_s", &LaserParameters::scan_speed_mm_s},
+    {"overlap", &LaserParameters::overlap},
+    {"layer_step_mm", &LaserParameters::layer_step_mm},
+    {"jump_speed_mm_s", &LaserParameters::jump_speed_mm_s},
+    {"jump_delay_s", &LaserParameters::jump_delay_s},
+    {"layer_change_s", &LaserParameters::layer_change_s},
+    {"hatch_rotation_rad", &LaserParameters::hatch_rotation_rad}};
+
 void write_tissue(Writer& w, std::string_view name, const TissueAblation& t) {
     w.key(name);
     w.raw("{");
@@ -189,12 +205,10 @@ class PathReader {
         bool have_layers = false;
         const bool ok = object(top, "", [&](std::string_view key) {
             if (key == "format") {
-                std::string format;
-                if (in_.peek() != Kind::String) {
-                    if (in_.peek() == Kind::Invalid) return not_json("format");
-                    return fail("", std::string("format is not \"") + kFormat + "\"");
-                }
-                if (!in_.read_string(format)) return not_json("format");
+                std::string format;  // stays empty for a value that is not a string
+                const Kind k = in_.peek();
+                if (k == Kind::Invalid || (k == Kind::String && !in_.read_string(format)))
+                    return not_json("format");
                 return format == kFormat ||
                        fail("", std::string("format is not \"") + kFormat + "\"");
             }
@@ -232,26 +246,11 @@ class PathReader {
     }
 
     bool parameters(LaserPath& path) {
-        LaserParameters& p = path.laser;
         const auto at = [] { return std::string("parameters"); };
-        const std::pair<const char*, double*> fields[] = {
-            {"wavelength_nm", &p.wavelength_nm},
-            {"pulse_duration_ps", &p.pulse_duration_ps},
-            {"repetition_rate_khz", &p.repetition_rate_khz},
-            {"average_power_w", &p.average_power_w},
-            {"spot_diameter_mm", &p.spot_diameter_mm},
-            {"beam_quality_m2", &p.beam_quality_m2},
-            {"scan_speed_mm_s", &p.scan_speed_mm_s},
-            {"overlap", &p.overlap},
-            {"layer_step_mm", &p.layer_step_mm},
-            {"jump_speed_mm_s", &p.jump_speed_mm_s},
-            {"jump_delay_s", &p.jump_delay_s},
-            {"layer_change_s", &p.layer_change_s},
-            {"hatch_rotation_rad", &p.hatch_rotation_rad}};
         return object(at, "expected an object", [&](std::string_view key) {
             const std::string where = member("parameters", key);
-            for (const auto& [name, value] : fields)
-                if (key == name) return number([&] { return where; }, *value);
+            for (const auto& [name, field] : kParameterFields)
+                if (key == name) return number([&] { return where; }, path.laser.*field);
             if (key == "material") return material(path.material);
             return skip(where);
         });
@@ -428,19 +427,7 @@ std::string path_to_json(const LaserPath& path) {
     w.raw("\",\"version\":");
     w.integer(kVersion);
     w.raw(",\"units\":\"mm\",\"frame\":\"scan\",\n\"parameters\":{");
-    w.field("wavelength_nm", p.wavelength_nm);
-    w.field("pulse_duration_ps", p.pulse_duration_ps);
-    w.field("repetition_rate_khz", p.repetition_rate_khz);
-    w.field("average_power_w", p.average_power_w);
-    w.field("spot_diameter_mm", p.spot_diameter_mm);
-    w.field("beam_quality_m2", p.beam_quality_m2);
-    w.field("scan_speed_mm_s", p.scan_speed_mm_s);
-    w.field("overlap", p.overlap);
-    w.field("layer_step_mm", p.layer_step_mm);
-    w.field("jump_speed_mm_s", p.jump_speed_mm_s);
-    w.field("jump_delay_s", p.jump_delay_s);
-    w.field("layer_change_s", p.layer_change_s);
-    w.field("hatch_rotation_rad", p.hatch_rotation_rad);
+    for (const auto& [name, field] : kParameterFields) w.field(name, p.*field);
     w.raw("\"material\":{");
     write_tissue(w, "enamel", path.material.enamel);
     write_tissue(w, "dentine", path.material.dentine);
