@@ -142,13 +142,14 @@ TEST(LaserApi, PathJsonBadInputNamesThePlace) {
     const std::string msg = fails(two);
     EXPECT_NE(msg.find("layers[0]"), std::string::npos) << msg;
     EXPECT_NE(msg.find("points[0]"), std::string::npos) << msg;
-    // Passes out of the layer's range.
+    // Passes out of the layer's range. (The file is compact: the search once looked for
+    // "passes": [ with a space, never matched, and the check never ran.)
     std::string passes = good;
-    const auto pa = passes.find("\"passes\": [");
-    if (pa != std::string::npos) {
-        passes.replace(pa, std::string("\"passes\": [").size(), "\"passes\": [999, ");
-        EXPECT_FALSE(fails(passes).empty());
-    }
+    const std::string range = "\"passes\":[";
+    const auto pa = passes.find(range);
+    ASSERT_NE(pa, std::string::npos);
+    passes.replace(pa, range.size(), range + "999,");
+    EXPECT_FALSE(fails(passes).empty());
 }
 
 /// The same document with every object's members in reverse order.
