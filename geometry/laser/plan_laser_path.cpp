@@ -1449,11 +1449,15 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
         // nearest triangle) bounds it for a sample p: d_c - |p - c| <= d(p) <= min(d_c + |p - c|,
         // d(p, nearest triangle of c)); only where the bounds straddle half a spot is the BVH
         // asked again, so the answer is the exact query's.
+        // A sample maps to its nearest column, so |p - c| < pitch: a column farther than
+        // half_spot + pitch from the tooth fails every sample's test, exactly as it would with its
+        // distance (the BVH search stops at that radius).
+        const double near_reach = (half_spot + g.pitch) * (1 + 1e-9);
         for_each_flagged(hatch_mask, hr, threads, [&](int i, int j) {
             const std::size_t c = g.index(i, j);
             if (!(f.code[c] & kCodeOverscan)) return;
-            const auto cp =
-                im.original_bvh->closest_point(im.frame.to_world(g.a(i), g.b(j), h_focus));
+            const auto cp = im.original_bvh->closest_point_within(
+                im.frame.to_world(g.a(i), g.b(j), h_focus), near_reach);
             f.near_d[c] = cp ? cp->distance : std::numeric_limits<double>::infinity();
             f.near_t[c] = cp ? cp->triangle : 0;
         });
@@ -1473,7 +1477,8 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                  P)
                     .norm() <= half_spot)
                 return true;
-            const auto cp = im.original_bvh->closest_point(P);
+            // (The margin keeps a point at exactly half a spot, whatever sqrt's rounding.)
+            const auto cp = im.original_bvh->closest_point_within(P, half_spot * (1 + 1e-9));
             return cp && cp->distance <= half_spot;
         };
         // The rectangle the counts cover, for clipping the lines.

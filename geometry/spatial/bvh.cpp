@@ -264,9 +264,17 @@ std::optional<RayHit> TriangleBvh::intersect(const Eigen::Vector3d& o, const Eig
 }
 
 std::optional<ClosestPoint> TriangleBvh::closest_point(const Eigen::Vector3d& p) const {
-    if (nodes_.empty()) return std::nullopt;
+    return closest_point_within(p, std::numeric_limits<double>::infinity());
+}
+
+std::optional<ClosestPoint> TriangleBvh::closest_point_within(const Eigen::Vector3d& p,
+                                                              double max_distance) const {
+    if (nodes_.empty() || !(max_distance >= 0)) return std::nullopt;
     ClosestPoint best;
-    double best_d2 = std::numeric_limits<double>::infinity();
+    // Just above max_distance², so that a point at exactly max_distance is kept (d2 < best_d2).
+    double best_d2 = std::nextafter(max_distance * max_distance,
+                                    std::numeric_limits<double>::infinity());
+    bool found = false;
     std::uint32_t stack[128];
     int sp = 0;
     stack[sp++] = 0;
@@ -283,6 +291,7 @@ std::optional<ClosestPoint> TriangleBvh::closest_point(const Eigen::Vector3d& p)
                 double d2 = (q - p).squaredNorm();
                 if (d2 < best_d2) {
                     best_d2 = d2;
+                    found = true;
                     best.triangle = tri;
                     best.point = q;
                     best.barycentric = bary;
@@ -297,6 +306,9 @@ std::optional<ClosestPoint> TriangleBvh::closest_point(const Eigen::Vector3d& p)
         if (dl < dr) { stack[sp++] = r; stack[sp++] = l; }
         else { stack[sp++] = l; stack[sp++] = r; }
     }
+    // Unbounded, a BVH with triangles always answers (the documented contract of closest_point,
+    // even where every distance is NaN).
+    if (!found && std::isfinite(max_distance)) return std::nullopt;
     best.distance = std::sqrt(best_d2);
     return best;
 }

@@ -48,6 +48,11 @@ public:
 
     /// The nearest surface point to `p`; nullopt only for an empty BVH.
     std::optional<ClosestPoint> closest_point(const Eigen::Vector3d& p) const;
+    /// The nearest surface point if it lies within `max_distance` of `p` (then the same answer as
+    /// closest_point), else nullopt: a caller that only needs "within r or not" skips every node
+    /// beyond r.
+    std::optional<ClosestPoint> closest_point_within(const Eigen::Vector3d& p,
+                                                     double max_distance) const;
 
     std::size_t num_triangles() const { return triangles_.size(); }
     std::size_t num_nodes() const { return nodes_.size(); }

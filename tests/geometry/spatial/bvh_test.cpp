@@ -111,6 +111,32 @@ TEST(TriangleBvh, ClosestPointOnSphere) {
     }
 }
 
+TEST(TriangleBvh, ClosestPointWithinAGivenDistance) {
+    const double r = 3.0;
+    TriangleBvh bvh(fixtures::icosphere(5, r));
+    std::mt19937 rng(12);
+    std::normal_distribution<double> g;
+    for (int i = 0; i < 100; ++i) {
+        const Eigen::Vector3d p =
+            (1.0 + 0.1 * g(rng)) * r * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+        const auto full = bvh.closest_point(p);
+        ASSERT_TRUE(full);
+        // Beyond the nearest point: the same answer, to the bit.
+        const auto wide = bvh.closest_point_within(p, full->distance * 1.5 + 1e-9);
+        ASSERT_TRUE(wide);
+        EXPECT_EQ(wide->distance, full->distance);
+        EXPECT_EQ(wide->triangle, full->triangle);
+        // Just beyond it: kept; just short of it: none.
+        const auto at = bvh.closest_point_within(p, full->distance * (1 + 1e-12));
+        ASSERT_TRUE(at);
+        EXPECT_EQ(at->distance, full->distance);
+        EXPECT_FALSE(bvh.closest_point_within(p, full->distance * (1 - 1e-9)));
+    }
+    EXPECT_FALSE(bvh.closest_point_within({0, 0, 0}, 0.5 * r));  // the centre is r away
+    EXPECT_FALSE(bvh.closest_point_within({0, 0, 0}, -1.0));
+    EXPECT_FALSE(TriangleBvh{MeshArrays{}}.closest_point_within({0, 0, 0}, 1.0));
+}
+
 TEST(TriangleBvh, BuildsMillionTrianglesQuickly) {
     TriMesh mesh = fixtures::icosphere(8, 5.0);  // 1,310,720 triangles
     MeshArrays soup = to_arrays(mesh);
