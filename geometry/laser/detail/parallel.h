@@ -1,11 +1,48 @@
 #pragma once
-// Internal to geometry/laser: a minimal fork-join over contiguous chunks (std::thread).
+// Internal to geometry/laser: a minimal fork-join over contiguous chunks. The planner forks some
+// twenty times a layer, about 1200 times a plan, each a few milliseconds of work: a persistent
+// pool saves the ~50 us that starting and joining a std::thread costs each time.
 
 #include <algorithm>
+#include <condition_variable>
+#include <cstddef>
+#include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
 namespace crownprep::geo::laser_detail {
+
+/// Threads kept for the fork-joins of geometry/laser (created on first use, grown as needed).
+class ForkJoinPool {
+  public:
+    /// The process's pool.
+    static ForkJoinPool& instance();
+
+    /// Runs task(k) for every k in [0, count), k = 0 (and any the workers have not taken yet) on
+    /// the calling thread, and returns when all have finished. Returns false, having run
+    /// nothing, when another caller holds the pool or the caller is one of its threads (a
+    /// nested fork): the caller then forks on its own threads.
+    bool run(std::size_t count, const std::function<void(std::size_t)>& task);
+
+    ForkJoinPool() = default;
+    ForkJoinPool(const ForkJoinPool&) = delete;
+    ForkJoinPool& operator=(const ForkJoinPool&) = delete;
+    ~ForkJoinPool();
+
+  private:
+    void work();
+    /// The next task of the current fork, or count_ when none is left (call with mutex_ held).
+    std::size_t claim();
+
+    std::mutex caller_;  ///< held for a whole fork-join: one caller at a time
+    std::mutex mutex_;   ///< guards everything below
+    std::condition_variable wake_, done_;
+    std::vector<std::thread> workers_;
+    const std::function<void(std::size_t)>* task_ = nullptr;
+    std::size_t generation_ = 0, count_ = 0, next_ = 0, unfinished_ = 0;
+    bool stop_ = false;
+};
 
 template <class F>
 void parallel_chunks(std::size_t n, int threads, F&& f) {
@@ -15,6 +52,8 @@ void parallel_chunks(std::size_t n, int threads, F&& f) {
         return;
     }
     const std::size_t t = std::min<std::size_t>(std::size_t(threads), n);
+    if (ForkJoinPool::instance().run(t, [&](std::size_t k) { f(n * k / t, n * (k + 1) / t); }))
+        return;
     std::vector<std::thread> pool;
     pool.reserve(t - 1);
     for (std::size_t k = 1; k < t; ++k)
@@ -32,6 +71,8 @@ void parallel_chunks_indexed(std::size_t n, int threads, F&& f) {
         f(std::size_t(0), n, std::size_t(0));
         return;
     }
+    if (ForkJoinPool::instance().run(t, [&](std::size_t k) { f(n * k / t, n * (k + 1) / t, k); }))
+        return;
     std::vector<std::thread> pool;
     pool.reserve(t - 1);
     for (std::size_t k = 1; k < t; ++k)
