@@ -1499,7 +1499,9 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             double phase = 0.0;
             int k_lo = 0;
             std::vector<LineSamples> lines;
-            std::vector<int> values;
+            // Passes of one set: at most (kCodeCount + 1) / 2, so 16 bits (half the read-back's
+            // memory traffic of int).
+            std::vector<std::uint16_t> values;
         };
         LineSet set_a, set_b;
         const auto build_strokes = [&](double phase, bool odd) {
@@ -1629,7 +1631,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                 };
                 for (int r = 0; r < int(runs.size()); r = runs[std::size_t(r)].next) {
                     const ValueRun& run = runs[std::size_t(r)];
-                    set.values.insert(set.values.end(), run.len, run.value);
+                    set.values.insert(set.values.end(), run.len, std::uint16_t(run.value));
                     const int v = run.value;
                     if (v > 0) {
                         const double sv = sv_of(run.start);
@@ -1788,7 +1790,7 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
                     if (idx < 0 || idx >= int(set->lines.size())) continue;
                     const LineSamples& ls = set->lines[std::size_t(idx)];
                     if (ls.size == 0) continue;
-                    const int* line_values = set->values.data() + ls.begin;
+                    const std::uint16_t* line_values = set->values.data() + ls.begin;
                     const auto value = [&](int q) {
                         const unsigned slot = unsigned(q - ls.m0);
                         return slot < ls.size ? double(line_values[slot]) : 0.0;
