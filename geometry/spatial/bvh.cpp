@@ -272,8 +272,8 @@ std::optional<ClosestPoint> TriangleBvh::closest_point_within(const Eigen::Vecto
     if (nodes_.empty() || !(max_distance >= 0)) return std::nullopt;
     ClosestPoint best;
     // Just above max_distance², so that a point at exactly max_distance is kept (d2 < best_d2).
-    double best_d2 = std::nextafter(max_distance * max_distance,
-                                    std::numeric_limits<double>::infinity());
+    double best_d2 =
+        std::nextafter(max_distance * max_distance, std::numeric_limits<double>::infinity());
     bool found = false;
     std::uint32_t stack[128];
     int sp = 0;
@@ -303,8 +303,13 @@ std::optional<ClosestPoint> TriangleBvh::closest_point_within(const Eigen::Vecto
         double dl = box_distance2(nodes_[l].min, nodes_[l].max, p);
         double dr = box_distance2(nodes_[r].min, nodes_[r].max, p);
         if (sp + 2 > 128) continue;
-        if (dl < dr) { stack[sp++] = r; stack[sp++] = l; }
-        else { stack[sp++] = l; stack[sp++] = r; }
+        if (dl < dr) {
+            stack[sp++] = r;
+            stack[sp++] = l;
+        } else {
+            stack[sp++] = l;
+            stack[sp++] = r;
+        }
     }
     // Unbounded, a BVH with triangles always answers (the documented contract of closest_point,
     // even where every distance is NaN).
