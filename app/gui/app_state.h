@@ -126,8 +126,9 @@ enum class CommandKind {
     Fit,
     SetView,
     ClearPicks,
-    Action,  ///< a tool action: arg = "name [args]"
-    Tool,    ///< switch tool: arg = key
+    Action,        ///< a tool action: arg = "name [args]"
+    RunWholePlan,  ///< bring every stale stage up to date
+    Tool,          ///< switch tool: arg = key
 };
 
 struct UiCommand {
@@ -147,6 +148,9 @@ struct AppState {
     std::array<std::uint64_t, app::kStageCount> saved_revisions{};
     /// Downstream stages that were computed before follow changes of their inputs by themselves.
     bool auto_follow = true;
+    /// "Bring the plan up to date" is under way: every stale stage runs once what it reads is
+    /// current (drive_plan), until none is stale or one fails or lacks an input.
+    bool run_whole_plan = false;
     /// Per stage: the inputs whose run failed (not retried by itself) and why.
     std::array<app::ContentId, app::kStageCount> failed_input{};
     std::array<std::string, app::kStageCount> stage_error;

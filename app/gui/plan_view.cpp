@@ -168,15 +168,27 @@ void drive_plan(AppState& state, ToolSet& tools, ToolContext& ctx) {
         for (const auto& t : tools.tools()) t->on_stored(ctx, s);
     }
     // Stale stages that follow by themselves: loaders and quick ones always, the others once they
-    // were computed (auto-follow), each when everything it reads is current.
+    // were computed (auto-follow) or while the whole plan is being brought up to date, each when
+    // everything it reads is current.
+    bool moving = false;  // a stage of the plan ran, started or is still running
+    std::string stopped;  // the first stale stage that cannot run, and why
+    const auto stop_at = [&](StageId s, const std::string& why) {
+        if (stopped.empty()) stopped = std::string(app::stage_title(s)) + ": " + why;
+    };
     for (StageId s : app::all_stages()) {
         if (!plan.stale(s)) continue;
         const std::size_t i = app::index(s);
         const app::StageDef& def = app::stage_def(s);
-        if (!(def.auto_run || (state.auto_follow && plan.has(s)))) continue;
+        if (!(def.auto_run || state.run_whole_plan || (state.auto_follow && plan.has(s)))) continue;
         const app::ContentId expected = plan.expected_input_id(s);
-        if (state.failed_input[i] == expected) continue;
-        if (auto r = state.jobs.running_input(s); r && *r == expected) continue;
+        if (state.failed_input[i] == expected) {
+            stop_at(s, state.stage_error[i]);
+            continue;
+        }
+        if (auto r = state.jobs.running_input(s); r && *r == expected) {
+            moving = true;
+            continue;
+        }
         bool ready = true;
         for (StageId u : plan.upstream(s))
             if (plan.stale(u)) ready = false;
@@ -188,8 +200,10 @@ void drive_plan(AppState& state, ToolSet& tools, ToolContext& ctx) {
                 state.failed_input[i] = expected;
                 state.stage_error[i] = run.error().message;
             }
+            stop_at(s, run.error().message);
             continue;
         }
+        moving = true;
         if (def.inline_run) {
             if (auto ok = app::run_and_store(plan, std::move(*run)); !ok) {
                 state.failed_input[i] = expected;
@@ -202,6 +216,20 @@ void drive_plan(AppState& state, ToolSet& tools, ToolContext& ctx) {
             state.jobs.start(std::move(*run), std::string("Updating ") + app::stage_title(s), false);
         }
     }
+    // The whole plan ends when nothing of it moves any more (a finished job is stored first).
+    if (state.run_whole_plan && !moving && !state.jobs.any_pending()) {
+        state.run_whole_plan = false;
+        if (stopped.empty())
+            state.log.info("the plan is up to date: every stage is current");
+        else
+            state.log.warn("bringing the plan up to date stopped at " + stopped);
+    }
+}
+
+void run_whole_plan(AppState& state) {
+    state.failed_input.fill(0);
+    state.run_whole_plan = true;
+    state.log.info("bringing the plan up to date: every stale stage, in order");
 }
 
 geo::Result<void> run_stage_now(AppState& state, StageId s, const std::string& label) {

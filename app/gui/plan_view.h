@@ -24,6 +24,12 @@ void sync_scene(AppState& state, const Eigen::Isometry3d* ct_placement = nullptr
 /// step), then starts the stale stages that follow by themselves. Tools hear of stored outputs.
 void drive_plan(AppState& state, ToolSet& tools, ToolContext& ctx);
 
+/// Brings every stale stage up to date, in workflow order, as `crownprep run` does: drive_plan
+/// then starts each stage once everything it reads is current, until no stage is stale (the log
+/// says so) or one fails or lacks an input (the log names the stage and why). Stages whose last
+/// run failed are tried again.
+void run_whole_plan(AppState& state);
+
 /// Runs `stage` because the user asked. Inline stages run now, others start a job.
 /// Errors: the stage's prepare error.
 geo::Result<void> run_stage_now(AppState& state, app::StageId stage, const std::string& label);

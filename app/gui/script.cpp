@@ -24,7 +24,7 @@ constexpr Arity kVerbs[] = {
     {"wait", 1, 1, "N"},            {"quit", 0, 0, ""},              {"tool", 1, 1, "KEY"},
     {"action", 1, -1, "NAME [ARGS]"},                                {"drag", 4, 4, "X0 Y0 X1 Y1"},
     {"right-click", 2, 2, "X Y"},   {"set", 2, 2, "KEY VALUE"},      {"save", 0, 1, "[PATH]"},
-    {"undo", 0, 0, ""},             {"redo", 0, 0, ""},
+    {"undo", 0, 0, ""},             {"redo", 0, 0, ""},              {"run-all", 0, 0, ""},
 };
 // clang-format on
 

@@ -17,6 +17,7 @@
 //   action NAME [ARGS]          a tool's action (also callable as NAME [ARGS])
 //   set KEY VALUE               any parameter of the table (one undo step)
 //   save [PATH] | undo | redo
+//   run-all                     bring every stale stage up to date (the PLAN panel's button)
 //
 // Every command waits until no load or stage job runs and no animation plays. A failing command
 // is logged and the script goes on; `quit` then returns exit code 3.

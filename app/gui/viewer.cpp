@@ -513,6 +513,9 @@ void Viewer::run_commands() {
                 case CommandKind::SaveAs: (void)save(cmd.arg); break;
                 case CommandKind::Undo: undo(state_); break;
                 case CommandKind::Redo: redo(state_); break;
+                case CommandKind::RunWholePlan:
+                    run_whole_plan(state_);
+                    break;
                 case CommandKind::Fit: fit(cmd.arg); break;
                 case CommandKind::SetView:
                     if (auto v = render::parse_named_view(cmd.arg)) state_.camera.set_view(*v);
@@ -577,7 +580,9 @@ void Viewer::record_pick(const glm::dvec2& window_px, bool focus) {
 }
 
 bool Viewer::busy_for_script() const {
-    if (state_.load.running() || state_.load.has_result() || state_.jobs.any_pending()) return true;
+    if (state_.load.running() || state_.load.has_result() || state_.jobs.any_pending() ||
+        state_.run_whole_plan)
+        return true;
     for (const auto& t : tools_.tools())
         if (t->busy(*ctx_)) return true;
     return false;
@@ -701,6 +706,8 @@ geo::Result<void> Viewer::execute(const ScriptCommand& cmd) {
         undo(state_);
     } else if (cmd.verb == "redo") {
         redo(state_);
+    } else if (cmd.verb == "run-all") {
+        run_whole_plan(state_);
     } else if (cmd.verb == "drag") {
         const glm::dvec2 p0(num(0), num(1)), p1(num(2), num(3));
         if (!std::isfinite(p0.x + p0.y + p1.x + p1.y)) return bad("expects X0 Y0 X1 Y1 in window pixels");

@@ -227,6 +227,45 @@ TEST(PlanView, TheSceneIsAViewOfThePlansOutputs) {
     EXPECT_NE(h.state.find(gui::kFusedObject), nullptr);
 }
 
+/// Frames until the whole-plan run ends (at most two minutes); the last log line.
+std::string run_whole_plan(Harness& h) {
+    gui::run_whole_plan(h.state);
+    for (int i = 0; i < 12000 && h.state.run_whole_plan; ++i) {
+        h.frame();
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_FALSE(h.state.run_whole_plan) << "still running after two minutes";
+    return h.state.log.entries().empty() ? std::string() : h.state.log.entries().back().text;
+}
+
+// One click from an opened case to the robot's result: every stale stage runs in order, each
+// once what it reads is current, as `crownprep run` does.
+TEST(PlanView, BringingThePlanUpToDateRunsEveryStaleStageInOrder) {
+    Harness h(StageId::Fusion);
+    ASSERT_TRUE(h.state.plan.stale(StageId::Ablation));
+    const std::string last = run_whole_plan(h);
+    for (StageId s : app::all_stages())
+        EXPECT_FALSE(h.state.plan.stale(s))
+            << app::stage_key(s) << ": " << h.state.stage_error[app::index(s)];
+    EXPECT_NE(last.find("up to date"), std::string::npos) << last;
+    ASSERT_NE(h.state.plan.output<app::AblationOutput>(), nullptr);
+    EXPECT_NE(h.state.find(gui::kPreparationObject), nullptr) << "the scene follows";
+}
+
+// Without the margin picks the run stops at the margin, says so and why, and leaves the rest.
+TEST(PlanView, BringingThePlanUpToDateStopsWhereAPickIsMissing) {
+    Harness h(StageId::Fusion);
+    h.state.plan.edit([](app::Case& c) { c.picks.margin.clear(); });
+    const std::string last = run_whole_plan(h);
+    EXPECT_NE(last.find("stopped at"), std::string::npos) << last;
+    EXPECT_NE(last.find(app::stage_title(StageId::Margin)), std::string::npos) << last;
+    EXPECT_NE(last.find("click at least 3 points"), std::string::npos) << last;
+    EXPECT_TRUE(h.state.plan.stale(StageId::Margin));
+    EXPECT_TRUE(h.state.plan.stale(StageId::Ablation));
+    EXPECT_FALSE(h.state.plan.stale(StageId::CtTooth))
+        << "what does not read the margin stays current";
+}
+
 TEST(StageRunner, TheLatestRunOfAStageWins) {
     gui::StageRunner runner;
     auto slow = [](int tag, int ms) {

@@ -38,6 +38,18 @@ void plan_panel(AppState& state, ToolSet& tools, ToolContext& ctx, const PanelLa
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", t->help());
         if (active) ImGui::PopStyleColor();
     }
+    // One click from an opened case to the robot's result: what `crownprep run` does.
+    bool any_stale = false;
+    for (app::StageId s : app::all_stages()) any_stale |= state.plan.stale(s);
+    if (state.run_whole_plan) {
+        ui::wide_button("Bringing the plan up to date ...", false);
+    } else if (any_stale && state.has_case) {
+        if (ui::wide_button("Bring the plan up to date")) state.queue(CommandKind::RunWholePlan);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip(
+                "Run every stale stage in order, as 'crownprep run' does; it stops at a "
+                "stage that lacks a pick or fails, and the log says why.");
+    }
     tools.active(state).panel(ctx);
     if (ImGui::CollapsingHeader("Stages")) {
         if (ImGui::BeginTable("stages", 3, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
