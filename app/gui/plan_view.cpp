@@ -173,7 +173,8 @@ void drive_plan(AppState& state, ToolSet& tools, ToolContext& ctx) {
     bool moving = false;  // a stage of the plan ran, started or is still running
     std::string stopped;  // the first stale stage that cannot run, and why
     const auto stop_at = [&](StageId s, const std::string& why) {
-        if (stopped.empty()) stopped = std::string(app::stage_title(s)) + ": " + why;
+        if (state.run_whole_plan && stopped.empty())
+            stopped = std::string(app::stage_title(s)) + ": " + why;
     };
     for (StageId s : app::all_stages()) {
         if (!plan.stale(s)) continue;

@@ -3,6 +3,8 @@
 
 #include <imgui.h>
 
+#include <algorithm>
+
 #include "app/case/stages.h"
 #include "app/gui/panels/panels.h"
 #include "app/gui/plan_view.h"
@@ -39,8 +41,10 @@ void plan_panel(AppState& state, ToolSet& tools, ToolContext& ctx, const PanelLa
         if (active) ImGui::PopStyleColor();
     }
     // One click from an opened case to the robot's result: what `crownprep run` does.
-    bool any_stale = false;
-    for (app::StageId s : app::all_stages()) any_stale |= state.plan.stale(s);
+    // (Staleness runs downstream, and each test hashes the stage's inputs: stop at the first.)
+    const auto& stages = app::all_stages();
+    const bool any_stale = std::any_of(stages.begin(), stages.end(),
+                                       [&](app::StageId s) { return state.plan.stale(s); });
     if (state.run_whole_plan) {
         ui::wide_button("Bringing the plan up to date ...", false);
     } else if (any_stale && state.has_case) {

@@ -44,25 +44,8 @@ class ForkJoinPool {
     bool stop_ = false;
 };
 
-template <class F>
-void parallel_chunks(std::size_t n, int threads, F&& f) {
-    threads = std::max(1, threads);
-    if (threads == 1 || n < 2) {
-        f(std::size_t(0), n);
-        return;
-    }
-    const std::size_t t = std::min<std::size_t>(std::size_t(threads), n);
-    if (ForkJoinPool::instance().run(t, [&](std::size_t k) { f(n * k / t, n * (k + 1) / t); }))
-        return;
-    std::vector<std::thread> pool;
-    pool.reserve(t - 1);
-    for (std::size_t k = 1; k < t; ++k)
-        pool.emplace_back([&, k] { f(n * k / t, n * (k + 1) / t); });
-    f(0, n / t);
-    for (auto& th : pool) th.join();
-}
-
-/// Like parallel_chunks, with the chunk's index: f(begin, end, chunk), chunk < threads.
+/// Calls f(begin, end, chunk) over [0, n) in up to `threads` contiguous chunks (chunk < threads),
+/// the calling thread taking chunk 0; one call f(0, n, 0) when threads <= 1 or n < 2.
 template <class F>
 void parallel_chunks_indexed(std::size_t n, int threads, F&& f) {
     threads = std::max(1, threads);
@@ -79,6 +62,13 @@ void parallel_chunks_indexed(std::size_t n, int threads, F&& f) {
         pool.emplace_back([&, k] { f(n * k / t, n * (k + 1) / t, k); });
     f(0, n / t, 0);
     for (auto& th : pool) th.join();
+}
+
+/// As parallel_chunks_indexed, for an f(begin, end) that needs no chunk index.
+template <class F>
+void parallel_chunks(std::size_t n, int threads, F&& f) {
+    parallel_chunks_indexed(n, threads,
+                            [&](std::size_t b, std::size_t e, std::size_t) { f(b, e); });
 }
 
 }  // namespace crownprep::geo::laser_detail
