@@ -75,6 +75,10 @@ struct AblationSimulator::Impl {
     MaterialColumns cols;
     DoseField dose;
     std::vector<LayerRun> runs;
+    // The robot's errors, drawn layer by layer: kept, so that extend() draws on as a run of the
+    // whole job from the start would (the distribution holds a drawn value between calls).
+    std::mt19937_64 rng;
+    std::normal_distribution<double> normal{0.0, 1.0};
     double t = 0.0;
     double removed = 0.0;
     // The mesh lattice: every m-th dexel column, cubic cells of G; bricks of B cells.
@@ -95,6 +99,9 @@ struct AblationSimulator::Impl {
         const Eigen::Vector3d f = frame.to_frame(p);
         return {f.x(), f.y()};
     }
+    /// Appends the runs of layers runs.size() ... path->layers.size() - 1; returns the largest
+    /// groove radius among them.
+    double add_layer_runs();
     Result<void> step_to(double t1, const Progress& progress);
     void mark_dirty(std::size_t c, double lo, double hi);
     bool brick_has_surface(int bi, int bj, int bk) const;
@@ -168,21 +175,8 @@ Result<AblationSimulator> AblationSimulator::create(const TriMesh& tooth,
     im.frame = laser_detail::make_frame(p.direction, centre);
 
     // Per layer: the tissues' grooves (with the robot's focus error) and its position error.
-    std::mt19937_64 rng(options.noise ? options.noise->seed : 1);
-    std::normal_distribution<double> normal(0.0, 1.0);
-    double radius = 0.0;
-    im.runs.resize(p.layers.size());
-    for (std::size_t l = 0; l < p.layers.size(); ++l) {
-        double dz = 0.0;
-        if (options.noise) {
-            im.runs[l].shift =
-                options.noise->position_sigma_mm * Eigen::Vector2d(normal(rng), normal(rng));
-            dz = options.noise->focus_sigma_mm * normal(rng);
-        }
-        im.runs[l].enamel = track_profile(p.laser, p.material.enamel, dz);
-        im.runs[l].dentine = track_profile(p.laser, p.material.dentine, dz);
-        radius = std::max({radius, im.runs[l].enamel.radius_mm, im.runs[l].dentine.radius_mm});
-    }
+    im.rng.seed(options.noise ? options.noise->seed : 1);
+    const double radius = im.add_layer_runs();
 
     // Mesh lattice: every m-th column.
     const double want =
@@ -228,6 +222,47 @@ Result<AblationSimulator> AblationSimulator::create(const TriMesh& tooth,
     return sim;
 }
 
+double AblationSimulator::Impl::add_layer_runs() {
+    const LaserPath& p = *path;
+    double radius = 0.0;
+    for (std::size_t l = runs.size(); l < p.layers.size(); ++l) {
+        LayerRun run;
+        double dz = 0.0;
+        if (options.noise) {
+            run.shift =
+                options.noise->position_sigma_mm * Eigen::Vector2d(normal(rng), normal(rng));
+            dz = options.noise->focus_sigma_mm * normal(rng);
+        }
+        run.enamel = track_profile(p.laser, p.material.enamel, dz);
+        run.dentine = track_profile(p.laser, p.material.dentine, dz);
+        radius = std::max({radius, run.enamel.radius_mm, run.dentine.radius_mm});
+        runs.push_back(run);
+    }
+    return radius;
+}
+
+Result<void> AblationSimulator::extend(std::shared_ptr<const LaserPath> longer) {
+    Impl& im = *impl_;
+    const auto refuse = [](const std::string& why) {
+        return Error{ErrorCode::InvalidInput, "ablation: cannot extend the job: " + why};
+    };
+    if (!longer) return refuse("no path");
+    if (auto ok = validate_path(*longer); !ok) return ok.error();
+    const LaserPath& p = *im.path;
+    if (longer->layers.size() < p.layers.size()) return refuse("it has fewer layers");
+    if ((longer->direction - p.direction).norm() > 1e-9) return refuse("another beam direction");
+    if (longer->laser != p.laser || longer->material != p.material)
+        return refuse("other laser parameters or another material model");
+    for (std::size_t l = 0; l < p.layers.size(); ++l)
+        if (longer->layers[l].passes != p.layers[l].passes ||
+            longer->layers[l].polylines.size() != p.layers[l].polylines.size())
+            return refuse("its layer " + std::to_string(l) + " is not this job's");
+    im.path = std::move(longer);
+    im.schedule = PathSchedule(im.path);
+    im.add_layer_runs();
+    return {};
+}
+
 double AblationSimulator::job_time_s() const {
     return impl_->schedule.total_s();
 }
@@ -245,6 +280,12 @@ double AblationSimulator::removed_mm3() const {
 }
 double AblationSimulator::fraction_removed() const {
     return impl_->path->volume_mm3 > 0 ? impl_->removed / impl_->path->volume_mm3 : 0.0;
+}
+const laser_detail::MaterialColumns& AblationSimulator::columns() const {
+    return impl_->cols;
+}
+const laser_detail::BeamFrame& AblationSimulator::frame() const {
+    return impl_->frame;
 }
 double AblationSimulator::voxel_mm() const {
     return impl_->cols.grid.pitch;

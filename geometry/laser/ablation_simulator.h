@@ -38,6 +38,11 @@
 
 namespace crownprep::geo {
 
+namespace laser_detail {
+class MaterialColumns;
+struct BeamFrame;
+}  // namespace laser_detail
+
 /// A component of the result under this fraction of the largest one's volume is a speck: the
 /// tooth is hundreds of mm³, a speck a few thousandths; a pulp chamber's wall (a few percent)
 /// stays.
@@ -176,6 +181,17 @@ class AblationSimulator {
     /// Residual and over-ablation against `design` (closed).
     /// Errors: InvalidInput (empty or non-finite design).
     [[nodiscard]] Result<AblationMetrics> compare(const TriMesh& design) const;
+
+    /// Goes on with a longer job: `longer` begins with this job's layers, unchanged, and adds
+    /// layers after them (finishing jobs); what was simulated stays, and run() simulates the
+    /// rest. Errors: InvalidInput (not this job with layers added: fewer layers, another beam,
+    /// laser or material; or an invalid path).
+    [[nodiscard]] Result<void> extend(std::shared_ptr<const LaserPath> longer);
+
+    /// The current column model (the dexels with their tissues) and its frame: what a scan
+    /// along the beam after this much of the job measures (LaserPlanner::create_finishing).
+    const laser_detail::MaterialColumns& columns() const;
+    const laser_detail::BeamFrame& frame() const;
 
     double voxel_mm() const;
     double mesh_voxel_mm() const;

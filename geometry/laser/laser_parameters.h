@@ -28,6 +28,8 @@ struct LaserParameters {
     double jump_delay_s = 100e-6;     ///< settling time per jump (assumed)
     double layer_change_s = 0.5;      ///< robot moves the focus one step and settles (assumed)
     double hatch_rotation_rad = 1.1693705988362009;  ///< hatch angle increment per layer (67°)
+
+    bool operator==(const LaserParameters&) const = default;
 };
 
 /// Checks every field: finite and within physical ranges (rate 1 Hz-100 MHz, power > 0, spot

@@ -24,6 +24,7 @@
 #include <utility>
 
 #include "geometry/evaluate/surface_distance.h"
+#include "geometry/laser/ablation_simulator.h"
 #include "geometry/laser/detail/columns.h"
 #include "geometry/spatial/bvh.h"
 
@@ -191,6 +192,29 @@ void count_junctions_as_dentine(MaterialColumns& cols, int radius_cells) {
     cols.reset_live();
 }
 
+/// The material that is left, as untouched columns: each column's segments from its live one
+/// on, the first cut to its live top (what a rebuild such as count_junctions_as_dentine, which
+/// starts every column afresh, must start from).
+MaterialColumns live_material(const MaterialColumns& cols) {
+    MaterialColumns out;
+    out.grid = cols.grid;
+    const std::size_t n = cols.grid.size();
+    out.offset.assign(n + 1, 0);
+    out.segments.reserve(cols.segments.size());
+    for (std::size_t c = 0; c < n; ++c) {
+        const std::size_t first = out.segments.size();
+        for (std::uint32_t s = cols.cursor[c]; s < cols.offset[c + 1]; ++s) {
+            Segment seg = cols.segments[s];
+            if (s == cols.cursor[c]) seg.top = cols.live_top[c];
+            append_segment(out.segments, first, seg);
+        }
+        out.offset[c] = std::uint32_t(first);
+    }
+    out.offset[n] = std::uint32_t(out.segments.size());
+    out.reset_live();
+    return out;
+}
+
 Result<void> check_mesh(const MeshArrays& m, const char* name) {
     if (m.triangles.empty())
         return Error{ErrorCode::InvalidInput,
@@ -212,8 +236,9 @@ struct LaserPlanner::Impl {
     BeamFrame frame;
     MaterialColumns columns;
     std::vector<float> floor;
-    std::unique_ptr<TriangleBvh> original_bvh;  ///< how far a mark beyond the material may go
-    MeshArrays original;                        ///< the soup original_bvh indexes
+    /// How far a mark beyond the material may go.
+    std::shared_ptr<const TriangleBvh> original_bvh;
+    std::shared_ptr<const MeshArrays> original;  ///< the soup original_bvh indexes
     double removal_mm3 = 0.0, unreachable_mm3 = 0.0, axis_unreachable_mm3 = 0.0;
 };
 
@@ -368,7 +393,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
             report->warn(msg.str());
         }
     }
-    im.original_bvh = std::make_unique<TriangleBvh>(m.original);
+    im.original_bvh = std::make_shared<const TriangleBvh>(m.original);
     // Enamel matters only where the job goes: from the lowest floor up.
     double h_low = std::numeric_limits<double>::infinity();
     for (float f : im.floor)
@@ -389,7 +414,48 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
     if (options.junction_guard_cells > 0)
         count_junctions_as_dentine(im.columns, std::min(options.junction_guard_cells, 8));
     model_floorless_columns_as_enamel(im.columns, im.floor);
-    im.original = std::move(m.original);
+    im.original = std::make_shared<const MeshArrays>(std::move(m.original));
+    if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
+    return planner;
+}
+
+Result<LaserPlanner> LaserPlanner::create_finishing(const AblationSimulator& state,
+                                                    const TriMesh& prepared, const Axis& axis,
+                                                    const LaserPlanOptions& options,
+                                                    const Progress& progress) {
+    if (auto ok = validate(options.material); !ok) return ok.error();
+    if (!axis.direction.allFinite() || !axis.origin.allFinite() || !(axis.direction.norm() > 1e-9))
+        return Error{ErrorCode::InvalidInput,
+                     "laser planner: the axis needs a finite origin and a non-zero direction"};
+    const MeshArrays design = to_arrays(prepared);
+    if (auto ok = check_mesh(design, "prepared"); !ok) return ok.error();
+    LaserPlanner planner;
+    Impl& im = *planner.impl_;
+    im.options = options;
+    im.axis = axis;
+    im.axis.direction.normalize();
+    im.frame = state.frame();
+    im.beam = -im.frame.w;
+    im.columns = live_material(state.columns());
+    const ColumnGrid& grid = im.columns.grid;
+    auto P = laser_detail::cast_columns(design, im.frame, grid, progress);
+    if (!P) return P.error();
+    im.floor = floors_of(*P, grid.size());
+    // Marks beyond the material stay within half a spot of what is there now. (Bounded by the
+    // original tooth instead, as the main job is, the overscan beside the patches left reaches
+    // over columns cut down since; measured on the pipeline's CBCT case, 3 rounds: residual max
+    // 0.33 -> 0.37 mm, over-ablation max 0.050 -> 0.064 mm.)
+    auto surface = state.surface(progress);
+    if (!surface) return surface.error();
+    im.original_bvh = std::make_shared<const TriangleBvh>(*surface);
+    im.original = std::make_shared<const MeshArrays>(std::move(*surface));
+    double left = 0.0;
+    for (std::size_t c = 0; c < grid.size(); ++c)
+        if (!im.columns.empty(c)) left += im.columns.thickness_above(c, im.floor[c]);
+    im.removal_mm3 = left * grid.pitch * grid.pitch;
+    if (options.junction_guard_cells > 0)
+        count_junctions_as_dentine(im.columns, std::min(options.junction_guard_cells, 8));
+    model_floorless_columns_as_enamel(im.columns, im.floor);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;
 }
@@ -1469,11 +1535,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             if (dc - dpc > half_spot) return false;
             if (dc + dpc <= half_spot) return true;
             const Eigen::Vector3d P = im.frame.to_world(p.x(), p.y(), h_focus);
-            const auto& t = im.original.triangles[f.near_t[c]];
+            const auto& t = im.original->triangles[f.near_t[c]];
             Eigen::Vector3d bary;
-            if ((closest_point_on_triangle(P, im.original.positions[t[0]],
-                                           im.original.positions[t[1]], im.original.positions[t[2]],
-                                           bary) -
+            if ((closest_point_on_triangle(P, im.original->positions[t[0]],
+                                           im.original->positions[t[1]],
+                                           im.original->positions[t[2]], bary) -
                  P)
                     .norm() <= half_spot)
                 return true;
@@ -1860,6 +1926,58 @@ Result<LaserPath> plan_laser_path(const TriMesh& original, const TriMesh& prepar
         LaserPlanner::create(original, prepared, axis, options, enamel, report, progress);
     if (!planner) return planner.error();
     return planner->plan(laser, report, progress);
+}
+
+Result<int> append_finishing_jobs(LaserPath& job, const TriMesh& original, const TriMesh& prepared,
+                                  const Axis& axis, const LaserPlanOptions& options,
+                                  const FinishingOptions& finishing, const TriMesh* enamel,
+                                  const Progress& progress) {
+    if (finishing.rounds < 0 || finishing.rounds > 8)
+        return Error{
+            ErrorCode::InvalidInput,
+            "finishing: rounds = " + std::to_string(finishing.rounds) + " is outside [0, 8]"};
+    int added = 0;
+    // One simulator for all rounds: each round's scan is the job so far, and the next round's
+    // layers extend it (run() simulates only what was added).
+    std::optional<AblationSimulator> sim;
+    for (int r = 0; r < finishing.rounds; ++r) {
+        if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
+        const double f0 = double(r) / finishing.rounds, df = 1.0 / finishing.rounds;
+        const std::string what = "finishing job " + std::to_string(r + 1) + " of " +
+                                 std::to_string(finishing.rounds) + ": ";
+        progress.report(f0, what + "scanning the result so far");
+        job.totals = summarize_path(job);
+        auto so_far = std::make_shared<const LaserPath>(job);
+        if (!sim) {
+            AblationOptions scan;
+            scan.voxel_mm = finishing.scan_voxel_mm;
+            scan.threads = finishing.threads;
+            auto created = AblationSimulator::create(original, so_far, scan, enamel);
+            if (!created) return created.error();
+            sim.emplace(std::move(*created));
+        } else if (auto ok = sim->extend(so_far); !ok) {
+            return ok.error();
+        }
+        if (auto ok = sim->run(Progress{{}, progress.cancel}); !ok) return ok.error();
+        progress.report(f0 + 0.5 * df, what + "planning from the scan");
+        LaserPlanOptions fo = options;
+        fo.junction_guard_cells = finishing.junction_guard_cells;
+        fo.threads = finishing.threads;
+        auto planner = LaserPlanner::create_finishing(*sim, prepared, axis, fo);
+        if (!planner) return planner.error();
+        auto more = planner->plan(job.laser, nullptr, Progress{{}, progress.cancel});
+        if (!more) return more.error();
+        if (more->layers.empty()) break;
+        for (PathLayer& l : more->layers) {
+            l.index = int(job.layers.size());
+            job.layers.push_back(std::move(l));
+        }
+        job.predicted_residual_mm3 = more->predicted_residual_mm3;
+        ++added;
+    }
+    job.totals = summarize_path(job);
+    progress.report(1.0, "finished");
+    return added;
 }
 
 }  // namespace crownprep::geo

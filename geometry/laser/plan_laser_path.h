@@ -60,6 +60,8 @@
 
 namespace crownprep::geo {
 
+class AblationSimulator;
+
 struct LaserPlanOptions {
     MaterialModel material;
     /// Column pitch of the planner's tooth model (mm); 0: the default line spacing (19 um).
@@ -83,6 +85,14 @@ struct LaserPlanOptions {
     int junction_guard_cells = 0;
 };
 
+/// Finishing jobs after the main one (append_finishing_jobs).
+struct FinishingOptions {
+    int rounds = 0;                ///< finishing jobs after the main one, 0-8 (0: none)
+    int junction_guard_cells = 1;  ///< the finishing planner's junction guard (LaserPlanOptions)
+    double scan_voxel_mm = 0.02;   ///< the scan's pitch across the beam: the simulator's dexels
+    int threads = 0;               ///< 0: all cores
+};
+
 /// Precompute / solve: create() models the tooth as columns along the chosen beam direction
 /// (the expensive part: casting the original, the design and the enamel); plan() lays out the
 /// layers for given laser parameters (the slider part: spot, overlap, speed, rate, layer step).
@@ -101,6 +111,20 @@ class LaserPlanner {
                                                      const TriMesh* enamel = nullptr,
                                                      Report* report = nullptr,
                                                      const Progress& progress = {});
+
+    /// A finishing job: the removal left after (part of) a job, measured as the simulator
+    /// holds it (its dexels and their tissues, as a scan along the beam would give them), down
+    /// to `prepared`. The planner works on the simulator's own columns and frame, so its model
+    /// of what is left is the measurement itself, not a mesh cast again on another lattice
+    /// (which puts a steep wall half a column off and reads as material on it). The beam is the
+    /// simulator's: the finishing layers append to the job as one path. Marks beyond the
+    /// material stay within half a spot of what is there now (the state's surface).
+    /// Errors: InvalidInput (empty or non-finite design, bad options), Cancelled.
+    [[nodiscard]] static Result<LaserPlanner> create_finishing(const AblationSimulator& state,
+                                                               const TriMesh& prepared,
+                                                               const Axis& axis,
+                                                               const LaserPlanOptions& options = {},
+                                                               const Progress& progress = {});
 
     /// Plans the job. Errors: InvalidInput (invalid parameters, fluence below an ablation
     /// threshold, line spacing below half the planner's pitch: the message gives the largest
@@ -128,6 +152,23 @@ class LaserPlanner {
     LaserPlanner();
     std::unique_ptr<Impl> impl_;
 };
+
+/// Scan and finish: each round simulates the job so far on `original` (an ideal robot, what a
+/// scan along the beam then measures), plans a finishing job from that result down to
+/// `prepared` (LaserPlanner::create_finishing, with finishing.junction_guard_cells) and appends
+/// its layers to `job`, which stays one path along one beam. A main job planned with the
+/// junction guard leaves enamel where the junction runs along the beam instead of pitting the
+/// design; the rounds take that off from what is really there. Stops early when a round finds
+/// nothing to mark. `enamel` and `options.material` as for the main job (the simulator's tissue
+/// model). Returns the rounds that added layers; `job.totals` are summed again.
+/// Errors: InvalidInput (rounds outside [0, 8], those of AblationSimulator::create and
+/// LaserPlanner::create_finishing), Cancelled.
+[[nodiscard]] Result<int> append_finishing_jobs(LaserPath& job, const TriMesh& original,
+                                                const TriMesh& prepared, const Axis& axis,
+                                                const LaserPlanOptions& options,
+                                                const FinishingOptions& finishing,
+                                                const TriMesh* enamel = nullptr,
+                                                const Progress& progress = {});
 
 /// One-off: LaserPlanner::create + plan. Errors: as those.
 [[nodiscard]] Result<LaserPath> plan_laser_path(const TriMesh& original, const TriMesh& prepared,

@@ -44,6 +44,8 @@ const char* to_string(Tissue tissue);
 struct TissueAblation {
     double threshold_fluence_j_cm2 = 1.0;  ///< F_th, J/cm²
     double penetration_depth_mm = 5e-4;    ///< δ, the effective optical penetration depth, mm
+
+    bool operator==(const TissueAblation&) const = default;
 };
 
 /// Enamel and dentine, and where the enamel lies when no enamel mesh is given.
@@ -58,6 +60,7 @@ struct MaterialModel {
     const TissueAblation& operator[](Tissue t) const {
         return t == Tissue::Enamel ? enamel : dentine;
     }
+    bool operator==(const MaterialModel&) const = default;
 };
 
 /// Errors: InvalidInput (a threshold not in (0, 100] J/cm², a penetration depth not in

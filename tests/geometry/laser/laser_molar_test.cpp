@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "fixtures/fixtures.h"
 #include "geometry/evaluate/preparation_evaluator.h"
@@ -393,12 +394,61 @@ TEST(LaserMolar, JunctionGuardStopsTheDentineRunningAhead) {
     EXPECT_GT(m.removed_mm3, 0.97 * m.design_removal_mm3);
 }
 
-TEST(LaserMolar, RealCrownFdi36) {
+// Scan and finish (append_finishing_jobs) on the same guarded job: two jobs planned from the
+// simulated result take off most of what the guard left, and the over-cut stays a fraction of the
+// unguarded job's (measured: guarded alone residual 3.12 mm3, max 0.32 mm, floors beyond a layer
+// 5.8 %; after two rounds 1.09 mm3, 0.20 mm, 0.22 %; over-ablation max 25 -> 32 um, against the
+// unguarded job's 110 um; the job 35.3 -> 37.2 min).
+TEST(LaserMolar, ScanAndFinishTakesOffWhatTheGuardLeft) {
+    const PreparedTooth& c = sample_case();
+    LaserPlanOptions po;
+    po.junction_guard_cells = 2;
+    auto guarded = plan_and_simulate(c, po);
+    ASSERT_TRUE(guarded) << guarded.error().message;
+    LaserPath job = guarded->first;
+    const std::size_t main_layers = job.layers.size();
+    FinishingOptions fin;
+    fin.rounds = 2;
+    auto added = append_finishing_jobs(job, c.original, c.prepared, c.axis, po, fin);
+    ASSERT_TRUE(added) << added.error().message;
+    EXPECT_EQ(*added, 2);
+    ASSERT_GT(job.layers.size(), main_layers);
+    ASSERT_TRUE(validate_path(job)) << "one path along one beam";
+    for (std::size_t l = 0; l < job.layers.size(); ++l) ASSERT_EQ(job.layers[l].index, int(l));
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim = AblationSimulator::create(c.original, std::make_shared<const LaserPath>(job), o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    const auto m = sim->compare(c.prepared);
+    ASSERT_TRUE(m);
+    const AblationMetrics& g = guarded->second;
+    std::printf(
+        "  scan and finish, 2 rounds: job %.1f -> %.1f min; residual %.3f -> %.3f mm3, max %.1f "
+        "-> %.1f um; floors beyond a layer %.2f -> %.2f %%; over-ablation max %.1f -> %.1f um, "
+        "%.4f -> %.4f mm3\n",
+        guarded->first.totals.time_s / 60, job.totals.time_s / 60, g.residual.volume_mm3,
+        m->residual.volume_mm3, g.residual.max_mm * 1000, m->residual.max_mm * 1000,
+        100 * g.floors.residual_beyond, 100 * m->floors.residual_beyond,
+        g.over_ablation.max_mm * 1000, m->over_ablation.max_mm * 1000, g.over_ablation.volume_mm3,
+        m->over_ablation.volume_mm3);
+    EXPECT_LT(m->residual.volume_mm3, 0.5 * g.residual.volume_mm3);
+    EXPECT_LT(m->floors.residual_beyond, 0.3 * g.floors.residual_beyond);
+    EXPECT_LT(m->residual.max_mm, g.residual.max_mm);
+    // Below the unguarded job's 0.10-0.11 mm.
+    EXPECT_LT(m->over_ablation.max_mm, 0.07);
+    EXPECT_LT(m->floors.over_beyond, 0.003);
+    EXPECT_LT(job.totals.time_s, 1.15 * guarded->first.totals.time_s);
+}
+
+/// A real lower first molar crown (../shared/data, FDI 36) with the fixture's preparation; empty
+/// when the data folder is absent.
+std::optional<PreparedTooth> real_crown_fdi36() {
     const auto file = fixtures::shared_data("sjtu_teethrecon/per_tooth/Ref_Mesh_Tag=0_FDI=36.obj");
-    if (!std::filesystem::exists(file))
-        GTEST_SKIP() << "no " << file << " (../shared/data is absent)";
+    if (!std::filesystem::exists(file)) return std::nullopt;
     auto crown = read_mesh(file);
-    ASSERT_TRUE(crown) << crown.error().message;
+    EXPECT_TRUE(crown) << crown.error().message;
+    if (!crown) return std::nullopt;
     // +y is occlusal; the axis through the crown's centre.
     const BoundingBox box = bounding_box(*crown);
     const Axis axis{box.center(), Eigen::Vector3d::UnitY()};
@@ -406,12 +456,60 @@ TEST(LaserMolar, RealCrownFdi36) {
     PrepShape s;
     s.shoulder_height_mm = lo + 0.35 * (hi - lo);
     s.stump_mm = std::min(1.5, 0.3 * (hi - lo));
-    const PreparedTooth c = laser_fixture::make_prepared(*crown, axis, s);
     std::printf(
         "FDI 36 crown: %zu faces, height %.2f mm, shoulder at %.2f mm above its lowest point\n",
         std::size_t(crown->n_faces()), hi - lo, s.shoulder_height_mm - lo);
-    const JobFigures r = run_job(c, "FDI 36 crown", 0.02);
+    return laser_fixture::make_prepared(*crown, axis, s);
+}
+
+TEST(LaserMolar, RealCrownFdi36) {
+    const auto c = real_crown_fdi36();
+    if (!c) GTEST_SKIP() << "no FDI 36 crown (../shared/data is absent)";
+    const JobFigures r = run_job(*c, "FDI 36 crown", 0.02);
     expect_within_tolerances(r);
+}
+
+// Scan and finish on the real crown (its enamel the fixed 1.5 mm shell): the guarded job and three
+// finishing jobs (laser_finish_rounds 3, the stage's setting) against the single job.
+TEST(LaserMolar, RealCrownFdi36ScanAndFinish) {
+    const auto c = real_crown_fdi36();
+    if (!c) GTEST_SKIP() << "no FDI 36 crown (../shared/data is absent)";
+    auto single = plan_and_simulate(*c, {});
+    ASSERT_TRUE(single) << single.error().message;
+    LaserPlanOptions po;
+    po.junction_guard_cells = 2;
+    auto guarded = plan_and_simulate(*c, po);
+    ASSERT_TRUE(guarded) << guarded.error().message;
+    LaserPath job = guarded->first;
+    FinishingOptions fin;
+    fin.rounds = 3;
+    auto added = append_finishing_jobs(job, c->original, c->prepared, c->axis, po, fin);
+    ASSERT_TRUE(added) << added.error().message;
+    AblationOptions o;
+    o.voxel_mm = 0.02;
+    auto sim = AblationSimulator::create(c->original, std::make_shared<const LaserPath>(job), o);
+    ASSERT_TRUE(sim) << sim.error().message;
+    ASSERT_TRUE(sim->run());
+    const auto m = sim->compare(c->prepared);
+    ASSERT_TRUE(m);
+    const AblationMetrics& a = single->second;
+    std::printf(
+        "  FDI 36, single job -> guarded + %d finishing jobs: %.1f -> %.1f min; residual max %.1f "
+        "-> %.1f um, %.3f -> %.3f mm3; over-ablation max %.1f -> %.1f um, %.4f -> %.4f mm3; "
+        "floors: residual beyond %.2f -> %.2f %%, cut beyond a pass %.2f -> %.2f %%\n",
+        *added, single->first.totals.time_s / 60, job.totals.time_s / 60, a.residual.max_mm * 1000,
+        m->residual.max_mm * 1000, a.residual.volume_mm3, m->residual.volume_mm3,
+        a.over_ablation.max_mm * 1000, m->over_ablation.max_mm * 1000, a.over_ablation.volume_mm3,
+        m->over_ablation.volume_mm3, 100 * a.floors.residual_beyond,
+        100 * m->floors.residual_beyond, 100 * a.floors.over_beyond, 100 * m->floors.over_beyond);
+    // Measured: residual max 245 -> 110 um, 1.60 -> 0.88 mm3; over-ablation max 56 -> 19 um,
+    // 0.0052 -> 0.0040 mm3; floors 0.22 -> 0.09 % and 0.08 -> 0.03 %; 33.1 -> 34.7 min.
+    EXPECT_LT(m->residual.max_mm, 0.6 * a.residual.max_mm);
+    EXPECT_LT(m->residual.volume_mm3, 0.7 * a.residual.volume_mm3);
+    EXPECT_LT(m->over_ablation.max_mm, 0.6 * a.over_ablation.max_mm);
+    EXPECT_LE(m->over_ablation.volume_mm3, 1.1 * a.over_ablation.volume_mm3);
+    EXPECT_LE(m->floors.over_beyond, a.floors.over_beyond + 0.001);
+    EXPECT_LT(job.totals.time_s, 1.15 * single->first.totals.time_s);
 }
 
 }  // namespace
