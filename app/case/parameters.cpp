@@ -86,6 +86,11 @@ const ParameterSpec kTable[] = {
      3.0, 1.5, 0.1, "%.1f mm", "--enamel-mm", StageId::LaserPath,
      "Enamel under the original's surface where the case has no enamel from the CBCT (a fixed "
      "shell; 0: all dentine). Enamel takes about twice the passes of dentine."},
+    {ParamId::LaserFinishRounds, "laser_finish_rounds", "Finishing jobs", "", ParamKind::Integer,
+     0, 8, 0, 1, "%.0f", "--finish-rounds", StageId::LaserPath,
+     "Scan-and-finish rounds after the main job: the main job then keeps its dentine from running "
+     "ahead where the enamel-dentine junction runs along the beam (it leaves enamel there), and "
+     "each round plans what a scan of the result shows is left. 0: one job."},
     {ParamId::AblationVoxelMm, "ablation_voxel_mm", "Simulation voxel", "mm", ParamKind::Real,
      0.005, 0.1, 0.02, 0.005, "%.3f mm", "--voxel-mm", StageId::Ablation,
      "Resolution of the material-removal simulation (20 um holds the design's detail)."},

@@ -39,6 +39,7 @@ enum class ParamId : std::uint8_t {
     LaserRateKhz,
     LaserLayerMm,
     LaserEnamelMm,
+    LaserFinishRounds,
     AblationVoxelMm,
     RobotNoiseMm,
     Count

@@ -136,6 +136,10 @@ struct LaserPathOutput {
     int layers = 0;
     double tilt_deg = 0, unreachable_mm3 = 0;
     bool enamel_from_cbct = false;  ///< the CBCT's enamel, else the fixed enamel thickness
+    /// Finishing jobs appended to the main one (laser_finish_rounds), planned from the simulated
+    /// scan of the result; their layers follow the main job's `main_layers`.
+    int finishing_jobs = 0;
+    int main_layers = 0;
 };
 
 struct AblationOutput {

@@ -42,6 +42,9 @@ int laser_command(const Args& args) {
         "  hatch rotated between layers, laser off during jumps; prints the time estimate.\n"
         "  --enamel: a closed mesh whose inside is enamel (e.g. run's enamel.stl, from the CBCT);\n"
         "  without it the enamel is a fixed thickness under the original's surface.\n"
+        "  --finish-rounds N: the main job guards the enamel-dentine junction, then N finishing\n"
+        "  jobs, each planned from a scan of the simulated result, follow it in the same path\n"
+        "  (at the chair the robot plans them from its own scans; these predict them).\n"
         "  Presets: " +
         preset_names(app::PresetKind::Laser) +
         ". PATH.json: parameters, time_s, length_mm,\n"
@@ -98,10 +101,11 @@ int laser_command(const Args& args) {
     std::printf(
         "{\"time_s\": %.1f, \"time_min\": %.2f, \"length_mm\": %.1f, \"volume_mm3\": %.3f, "
         "\"pulses\": %llu, \"layers\": %d, \"beam_tilt_deg\": %.2f, \"unreachable_mm3\": %.4f, "
-        "\"enamel\": \"%s\"}\n",
+        "\"enamel\": \"%s\", \"finishing_jobs\": %d, \"main_layers\": %d}\n",
         path->time_s, path->time_s / 60.0, path->length_mm, path->volume_mm3,
         static_cast<unsigned long long>(path->pulses), path->layers, path->tilt_deg,
-        path->unreachable_mm3, in.enamel ? "mesh" : "fixed thickness");
+        path->unreachable_mm3, in.enamel ? "mesh" : "fixed thickness", path->finishing_jobs,
+        path->main_layers);
     for (const auto& w : report.warnings)
         std::fprintf(stderr, "crownprep laser: warning: %s\n", w.c_str());
     return kExitOk;

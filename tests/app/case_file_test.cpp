@@ -217,7 +217,11 @@ TEST(ParameterTable, PresetsFromTheAssetsFillTheirKeys) {
     // Design presets from the designer; laser presets from assets/presets/laser.json (embedded at
     // build time: every entry must read, a typo would drop it).
     EXPECT_EQ(app::presets(app::PresetKind::Design).size(), 6u);
-    EXPECT_EQ(app::presets(app::PresetKind::Laser).size(), 2u);
+    EXPECT_EQ(app::presets(app::PresetKind::Laser).size(), 3u);
+    const app::ParameterPreset* finish =
+        app::find_preset(app::PresetKind::Laser, "scan_and_finish");
+    ASSERT_NE(finish, nullptr);
+    EXPECT_EQ(finish->get(app::ParamId::LaserFinishRounds), 3.0);
     const app::ParameterPreset* p = app::find_preset(app::PresetKind::Design, "paper-b");
     ASSERT_NE(p, nullptr);
     app::ParameterValues v;

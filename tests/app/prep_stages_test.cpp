@@ -19,6 +19,7 @@
 #include "fixtures/fixtures.h"
 #include "geometry/core/mesh_info.h"
 #include "geometry/io/mesh_io.h"
+#include "geometry/laser/laser_path.h"
 #include "geometry/mesh_ops/components.h"
 #include "geometry/prep/preparation_designer.h"
 #include "geometry/spatial/bvh.h"
@@ -270,6 +271,34 @@ TEST(LaserStages, PathAndSimulationOnTheSampleMolar) {
     EXPECT_LT(fl.at("residual_beyond").get<double>(), 0.025);
     EXPECT_LT(fl.at("over_beyond").get<double>(), 0.035);
     EXPECT_LT(fl.at("residual_p99_mm").get<double>(), 0.19);
+}
+
+// Scan and finish is a parameter of the path stage (laser_finish_rounds): changing it makes the
+// stage stale, and the path it plans is the main job followed by the finishing jobs, one path
+// along one beam with the same removal.
+TEST(LaserStages, FinishingJobsAreAParameterOfThePathStage) {
+    app::Plan plan = computed_plan();
+    app::PipelineOptions o;
+    o.until = StageId::LaserPath;
+    for (const auto& r : app::run_pipeline(plan, o))
+        ASSERT_NE(r.status, app::StageStatus::Failed)
+            << app::stage_key(r.stage) << ": " << r.message;
+    auto one = plan.output<app::LaserPathOutput>();
+    ASSERT_TRUE(one);
+    ASSERT_TRUE(set_param(plan, app::ParamId::LaserFinishRounds, 1));
+    EXPECT_TRUE(plan.stale(StageId::LaserPath));
+    for (const auto& r : app::run_pipeline(plan, o))
+        ASSERT_NE(r.status, app::StageStatus::Failed)
+            << app::stage_key(r.stage) << ": " << r.message;
+    auto finished = plan.output<app::LaserPathOutput>();
+    ASSERT_TRUE(finished);
+    std::printf("[ laser stage ] one job %d layers, %.1f min; with a finishing job %d, %.1f min\n",
+                one->layers, one->time_s / 60, finished->layers, finished->time_s / 60);
+    EXPECT_GT(finished->layers, one->layers);
+    EXPECT_GT(finished->time_s, one->time_s);
+    EXPECT_LT(finished->time_s, 1.2 * one->time_s);
+    EXPECT_DOUBLE_EQ(finished->volume_mm3, one->volume_mm3);
+    EXPECT_TRUE(geo::validate_path(*finished->path));
 }
 
 TEST(PrepCommands, DesignEvaluateLaserAblateOnTheResultsOfRun) {

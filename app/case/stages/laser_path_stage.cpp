@@ -29,12 +29,17 @@ namespace {
 
 using namespace stages;
 
+/// The main job's junction guard when finishing jobs follow (LaserPlanOptions): two columns
+/// each side (measured on the pipeline's CBCT case, docs/laser-accuracy.md).
+constexpr int kFinishedJobJunctionGuard = 2;
+
 /// The planner of the last (original, prepared, axis): its column model of the tooth is the
 /// expensive part; the laser sliders only re-run plan(), which is const and thread-safe.
 struct PlannerKey {
     MeshPtr original, prepared, enamel;
     Eigen::Vector3d origin = Eigen::Vector3d::Zero(), direction = Eigen::Vector3d::Zero();
     double enamel_mm = 0.0;  ///< the fixed enamel shell's thickness (unused with an enamel mesh)
+    int junction_guard_cells = 0;
     bool operator==(const PlannerKey&) const = default;
 };
 LastPrecomputed<PlannerKey, geo::LaserPlanner> planner_cache;
@@ -61,24 +66,46 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
         return geo::make_error(geo::ErrorCode::InvalidInput,
                                "Laser path: no original or prepared tooth");
     const double enamel_mm = in.enamel ? 0.0 : in.parameters.get(ParamId::LaserEnamelMm);
+    const int finish_rounds = static_cast<int>(in.parameters.get(ParamId::LaserFinishRounds));
+    // With finishing jobs the main job guards the junction (it leaves enamel there rather than
+    // pit the design; the finishing jobs take it off from the scan).
+    geo::LaserPlanOptions opt;
+    opt.threads = 2;
+    if (!in.enamel) opt.material.enamel_thickness_mm = enamel_mm;
+    opt.junction_guard_cells = finish_rounds > 0 ? kFinishedJobJunctionGuard : 0;
     const auto model_tooth = [&] {
         progress.report(0.05, "modelling the tooth along the beam");
-        geo::LaserPlanOptions opt;
-        opt.threads = 2;
-        if (!in.enamel) opt.material.enamel_thickness_mm = enamel_mm;
         return geo::LaserPlanner::create(*in.original, *in.prepared, in.axis, opt, in.enamel.get(),
                                          &report, progress);
     };
-    auto cached = planner_cache.get(PlannerKey{in.original, in.prepared, in.enamel, in.axis.origin,
-                                               in.axis.direction, enamel_mm},
-                                    model_tooth);
+    auto cached =
+        planner_cache.get(PlannerKey{in.original, in.prepared, in.enamel, in.axis.origin,
+                                     in.axis.direction, enamel_mm, opt.junction_guard_cells},
+                          model_tooth);
     if (!cached) return cached.error();
     const std::shared_ptr<const geo::LaserPlanner> planner = *cached;
     progress.report(0.6, "laying out the layers");
-    auto path = planner->plan(laser_parameters(in.parameters), &report, progress);
+    auto path = planner->plan(laser_parameters(in.parameters), &report,
+                              finish_rounds > 0 ? geo::Progress{{}, progress.cancel} : progress);
     if (!path) return path.error();
+    const int main_layers = static_cast<int>(path->layers.size());
+    int finishing_jobs = 0;
+    if (finish_rounds > 0) {
+        geo::FinishingOptions fin;
+        fin.rounds = finish_rounds;
+        fin.threads = opt.threads;
+        const geo::Progress rounds{
+            [&](double f, std::string_view phase) { progress.report(0.7 + 0.3 * f, phase); },
+            progress.cancel};
+        auto added = geo::append_finishing_jobs(*path, *in.original, *in.prepared, in.axis, opt,
+                                                fin, in.enamel.get(), rounds);
+        if (!added) return added.error();
+        finishing_jobs = *added;
+    }
     LaserPathOutput out = laser_output(std::move(*path), planner->tilt_rad() * 180.0 / M_PI);
     out.enamel_from_cbct = in.enamel != nullptr;
+    out.finishing_jobs = finishing_jobs;
+    out.main_layers = main_layers;
     return out;
 }
 
@@ -120,7 +147,9 @@ json figures(const Plan& plan) {
             {"layers", l->layers},
             {"beam_tilt_deg", l->tilt_deg},
             {"unreachable_mm3", l->unreachable_mm3},
-            {"enamel", l->enamel_from_cbct ? "cbct" : "fixed thickness"}};
+            {"enamel", l->enamel_from_cbct ? "cbct" : "fixed thickness"},
+            {"finishing_jobs", l->finishing_jobs},
+            {"main_layers", l->main_layers}};
 }
 
 geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::string>& files) {

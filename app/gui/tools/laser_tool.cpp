@@ -311,8 +311,9 @@ class LaserTool final : public Tool {
                     (void)run_action(ctx, "laser-preset", {p.key});
             ImGui::EndCombo();
         }
-        for (ParamId id : {ParamId::LaserSpotUm, ParamId::LaserOverlap, ParamId::LaserSpeedMmS,
-                           ParamId::LaserRateKhz, ParamId::LaserLayerMm})
+        for (ParamId id :
+             {ParamId::LaserSpotUm, ParamId::LaserOverlap, ParamId::LaserSpeedMmS,
+              ParamId::LaserRateKhz, ParamId::LaserLayerMm, ParamId::LaserFinishRounds})
             ui::parameter_slider(ctx, id);
         // The fixed enamel shell matters only where the CBCT gave no enamel surface.
         if (auto fused = ctx.plan().output<app::FusionOutput>(); fused && !fused->enamel)
@@ -328,6 +329,11 @@ class LaserTool final : public Tool {
                                path->time_s / 60.0);
             ImGui::Text("%d layers, %.1f mm3, %.2e pulses", path->layers, path->volume_mm3,
                         static_cast<double>(path->pulses));
+            if (path->finishing_jobs > 0)
+                ui::hint(("Main job: layers 1-" + std::to_string(path->main_layers) + "; then " +
+                          std::to_string(path->finishing_jobs) +
+                          " finishing job(s) planned from scans of the result")
+                             .c_str());
             // Wrapped: at the panel's width the line was cut off mid-word.
             ui::hint(path->enamel_from_cbct
                          ? "Enamel from the CBCT (ablates at half dentine's depth)"
@@ -386,8 +392,13 @@ class LaserTool final : public Tool {
             const auto& p = view_.position;
             const int secs = static_cast<int>(pb.time());
             const int total = static_cast<int>(pb.duration());
-            ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d", secs / 60, secs % 60,
-                        total / 60, total % 60, p.layer + 1, schedule_->num_layers());
+            // Past the main job's layers the robot is on a finishing job (planned from a scan).
+            const auto planned = ctx.plan().output<app::LaserPathOutput>();
+            const bool finishing =
+                planned && planned->finishing_jobs > 0 && p.layer >= planned->main_layers;
+            ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d%s", secs / 60, secs % 60,
+                        total / 60, total % 60, p.layer + 1, schedule_->num_layers(),
+                        finishing ? " (finishing)" : "");
             ImGui::ProgressBar(static_cast<float>(view_.fraction_removed), ImVec2(-1, 0), nullptr);
             ImGui::Text("%.0f %% removed (%.2f mm3)", 100.0 * view_.fraction_removed,
                         view_.removed_mm3);
