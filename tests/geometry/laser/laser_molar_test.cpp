@@ -373,11 +373,19 @@ TEST(LaserMolar, AllDentineToothGetsNoEnamelMargin) {
 // SampleMolarJobBesideThePublished17Minutes -> guarded: over-ablation max 0.110 -> 0.025 mm,
 // 0.0074 -> 0.0034 mm3; residual max 0.19 -> 0.32 mm, 1.9 -> 3.1 mm3; floors with residual
 // beyond a layer 0.4 -> 5.8 %, cut beyond a pass 0.25 -> 0.06 %).
+/// The sample molar's job with the junction guard of 2 columns, simulated (planned once for the
+/// tests below).
+const Result<std::pair<LaserPath, AblationMetrics>>& guarded_sample_job() {
+    static const auto job = [] {
+        LaserPlanOptions po;
+        po.junction_guard_cells = 2;
+        return plan_and_simulate(sample_case(), po);
+    }();
+    return job;
+}
+
 TEST(LaserMolar, JunctionGuardStopsTheDentineRunningAhead) {
-    const PreparedTooth& c = sample_case();
-    LaserPlanOptions po;
-    po.junction_guard_cells = 2;
-    auto job = plan_and_simulate(c, po);
+    const auto& job = guarded_sample_job();
     ASSERT_TRUE(job) << job.error().message;
     const auto& [path, m] = *job;
     const double pass_d = track_profile(path.laser, path.material.dentine).pass_depth_mm;
@@ -401,10 +409,10 @@ TEST(LaserMolar, JunctionGuardStopsTheDentineRunningAhead) {
 // unguarded job's 110 um; the job 35.3 -> 37.2 min).
 TEST(LaserMolar, ScanAndFinishTakesOffWhatTheGuardLeft) {
     const PreparedTooth& c = sample_case();
+    const auto& guarded = guarded_sample_job();
+    ASSERT_TRUE(guarded) << guarded.error().message;
     LaserPlanOptions po;
     po.junction_guard_cells = 2;
-    auto guarded = plan_and_simulate(c, po);
-    ASSERT_TRUE(guarded) << guarded.error().message;
     LaserPath job = guarded->first;
     const std::size_t main_layers = job.layers.size();
     FinishingOptions fin;
