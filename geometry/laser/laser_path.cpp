@@ -37,6 +37,15 @@ Result<void> validate_path(const LaserPath& path) {
     if (!std::isfinite(path.volume_mm3) || !std::isfinite(path.unreachable_mm3) ||
         !std::isfinite(path.predicted_residual_mm3))
         return fail("a volume is not finite");
+    for (std::size_t k = 0; k < path.finishing_starts.size(); ++k) {
+        const int start = path.finishing_starts[k];
+        const int after = k ? path.finishing_starts[k - 1] : 0;
+        if (start <= after || start >= int(path.layers.size()))
+            return fail("finishing job " + std::to_string(k + 1) + " starts at layer " +
+                        std::to_string(start) + ": not after " + std::to_string(after) +
+                        " and before the last layer (" + std::to_string(path.layers.size()) +
+                        " layers)");
+    }
     for (std::size_t l = 0; l < path.layers.size(); ++l) {
         const PathLayer& layer = path.layers[l];
         const std::string where = "layer " + std::to_string(l);

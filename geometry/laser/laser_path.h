@@ -88,6 +88,10 @@ struct LaserPath {
     /// What the planner's own model of the removal leaves (walls kept clear of the beam's flank,
     /// rounding to whole passes); the simulator measures it independently.
     double predicted_residual_mm3 = 0.0;
+    /// The first layer of each finishing job (append_finishing_jobs), ascending: the robot stops
+    /// there to scan, and at the chair plans that job from its scan (these layers predict it).
+    /// Empty: one job.
+    std::vector<int> finishing_starts;
     PathTotals totals;  ///< summarize_path(*this), filled by the planner and the JSON reader
 };
 

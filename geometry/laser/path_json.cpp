@@ -224,6 +224,20 @@ class PathReader {
             if (key == "predicted_residual_mm3")
                 return number([] { return std::string("predicted_residual_mm3"); },
                               path.predicted_residual_mm3);
+            if (key == "finishing_starts") {
+                path.finishing_starts.clear();
+                return array(
+                    [] { return std::string("finishing_starts"); },
+                    "\"finishing_starts\" is not an array",
+                    [&](std::size_t k) {
+                        long long start = 0;
+                        if (!integer([k] { return "finishing_starts[" + std::to_string(k) + "]"; },
+                                     1, 100000000, start))
+                            return false;
+                        path.finishing_starts.push_back(int(start));
+                        return true;
+                    });
+            }
             if (key == "direction") {
                 have_direction_ = true;
                 return point([] { return std::string("direction"); }, path.direction);
@@ -452,6 +466,15 @@ std::string path_to_json(const LaserPath& path) {
     w.raw(",");
     w.field("unreachable_mm3", path.unreachable_mm3);
     w.field("predicted_residual_mm3", path.predicted_residual_mm3);
+    if (!path.finishing_starts.empty()) {
+        w.key("finishing_starts");
+        w.raw("[");
+        for (std::size_t k = 0; k < path.finishing_starts.size(); ++k) {
+            if (k) w.raw(",");
+            w.integer(path.finishing_starts[k]);
+        }
+        w.raw("],");
+    }
     w.key("direction");
     w.point(path.direction);
     w.raw(",\n\"layers\":[");

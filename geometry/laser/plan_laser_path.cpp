@@ -1968,6 +1968,7 @@ Result<int> append_finishing_jobs(LaserPath& job, const TriMesh& original, const
         auto more = planner->plan(job.laser, nullptr, Progress{{}, progress.cancel});
         if (!more) return more.error();
         if (more->layers.empty()) break;
+        job.finishing_starts.push_back(int(job.layers.size()));
         for (PathLayer& l : more->layers) {
             l.index = int(job.layers.size());
             job.layers.push_back(std::move(l));

@@ -88,8 +88,6 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
     auto path = planner->plan(laser_parameters(in.parameters), &report,
                               finish_rounds > 0 ? geo::Progress{{}, progress.cancel} : progress);
     if (!path) return path.error();
-    const int main_layers = static_cast<int>(path->layers.size());
-    int finishing_jobs = 0;
     if (finish_rounds > 0) {
         geo::FinishingOptions fin;
         fin.rounds = finish_rounds;
@@ -100,12 +98,12 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
         auto added = geo::append_finishing_jobs(*path, *in.original, *in.prepared, in.axis, opt,
                                                 fin, in.enamel.get(), rounds);
         if (!added) return added.error();
-        finishing_jobs = *added;
     }
     LaserPathOutput out = laser_output(std::move(*path), planner->tilt_rad() * 180.0 / M_PI);
     out.enamel_from_cbct = in.enamel != nullptr;
-    out.finishing_jobs = finishing_jobs;
-    out.main_layers = main_layers;
+    const auto& starts = out.path->finishing_starts;
+    out.finishing_jobs = static_cast<int>(starts.size());
+    out.main_layers = starts.empty() ? out.layers : starts.front();
     return out;
 }
 

@@ -79,6 +79,39 @@ TEST(LaserApi, PathJsonRoundTrip) {
                      a.material.dentine.penetration_depth_mm);
 }
 
+// Where the finishing jobs start (the robot stops there to scan) travels with the path; a start
+// that is not after the last one, or not before the last layer, is refused with where.
+TEST(LaserApi, FinishingStartsRoundTripAndBadOnesAreRefused) {
+    LaserPath a = *small_path();
+    ASSERT_GT(a.layers.size(), 3u);
+    EXPECT_EQ(path_to_json(a).find("finishing_starts"), std::string::npos) << "one job: no key";
+    a.finishing_starts = {1, 3};
+    ASSERT_TRUE(validate_path(a));
+    auto b = path_from_json(path_to_json(a));
+    ASSERT_TRUE(b) << b.error().message;
+    EXPECT_EQ(b->finishing_starts, a.finishing_starts);
+    for (const std::vector<int>& bad :
+         {std::vector<int>{0}, std::vector<int>{3, 2}, std::vector<int>{2, 2},
+          std::vector<int>{int(a.layers.size())}}) {
+        LaserPath c = a;
+        c.finishing_starts = bad;
+        const auto v = validate_path(c);
+        ASSERT_FALSE(v) << bad.size();
+        EXPECT_NE(v.error().message.find("finishing job"), std::string::npos) << v.error().message;
+        // Written anyway, the reader refuses it too.
+        EXPECT_FALSE(path_from_json(path_to_json(c)));
+    }
+    std::string text = path_to_json(a);
+    const auto at = text.find("\"finishing_starts\":[1,3]");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, std::string("\"finishing_starts\":[1,3]").size(),
+                 "\"finishing_starts\":[1,2.5]");
+    const auto r = path_from_json(text);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("finishing_starts[1]"), std::string::npos)
+        << r.error().message;
+}
+
 // A molar's job is millions of points: PATH.json is compact, every coordinate (in a [x,y,z] array)
 // the shortest decimal of its 1 nm rounding ("2.481939", not "2.4819389999999997", which made the
 // file 2.5x larger), and read_path_file reads a file of any size up to its limit (the run's own

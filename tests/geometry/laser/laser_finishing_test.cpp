@@ -76,6 +76,9 @@ TEST(LaserFinishing, FinishingJobsCompleteAHalfDoneJobWithinTheWholeJobsToleranc
     ASSERT_TRUE(added) << added.error().message;
     EXPECT_GE(*added, 1);
     ASSERT_TRUE(validate_path(finished));
+    ASSERT_EQ(finished.finishing_starts.size(), std::size_t(*added));
+    EXPECT_EQ(finished.finishing_starts.front(), int(job.half.layers.size()))
+        << "the first finishing layer follows the main job's last";
     auto whole = simulated(job.whole);
     auto done = simulated(finished);
     ASSERT_TRUE(whole && done);
