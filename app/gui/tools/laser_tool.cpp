@@ -392,16 +392,15 @@ class LaserTool final : public Tool {
             const auto& p = view_.position;
             const int secs = static_cast<int>(pb.time());
             const int total = static_cast<int>(pb.duration());
+            ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d", secs / 60, secs % 60,
+                        total / 60, total % 60, p.layer + 1, schedule_->num_layers());
             // Past the main job's layers the robot is on a finishing job (planned from a scan).
             const std::vector<int>& starts = schedule_->path().finishing_starts;
             const auto job =
                 std::upper_bound(starts.begin(), starts.end(), p.layer) - starts.begin();
-            char finishing[48] = "";
             if (job > 0)
-                std::snprintf(finishing, sizeof finishing, " (finishing job %d of %d)", int(job),
-                              int(starts.size()));
-            ImGui::Text("%02d:%02d of %02d:%02d job time, layer %d of %d%s", secs / 60, secs % 60,
-                        total / 60, total % 60, p.layer + 1, schedule_->num_layers(), finishing);
+                ImGui::TextColored(ImVec4(0.55f, 0.8f, 0.95f, 1), "Finishing job %d of %d",
+                                   int(job), int(starts.size()));
             ImGui::ProgressBar(static_cast<float>(view_.fraction_removed), ImVec2(-1, 0), nullptr);
             ImGui::Text("%.0f %% removed (%.2f mm3)", 100.0 * view_.fraction_removed,
                         view_.removed_mm3);
