@@ -236,9 +236,8 @@ struct LaserPlanner::Impl {
     BeamFrame frame;
     MaterialColumns columns;
     std::vector<float> floor;
-    /// How far a mark beyond the material may go.
-    std::shared_ptr<const TriangleBvh> original_bvh;
-    std::shared_ptr<const MeshArrays> original;  ///< the soup original_bvh indexes
+    std::unique_ptr<TriangleBvh> original_bvh;  ///< how far a mark beyond the material may go
+    MeshArrays original;                        ///< the soup original_bvh indexes
     double removal_mm3 = 0.0, unreachable_mm3 = 0.0, axis_unreachable_mm3 = 0.0;
 };
 
@@ -393,7 +392,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
             report->warn(msg.str());
         }
     }
-    im.original_bvh = std::make_shared<const TriangleBvh>(m.original);
+    im.original_bvh = std::make_unique<TriangleBvh>(m.original);
     // Enamel matters only where the job goes: from the lowest floor up.
     double h_low = std::numeric_limits<double>::infinity();
     for (float f : im.floor)
@@ -414,7 +413,7 @@ Result<LaserPlanner> LaserPlanner::create(const TriMesh& original, const TriMesh
     if (options.junction_guard_cells > 0)
         count_junctions_as_dentine(im.columns, std::min(options.junction_guard_cells, 8));
     model_floorless_columns_as_enamel(im.columns, im.floor);
-    im.original = std::make_shared<const MeshArrays>(std::move(m.original));
+    im.original = std::move(m.original);
     if (progress.cancelled()) return Error{ErrorCode::Cancelled, "cancelled"};
     return planner;
 }
@@ -447,8 +446,8 @@ Result<LaserPlanner> LaserPlanner::create_finishing(const AblationSimulator& sta
     // 0.33 -> 0.37 mm, over-ablation max 0.050 -> 0.064 mm.)
     auto surface = state.surface(progress);
     if (!surface) return surface.error();
-    im.original_bvh = std::make_shared<const TriangleBvh>(*surface);
-    im.original = std::make_shared<const MeshArrays>(std::move(*surface));
+    im.original = std::move(*surface);
+    im.original_bvh = std::make_unique<TriangleBvh>(im.original);
     double left = 0.0;
     for (std::size_t c = 0; c < grid.size(); ++c)
         if (!im.columns.empty(c)) left += im.columns.thickness_above(c, im.floor[c]);
@@ -1535,11 +1534,11 @@ Result<LaserPath> LaserPlanner::plan(const LaserParameters& laser, Report* repor
             if (dc - dpc > half_spot) return false;
             if (dc + dpc <= half_spot) return true;
             const Eigen::Vector3d P = im.frame.to_world(p.x(), p.y(), h_focus);
-            const auto& t = im.original->triangles[f.near_t[c]];
+            const auto& t = im.original.triangles[f.near_t[c]];
             Eigen::Vector3d bary;
-            if ((closest_point_on_triangle(P, im.original->positions[t[0]],
-                                           im.original->positions[t[1]],
-                                           im.original->positions[t[2]], bary) -
+            if ((closest_point_on_triangle(P, im.original.positions[t[0]],
+                                           im.original.positions[t[1]], im.original.positions[t[2]],
+                                           bary) -
                  P)
                     .norm() <= half_spot)
                 return true;
