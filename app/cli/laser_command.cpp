@@ -34,6 +34,7 @@ int laser_command(const Args& args) {
         "PATH.json\n"
         "                       [--enamel ENAMEL.stl] [--preset NAME] [--spot-um 38 --overlap 0.5\n"
         "                       --speed-mm-s 1900 --rate-khz 100 --layer-mm 0.1]\n"
+        "                       [--finish-rounds 0]\n"
         "  Plans the ultra-short-pulse laser job that removes what lies inside ORIGINAL and "
         "outside\n"
         "  PREP: focal layers along one beam direction (within 20 deg of the axis, checked to "
