@@ -5,6 +5,7 @@
 // <= 1 s, full simulation <= 10 s on 2 cores. Counters: the simulator's own bytes and the
 // process's peak resident set (VmHWM, so it includes everything run before in the process).
 //
+// Scan and finish: the guarded plan and 3 finishing rounds (laser_finish_rounds 3).
 // Also: reading the job's PATH.json back, beside nlohmann's DOM parse of the same text.
 // Run: build/tests/laser_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 
@@ -101,6 +102,38 @@ void BM_LaserPlanLayersOnly(benchmark::State& state) {
         auto path = planner->plan(LaserParameters{});
         benchmark::DoNotOptimize(path.has_value());
     }
+}
+
+/// Scan and finish, what laser_finish_rounds = N adds to the plan: the guarded main job, then N
+/// rounds of simulating the job so far and planning a finishing job from it (2 workers).
+void BM_LaserPlanWithFinishing(benchmark::State& state) {
+    const auto& c = molar();
+    LaserPlanOptions options;
+    options.threads = 2;
+    options.junction_guard_cells = 2;
+    FinishingOptions fin;
+    fin.rounds = int(state.range(0));
+    fin.threads = 2;
+    double minutes = 0;
+    int layers = 0;
+    for (auto _ : state) {
+        auto path = plan_laser_path(c.original, c.prepared, c.axis, LaserParameters{}, options);
+        if (!path) {
+            state.SkipWithError(path.error().message.c_str());
+            return;
+        }
+        auto added =
+            append_finishing_jobs(*path, c.original, c.prepared, c.axis, options, fin);
+        if (!added) {
+            state.SkipWithError(added.error().message.c_str());
+            return;
+        }
+        minutes = path->totals.time_s / 60.0;
+        layers = int(path->layers.size());
+    }
+    state.counters["job_min"] = minutes;
+    state.counters["layers"] = layers;
+    state.counters["rss_peak_MB"] = peak_rss_mb();
 }
 
 void BM_LaserSimulateSampleMolar(benchmark::State& state) {
@@ -209,6 +242,7 @@ void BM_LaserPathJsonReadNlohmannDom(benchmark::State& state) {
 
 BENCHMARK(BM_LaserPlanSampleMolar)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_LaserPlanLayersOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_LaserPlanWithFinishing)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_LaserPathJsonRead)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_LaserPathJsonReadNlohmannDom)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_LaserSimulateSampleMolar)
