@@ -137,9 +137,9 @@ struct LaserPathOutput {
     double tilt_deg = 0, unreachable_mm3 = 0;
     bool enamel_from_cbct = false;  ///< the CBCT's enamel, else the fixed enamel thickness
     /// Finishing jobs appended to the main one (laser_finish_rounds), planned from the simulated
-    /// scan of the result; their layers follow the main job's `main_layers`.
-    int finishing_jobs = 0;
-    int main_layers = 0;
+    /// scan of the result (path->finishing_starts); their layers follow the main job's.
+    int finishing_jobs() const;
+    int main_layers() const;
 };
 
 struct AblationOutput {

@@ -105,8 +105,8 @@ int laser_command(const Args& args) {
         "\"enamel\": \"%s\", \"finishing_jobs\": %d, \"main_layers\": %d}\n",
         path->time_s, path->time_s / 60.0, path->length_mm, path->volume_mm3,
         static_cast<unsigned long long>(path->pulses), path->layers, path->tilt_deg,
-        path->unreachable_mm3, in.enamel ? "mesh" : "fixed thickness", path->finishing_jobs,
-        path->main_layers);
+        path->unreachable_mm3, in.enamel ? "mesh" : "fixed thickness", path->finishing_jobs(),
+        path->main_layers());
     for (const auto& w : report.warnings)
         std::fprintf(stderr, "crownprep laser: warning: %s\n", w.c_str());
     return kExitOk;

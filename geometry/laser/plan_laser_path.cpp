@@ -1945,7 +1945,7 @@ Result<int> append_finishing_jobs(LaserPath& job, const TriMesh& original, const
         const std::string what = "finishing job " + std::to_string(r + 1) + " of " +
                                  std::to_string(finishing.rounds) + ": ";
         progress.report(f0, what + "scanning the result so far");
-        job.totals = summarize_path(job);
+        // (The simulator keeps its own clock: the totals are summed once, at the end.)
         auto so_far = std::make_shared<const LaserPath>(job);
         if (!sim) {
             AblationOptions scan;

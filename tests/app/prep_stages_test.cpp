@@ -298,8 +298,8 @@ TEST(LaserStages, FinishingJobsAreAParameterOfThePathStage) {
     EXPECT_GT(finished->time_s, one->time_s);
     EXPECT_LT(finished->time_s, 1.2 * one->time_s);
     EXPECT_DOUBLE_EQ(finished->volume_mm3, one->volume_mm3);
-    EXPECT_EQ(finished->finishing_jobs, 1);
-    EXPECT_EQ(finished->main_layers, one->layers);
+    EXPECT_EQ(finished->finishing_jobs(), 1);
+    EXPECT_EQ(finished->main_layers(), one->layers);
     EXPECT_EQ(finished->path->finishing_starts, std::vector<int>{one->layers});
     EXPECT_TRUE(geo::validate_path(*finished->path));
 }

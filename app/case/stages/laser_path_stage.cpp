@@ -25,6 +25,14 @@ geo::LaserParameters laser_parameters(const ParameterValues& v) {
     return l;
 }
 
+int LaserPathOutput::finishing_jobs() const {
+    return path ? static_cast<int>(path->finishing_starts.size()) : 0;
+}
+
+int LaserPathOutput::main_layers() const {
+    return path && !path->finishing_starts.empty() ? path->finishing_starts.front() : layers;
+}
+
 namespace {
 
 using namespace stages;
@@ -101,9 +109,6 @@ geo::Result<LaserPathOutput> run_laser_path(const LaserPathInputs& in,
     }
     LaserPathOutput out = laser_output(std::move(*path), planner->tilt_rad() * 180.0 / M_PI);
     out.enamel_from_cbct = in.enamel != nullptr;
-    const auto& starts = out.path->finishing_starts;
-    out.finishing_jobs = static_cast<int>(starts.size());
-    out.main_layers = starts.empty() ? out.layers : starts.front();
     return out;
 }
 
@@ -146,8 +151,8 @@ json figures(const Plan& plan) {
             {"beam_tilt_deg", l->tilt_deg},
             {"unreachable_mm3", l->unreachable_mm3},
             {"enamel", l->enamel_from_cbct ? "cbct" : "fixed thickness"},
-            {"finishing_jobs", l->finishing_jobs},
-            {"main_layers", l->main_layers}};
+            {"finishing_jobs", l->finishing_jobs()},
+            {"main_layers", l->main_layers()}};
 }
 
 geo::Result<void> write(const Plan& plan, const fs::path& dir, std::vector<std::string>& files) {

@@ -329,9 +329,9 @@ class LaserTool final : public Tool {
                                path->time_s / 60.0);
             ImGui::Text("%d layers, %.1f mm3, %.2e pulses", path->layers, path->volume_mm3,
                         static_cast<double>(path->pulses));
-            if (path->finishing_jobs > 0)
-                ui::hint(("Main job: layers 1-" + std::to_string(path->main_layers) + "; then " +
-                          std::to_string(path->finishing_jobs) +
+            if (path->finishing_jobs() > 0)
+                ui::hint(("Main job: layers 1-" + std::to_string(path->main_layers()) + "; then " +
+                          std::to_string(path->finishing_jobs()) +
                           " finishing job(s) planned from scans of the result")
                              .c_str());
             // Wrapped: at the panel's width the line was cut off mid-word.
